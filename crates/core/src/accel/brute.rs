@@ -1,0 +1,89 @@
+//! The reference: every query tests every primitive. Tests compare all structures against it.
+
+use glam::Vec3;
+
+use super::{AccelStats, Counter, Hit, PointHit, Traversal};
+use crate::Primitive;
+use crate::geometry::Ray;
+
+/// Brute force over a list of primitives.
+#[derive(Clone, Debug)]
+pub struct BruteForce<P> {
+    prims: Vec<P>,
+    ids: Vec<u32>,
+}
+
+impl<P: Primitive> BruteForce<P> {
+    /// Hold `prims`, reported with the ids `ids` (same length).
+    pub fn new(prims: Vec<P>, ids: Vec<u32>) -> Self {
+        assert_eq!(prims.len(), ids.len(), "one id per primitive");
+        Self { prims, ids }
+    }
+}
+
+impl<P: Primitive> Traversal for BruteForce<P> {
+    fn label(&self) -> &str {
+        "brute"
+    }
+
+    fn closest_hit_with<C: Counter>(&self, ray: &Ray, c: &mut C) -> Option<Hit> {
+        if !ray.is_valid() {
+            return None;
+        }
+        let data = P::prepare(ray);
+        let mut best: Option<Hit> = None;
+        let mut t_max = ray.t_max;
+        for (p, &id) in self.prims.iter().zip(&self.ids) {
+            c.prim();
+            if let Some((t, uv)) = p.intersect(&data, ray, t_max) {
+                // Ties keep the first primitive found in list order.
+                if best.is_none_or(|b| t < b.t) {
+                    best = Some(Hit { t, prim: id, uv });
+                    t_max = t;
+                }
+            }
+        }
+        best
+    }
+
+    fn any_hit_with<C: Counter>(&self, ray: &Ray, c: &mut C) -> Option<Hit> {
+        if !ray.is_valid() {
+            return None;
+        }
+        let data = P::prepare(ray);
+        self.prims.iter().zip(&self.ids).find_map(|(p, &id)| {
+            c.prim();
+            p.intersect(&data, ray, ray.t_max)
+                .map(|(t, uv)| Hit { t, prim: id, uv })
+        })
+    }
+
+    fn closest_point_with<C: Counter>(&self, q: Vec3, c: &mut C) -> Option<PointHit> {
+        let mut best: Option<PointHit> = None;
+        for (p, &id) in self.prims.iter().zip(&self.ids) {
+            c.prim();
+            let point = p.closest_point(q);
+            let distance = point.distance(q);
+            if best.is_none_or(|b| distance < b.distance) {
+                best = Some(PointHit {
+                    point,
+                    distance,
+                    prim: id,
+                });
+            }
+        }
+        best
+    }
+
+    fn structure_stats(&self) -> AccelStats {
+        AccelStats {
+            accel: "brute".into(),
+            primitives: self.prims.len(),
+            nodes: 1,
+            leaves: 1,
+            primitive_references: self.prims.len(),
+            memory_bytes: self.prims.len() * (size_of::<P>() + 4),
+            ..Default::default()
+        }
+    }
+}

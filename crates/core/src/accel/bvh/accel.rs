@@ -1,0 +1,44 @@
+use glam::Vec3;
+
+use super::{BuildParams, Bvh, build};
+use crate::Primitive;
+use crate::geometry::Aabb;
+
+/// A BVH together with its primitives in leaf order: what queries run on.
+///
+/// The accel owns its copy of the primitives (reordered once at build time, so leaves read
+/// contiguous memory); `ids` maps each back to its index in the mesh as loaded.
+#[derive(Clone, Debug)]
+pub struct BvhAccel<P> {
+    pub(super) bvh: Bvh,
+    pub(super) prims: Vec<P>,
+    pub(super) ids: Vec<u32>,
+}
+
+impl<P: Primitive> BvhAccel<P> {
+    /// Build over `prims`, reported with the ids `ids` (same length).
+    pub fn build(prims: &[P], ids: &[u32], params: &BuildParams) -> Self {
+        assert_eq!(prims.len(), ids.len(), "one id per primitive");
+        let boxes: Vec<Aabb> = prims.iter().map(P::bounds).collect();
+        let centroids: Vec<Vec3> = prims.iter().map(P::centroid).collect();
+        let bvh = build::build(&boxes, &centroids, params);
+        let prims = bvh.prim_order.iter().map(|&i| prims[i as usize]).collect();
+        let ids = bvh.prim_order.iter().map(|&i| ids[i as usize]).collect();
+        Self { bvh, prims, ids }
+    }
+
+    /// The hierarchy.
+    pub fn bvh(&self) -> &Bvh {
+        &self.bvh
+    }
+
+    /// Primitives in leaf order (leaf `index .. index + count` ranges point here).
+    pub fn primitives(&self) -> &[P] {
+        &self.prims
+    }
+
+    /// Mesh ids of [`Self::primitives`].
+    pub fn ids(&self) -> &[u32] {
+        &self.ids
+    }
+}

@@ -1,0 +1,38 @@
+//! Bounding volume hierarchy: a binary tree of boxes over the primitives, flattened into 32-byte
+//! nodes in depth-first order.
+//!
+//! Layout (`node.rs`), builders (`build/`), traversal (`traverse.rs`) and the maintenance tools
+//! (`refit.rs`, `stats.rs`, `validate.rs`) live apart. Builders see only primitive boxes and
+//! centroids and return a [`Bvh`] (topology plus primitive order); [`BvhAccel`] pairs it with the
+//! primitives, reordered once into leaf order.
+
+mod accel;
+pub mod build;
+mod node;
+mod refit;
+mod stats;
+mod traverse;
+mod validate;
+
+pub use accel::BvhAccel;
+pub use build::{BuildParams, Builder};
+pub use node::BvhNode;
+
+use std::time::Duration;
+
+/// The most entries a traversal stack needs: builders keep every tree at most this deep
+/// (see [`build::SAH_DEPTH_LIMIT`]).
+pub const MAX_DEPTH: usize = 64;
+
+/// A built hierarchy: flat nodes and the order in which leaves reference the input primitives.
+#[derive(Clone, Debug, Default)]
+pub struct Bvh {
+    /// Nodes in depth-first order; node 0 is the root; empty for zero primitives.
+    pub nodes: Vec<BvhNode>,
+    /// `prim_order[k]` = index into the builder's input of the k-th primitive in leaf order.
+    pub prim_order: Vec<u32>,
+    /// The parameters it was built with (the SAH cost constants are reused by its statistics).
+    pub params: BuildParams,
+    /// Time the build took.
+    pub build_time: Duration,
+}

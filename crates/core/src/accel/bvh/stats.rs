@@ -1,0 +1,60 @@
+use super::{Bvh, BvhNode};
+use crate::accel::AccelStats;
+
+impl Bvh {
+    /// Statistics of the tree; `prim_size` is the byte size of one stored primitive.
+    pub fn stats(&self, prim_count: usize, prim_size: usize) -> AccelStats {
+        let mut s = AccelStats {
+            accel: self.params.builder.label().into(),
+            primitives: prim_count,
+            nodes: self.nodes.len(),
+            memory_bytes: self.nodes.len() * size_of::<BvhNode>() + prim_count * (prim_size + 4),
+            build_ms: self.build_time.as_secs_f64() * 1e3,
+            sah_cost: Some(self.sah_cost()),
+            ..Default::default()
+        };
+        let mut stack = vec![(0usize, 0usize)];
+        while let Some((i, depth)) = stack.pop().filter(|_| !self.nodes.is_empty()) {
+            let node = &self.nodes[i];
+            s.depth = s.depth.max(depth);
+            if node.is_leaf() {
+                let count = node.count as usize;
+                s.leaves += 1;
+                s.primitive_references += count;
+                if s.leaf_size_histogram.len() <= count {
+                    s.leaf_size_histogram.resize(count + 1, 0);
+                }
+                s.leaf_size_histogram[count] += 1;
+            } else {
+                stack.push((i + 1, depth + 1));
+                stack.push((node.index as usize, depth + 1));
+            }
+        }
+        s
+    }
+
+    /// SAH cost of the whole tree (MacDonald & Booth 1990; Goldsmith & Salmon 1987):
+    /// `Σ_interior C_trav·A(n)/A(root) + Σ_leaves C_isect·N(l)·A(l)/A(root)`, the expected cost of
+    /// a random ray that hits the root box. Zero for an empty tree.
+    pub fn sah_cost(&self) -> f64 {
+        let Some(root) = self.nodes.first() else {
+            return 0.0;
+        };
+        let root_area = root.bounds().surface_area() as f64;
+        if root_area <= 0.0 {
+            return self.params.c_isect as f64 * self.prim_order.len() as f64;
+        }
+        let (c_trav, c_isect) = (self.params.c_trav as f64, self.params.c_isect as f64);
+        self.nodes
+            .iter()
+            .map(|n| {
+                let area = n.bounds().surface_area() as f64 / root_area;
+                if n.is_leaf() {
+                    c_isect * n.count as f64 * area
+                } else {
+                    c_trav * area
+                }
+            })
+            .sum()
+    }
+}

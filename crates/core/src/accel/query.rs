@@ -1,0 +1,228 @@
+//! The one query interface every structure answers, and its per-query work counters.
+
+use glam::{Vec2, Vec3};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::AccelStats;
+use crate::geometry::Ray;
+
+/// The nearest (or, for any-hit queries, some) intersection of a ray.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    /// Distance along the ray, in units of the direction's length.
+    pub t: f32,
+    /// Index of the primitive in the mesh's triangle list as loaded (see `workload.md`).
+    pub prim: u32,
+    /// Barycentrics (triangles) or surface parameters (other primitives).
+    pub uv: Vec2,
+}
+
+/// The point of the mesh closest to a query point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointHit {
+    /// The closest point.
+    pub point: Vec3,
+    /// Its distance from the query point.
+    pub distance: f32,
+    /// Index of the primitive it lies on, as in [`Hit::prim`].
+    pub prim: u32,
+}
+
+/// Work done by one query (or summed over many).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct QueryStats {
+    /// Nodes (BVH, k-d tree, octree) whose contents were examined.
+    pub nodes_visited: u32,
+    /// Bounding boxes tested against the ray (or measured against the point).
+    pub boxes_tested: u32,
+    /// Primitive intersection (or closest-point) tests.
+    pub prims_tested: u32,
+    /// Grid cells walked.
+    pub cells_walked: u32,
+    /// Primitive tests skipped because the primitive was already tested (mailboxing).
+    pub duplicates_skipped: u32,
+}
+
+impl std::ops::AddAssign for QueryStats {
+    fn add_assign(&mut self, o: Self) {
+        self.nodes_visited += o.nodes_visited;
+        self.boxes_tested += o.boxes_tested;
+        self.prims_tested += o.prims_tested;
+        self.cells_walked += o.cells_walked;
+        self.duplicates_skipped += o.duplicates_skipped;
+    }
+}
+
+/// Where a traversal reports its work. Implemented by [`QueryStats`] and by [`NoCount`], whose
+/// empty inline methods compile away, so a query with counters off pays nothing for them.
+pub trait Counter {
+    /// A node was visited.
+    fn node(&mut self);
+    /// `n` boxes were tested.
+    fn boxes(&mut self, n: u32);
+    /// A primitive was tested.
+    fn prim(&mut self);
+    /// A grid cell was walked.
+    fn cell(&mut self);
+    /// A repeated primitive test was skipped.
+    fn duplicate(&mut self);
+}
+
+/// The counter that counts nothing.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NoCount;
+
+impl Counter for NoCount {
+    #[inline(always)]
+    fn node(&mut self) {}
+    #[inline(always)]
+    fn boxes(&mut self, _: u32) {}
+    #[inline(always)]
+    fn prim(&mut self) {}
+    #[inline(always)]
+    fn cell(&mut self) {}
+    #[inline(always)]
+    fn duplicate(&mut self) {}
+}
+
+impl Counter for QueryStats {
+    #[inline(always)]
+    fn node(&mut self) {
+        self.nodes_visited += 1;
+    }
+    #[inline(always)]
+    fn boxes(&mut self, n: u32) {
+        self.boxes_tested += n;
+    }
+    #[inline(always)]
+    fn prim(&mut self) {
+        self.prims_tested += 1;
+    }
+    #[inline(always)]
+    fn cell(&mut self) {
+        self.cells_walked += 1;
+    }
+    #[inline(always)]
+    fn duplicate(&mut self) {
+        self.duplicates_skipped += 1;
+    }
+}
+
+/// What a structure implements: the three queries, generic over the counter so that the counted
+/// and uncounted versions are the same code. [`Accel`] is derived from it for every structure.
+pub trait Traversal: Send + Sync {
+    /// Short name as used by `--accel` (`bvh-sah`, `brute`, …).
+    fn label(&self) -> &str;
+    /// Nearest hit in `[ray.t_min, ray.t_max]`.
+    fn closest_hit_with<C: Counter>(&self, ray: &Ray, counter: &mut C) -> Option<Hit>;
+    /// Some hit in `[ray.t_min, ray.t_max]`, returning as soon as one is found.
+    fn any_hit_with<C: Counter>(&self, ray: &Ray, counter: &mut C) -> Option<Hit>;
+    /// Closest point of the mesh to `p`; `None` only for an empty structure.
+    fn closest_point_with<C: Counter>(&self, p: Vec3, counter: &mut C) -> Option<PointHit>;
+    /// Statistics of the built structure.
+    fn structure_stats(&self) -> AccelStats;
+}
+
+/// The query interface of every acceleration structure, usable as `dyn Accel`.
+///
+/// Batch methods run in parallel on rayon's pool (use a local pool to pick the thread count).
+pub trait Accel: Send + Sync {
+    /// Short name as used by `--accel`.
+    fn name(&self) -> &str;
+    /// Statistics of the built structure.
+    fn stats(&self) -> AccelStats;
+    /// Nearest hit in `[ray.t_min, ray.t_max]`.
+    fn closest_hit(&self, ray: &Ray) -> Option<Hit>;
+    /// [`Self::closest_hit`], adding its work to `stats`.
+    fn closest_hit_counted(&self, ray: &Ray, stats: &mut QueryStats) -> Option<Hit>;
+    /// Some hit in `[ray.t_min, ray.t_max]` (early exit).
+    fn any_hit(&self, ray: &Ray) -> Option<Hit>;
+    /// [`Self::any_hit`], adding its work to `stats`.
+    fn any_hit_counted(&self, ray: &Ray, stats: &mut QueryStats) -> Option<Hit>;
+    /// Closest point of the mesh to `p`.
+    fn closest_point(&self, p: Vec3) -> Option<PointHit>;
+    /// [`Self::closest_point`], adding its work to `stats`.
+    fn closest_point_counted(&self, p: Vec3, stats: &mut QueryStats) -> Option<PointHit>;
+
+    /// [`Self::closest_hit`] for every ray, in parallel.
+    fn closest_hits(&self, rays: &[Ray]) -> Vec<Option<Hit>> {
+        rays.par_iter()
+            .with_min_len(64)
+            .map(|r| self.closest_hit(r))
+            .collect()
+    }
+    /// [`Self::any_hit`] for every ray, in parallel.
+    fn any_hits(&self, rays: &[Ray]) -> Vec<Option<Hit>> {
+        rays.par_iter()
+            .with_min_len(64)
+            .map(|r| self.any_hit(r))
+            .collect()
+    }
+    /// [`Self::closest_point`] for every point, in parallel.
+    fn closest_points(&self, points: &[Vec3]) -> Vec<Option<PointHit>> {
+        points
+            .par_iter()
+            .with_min_len(64)
+            .map(|&p| self.closest_point(p))
+            .collect()
+    }
+    /// [`Self::closest_hit_counted`] for every ray, in parallel, with each ray's own counts.
+    fn closest_hits_counted(&self, rays: &[Ray]) -> Vec<(Option<Hit>, QueryStats)> {
+        rays.par_iter()
+            .with_min_len(64)
+            .map(|r| {
+                let mut s = QueryStats::default();
+                (self.closest_hit_counted(r, &mut s), s)
+            })
+            .collect()
+    }
+    /// [`Self::any_hit_counted`] for every ray, in parallel, with each ray's own counts.
+    fn any_hits_counted(&self, rays: &[Ray]) -> Vec<(Option<Hit>, QueryStats)> {
+        rays.par_iter()
+            .with_min_len(64)
+            .map(|r| {
+                let mut s = QueryStats::default();
+                (self.any_hit_counted(r, &mut s), s)
+            })
+            .collect()
+    }
+    /// [`Self::closest_point_counted`] for every point, in parallel, with each point's counts.
+    fn closest_points_counted(&self, points: &[Vec3]) -> Vec<(Option<PointHit>, QueryStats)> {
+        points
+            .par_iter()
+            .with_min_len(64)
+            .map(|&p| {
+                let mut s = QueryStats::default();
+                (self.closest_point_counted(p, &mut s), s)
+            })
+            .collect()
+    }
+}
+
+impl<T: Traversal> Accel for T {
+    fn name(&self) -> &str {
+        self.label()
+    }
+    fn stats(&self) -> AccelStats {
+        self.structure_stats()
+    }
+    fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
+        self.closest_hit_with(ray, &mut NoCount)
+    }
+    fn closest_hit_counted(&self, ray: &Ray, stats: &mut QueryStats) -> Option<Hit> {
+        self.closest_hit_with(ray, stats)
+    }
+    fn any_hit(&self, ray: &Ray) -> Option<Hit> {
+        self.any_hit_with(ray, &mut NoCount)
+    }
+    fn any_hit_counted(&self, ray: &Ray, stats: &mut QueryStats) -> Option<Hit> {
+        self.any_hit_with(ray, stats)
+    }
+    fn closest_point(&self, p: Vec3) -> Option<PointHit> {
+        self.closest_point_with(p, &mut NoCount)
+    }
+    fn closest_point_counted(&self, p: Vec3, stats: &mut QueryStats) -> Option<PointHit> {
+        self.closest_point_with(p, stats)
+    }
+}

@@ -1,0 +1,23 @@
+//! Rays, boxes and the primitives rays are tested against.
+//!
+//! Everything is `f32` and glam; exactness matters at the edges (±0.0 direction components, rays
+//! lying in a box face), so the tests in each file pin those cases by name.
+
+mod aabb;
+mod plane;
+mod ray;
+mod sphere;
+mod triangle;
+
+pub use aabb::Aabb;
+pub use plane::Plane;
+pub use ray::Ray;
+pub use sphere::Sphere;
+pub use triangle::{Triangle, WatertightRay, WatertightTriangle};
+
+/// A conservative widening factor for slab-test exit distances: `1 + 2·γ(3)` with
+/// `γ(n) = n·ε / (1 - n·ε)`, as in pbrt-v4 (Pharr, Jakob & Humphreys, *Physically Based
+/// Rendering*, 4th ed., §6.8.1). Rounding can otherwise make a ray that grazes a box edge miss
+/// the box of a triangle it really hits.
+pub const SLAB_EXIT_WIDEN: f32 =
+    1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);

@@ -1,0 +1,16 @@
+//! rayscope-core: geometry, meshes and CPU acceleration structures, with no GPU code.
+//!
+//! - [`geometry`]: rays, boxes, triangles (Möller–Trumbore and watertight), spheres, planes.
+//! - [`mesh`]: loading glTF, PLY and OBJ into a [`mesh::Mesh`]; procedural test scenes.
+//! - [`accel`]: the structures and the [`accel::Accel`] query trait.
+//! - [`workload`]: the standard rays and points of `workload.md`, and their file formats.
+//! - [`select`]: build any structure by its `--accel` name.
+
+pub mod accel;
+pub mod geometry;
+pub mod mesh;
+mod primitive;
+pub mod select;
+pub mod workload;
+
+pub use primitive::Primitive;

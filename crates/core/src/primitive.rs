@@ -1,0 +1,87 @@
+//! What a structure needs to know about the things it holds.
+//!
+//! Builders only see boxes and centroids; traversal calls [`Primitive::intersect`] at leaves and
+//! [`Primitive::closest_point`] for point queries. Triangles are the fast path; spheres show the
+//! abstraction is real.
+
+use glam::{Vec2, Vec3};
+
+use crate::geometry::{Aabb, Ray, Sphere, Triangle, WatertightRay, WatertightTriangle};
+
+/// A primitive a structure can hold.
+pub trait Primitive: Copy + Send + Sync + 'static {
+    /// Per-ray data computed once per query and passed to every [`Self::intersect`] call
+    /// (the watertight test's shear, say). `()` when none is needed.
+    type RayData: Copy;
+
+    /// Precompute [`Self::RayData`] for a ray.
+    fn prepare(ray: &Ray) -> Self::RayData;
+    /// Bounding box.
+    fn bounds(&self) -> Aabb;
+    /// Representative point for splitting (defaults to the box centre).
+    fn centroid(&self) -> Vec3 {
+        self.bounds().centroid()
+    }
+    /// Nearest hit `(t, uv)` with `t ∈ [ray.t_min, t_max]`.
+    fn intersect(&self, data: &Self::RayData, ray: &Ray, t_max: f32) -> Option<(f32, Vec2)>;
+    /// Point of the primitive closest to `p`.
+    fn closest_point(&self, p: Vec3) -> Vec3;
+}
+
+impl Primitive for Triangle {
+    type RayData = ();
+    #[inline(always)]
+    fn prepare(_: &Ray) {}
+    #[inline]
+    fn bounds(&self) -> Aabb {
+        Triangle::bounds(self)
+    }
+    fn centroid(&self) -> Vec3 {
+        Triangle::centroid(self)
+    }
+    #[inline(always)]
+    fn intersect(&self, _: &(), ray: &Ray, t_max: f32) -> Option<(f32, Vec2)> {
+        Triangle::intersect(self, ray, t_max)
+    }
+    fn closest_point(&self, p: Vec3) -> Vec3 {
+        Triangle::closest_point(self, p)
+    }
+}
+
+impl Primitive for WatertightTriangle {
+    type RayData = WatertightRay;
+    #[inline(always)]
+    fn prepare(ray: &Ray) -> WatertightRay {
+        WatertightRay::new(ray)
+    }
+    fn bounds(&self) -> Aabb {
+        self.0.bounds()
+    }
+    fn centroid(&self) -> Vec3 {
+        self.0.centroid()
+    }
+    #[inline(always)]
+    fn intersect(&self, data: &WatertightRay, ray: &Ray, t_max: f32) -> Option<(f32, Vec2)> {
+        self.0.intersect_watertight(data, ray, t_max)
+    }
+    fn closest_point(&self, p: Vec3) -> Vec3 {
+        self.0.closest_point(p)
+    }
+}
+
+impl Primitive for Sphere {
+    type RayData = ();
+    fn prepare(_: &Ray) {}
+    fn bounds(&self) -> Aabb {
+        Sphere::bounds(self)
+    }
+    fn centroid(&self) -> Vec3 {
+        self.center
+    }
+    fn intersect(&self, _: &(), ray: &Ray, t_max: f32) -> Option<(f32, Vec2)> {
+        Sphere::intersect(self, ray, t_max)
+    }
+    fn closest_point(&self, p: Vec3) -> Vec3 {
+        Sphere::closest_point(self, p)
+    }
+}

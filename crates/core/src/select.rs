@@ -1,0 +1,58 @@
+//! Build any structure by its `--accel` name, so the CLI, viewer and tests share one table.
+
+use crate::accel::bvh::{BuildParams, Builder, BvhAccel};
+use crate::accel::{Accel, brute::BruteForce};
+use crate::geometry::{Triangle, WatertightTriangle};
+use crate::mesh::Mesh;
+
+/// Every `--accel` name that builds a real structure, in table order.
+pub const ACCEL_NAMES: &[&str] = &["bvh-sah", "bvh-sweep", "bvh-median", "bvh-midpoint"];
+
+/// Which triangle test the structure uses.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum TriangleTest {
+    /// Möller–Trumbore: the fast default.
+    #[default]
+    MollerTrumbore,
+    /// Woop, Benthin & Wald 2013: no cracks on shared edges.
+    Watertight,
+}
+
+/// Options for [`build`] beyond the structure's name.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BuildOptions {
+    /// BVH settings (the builder field is overridden by the name).
+    pub bvh: BuildParams,
+    /// Triangle test.
+    pub triangle_test: TriangleTest,
+}
+
+/// Build the structure called `name` (one of [`ACCEL_NAMES`] or `brute`) over the mesh's usable
+/// triangles.
+pub fn build(mesh: &Mesh, name: &str, options: &BuildOptions) -> Result<Box<dyn Accel>, String> {
+    let (tris, ids) = mesh.triangles();
+    if name == "brute" {
+        return Ok(match options.triangle_test {
+            TriangleTest::MollerTrumbore => Box::new(BruteForce::new(tris, ids)),
+            TriangleTest::Watertight => Box::new(BruteForce::new(watertight(&tris), ids)),
+        });
+    }
+    let builder = Builder::from_label(name).ok_or_else(|| {
+        format!(
+            "unknown structure '{name}' (expected one of: {}, brute)",
+            ACCEL_NAMES.join(", ")
+        )
+    })?;
+    let params = BuildParams {
+        builder,
+        ..options.bvh
+    };
+    Ok(match options.triangle_test {
+        TriangleTest::MollerTrumbore => Box::new(BvhAccel::build(&tris, &ids, &params)),
+        TriangleTest::Watertight => Box::new(BvhAccel::build(&watertight(&tris), &ids, &params)),
+    })
+}
+
+fn watertight(tris: &[Triangle]) -> Vec<WatertightTriangle> {
+    tris.iter().copied().map(WatertightTriangle).collect()
+}

@@ -1,0 +1,173 @@
+//! Command-line arguments (clap derive).
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use rayscope_core::accel::bvh::BuildParams;
+use rayscope_core::select::{BuildOptions, TriangleTest};
+
+/// Build, traverse and inspect ray-tracing acceleration structures.
+#[derive(Parser, Debug)]
+#[command(name = "rayscope", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Build a structure and print its statistics.
+    Stats(StatsArgs),
+    /// Trace rays from a file and write hits (formats of workload.md).
+    Trace(TraceArgs),
+    /// Answer closest-point queries from a file and write the results.
+    Closest(ClosestArgs),
+    /// Time the build and the standard workloads.
+    Bench(BenchArgs),
+}
+
+/// Structure choice and build parameters, shared by every subcommand.
+#[derive(Args, Debug, Clone)]
+pub struct AccelArgs {
+    /// Structure: bvh-sah, bvh-sweep, bvh-median, bvh-midpoint, brute (or `all` where a table is printed).
+    #[arg(long, default_value = "bvh-sah")]
+    pub accel: String,
+    /// Buckets per axis of the binned SAH builder.
+    #[arg(long, default_value_t = 16)]
+    pub bins: usize,
+    /// SAH cost of an interior node visit.
+    #[arg(long, default_value_t = 1.0)]
+    pub c_trav: f32,
+    /// SAH cost of a primitive test.
+    #[arg(long, default_value_t = 1.0)]
+    pub c_isect: f32,
+    /// Largest leaf.
+    #[arg(long, default_value_t = 8)]
+    pub max_leaf: usize,
+    /// Use the watertight triangle test (Woop et al. 2013) instead of Möller–Trumbore.
+    #[arg(long)]
+    pub watertight: bool,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+impl AccelArgs {
+    /// The build options these arguments describe, checked.
+    pub fn options(&self) -> Result<BuildOptions, String> {
+        if !(2..=256).contains(&self.bins) {
+            return Err(format!(
+                "--bins must be between 2 and 256, got {}",
+                self.bins
+            ));
+        }
+        if self.max_leaf == 0 {
+            return Err("--max-leaf must be at least 1".into());
+        }
+        if !(self.c_trav >= 0.0 && self.c_isect > 0.0) {
+            return Err("--c-trav must be >= 0 and --c-isect > 0".into());
+        }
+        let bvh = BuildParams {
+            bins: self.bins,
+            c_trav: self.c_trav,
+            c_isect: self.c_isect,
+            max_leaf_size: self.max_leaf,
+            ..BuildParams::default()
+        };
+        let triangle_test = if self.watertight {
+            TriangleTest::Watertight
+        } else {
+            TriangleTest::MollerTrumbore
+        };
+        Ok(BuildOptions { bvh, triangle_test })
+    }
+
+    /// The rayon pool of `--threads` (the global pool's size when not given).
+    pub fn pool(&self) -> Result<rayon::ThreadPool, String> {
+        let n = self.threads.unwrap_or_else(rayon::current_num_threads);
+        if n == 0 {
+            return Err("--threads must be at least 1".into());
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map_err(|e| e.to_string())
+    }
+}
+
+#[derive(Args, Debug)]
+pub struct StatsArgs {
+    /// Mesh file (.gltf, .glb, .ply, .obj); `bunny` or `teapot` for the bundled models.
+    pub mesh: String,
+    #[command(flatten)]
+    pub accel: AccelArgs,
+    /// Print JSON (an array for --accel all).
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct TraceArgs {
+    /// Mesh file, or `bunny` / `teapot`.
+    pub mesh: String,
+    /// Rays: 6 × f32 per ray (origin, direction), little-endian.
+    #[arg(long)]
+    pub rays: PathBuf,
+    /// Hits: t, primitive, u, v (4 × 4 bytes per ray).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Report any hit instead of the closest.
+    #[arg(long)]
+    pub any_hit: bool,
+    #[command(flatten)]
+    pub accel: AccelArgs,
+}
+
+#[derive(Args, Debug)]
+pub struct ClosestArgs {
+    /// Mesh file, or `bunny` / `teapot`.
+    pub mesh: String,
+    /// Points: 3 × f32 per point, little-endian.
+    #[arg(long)]
+    pub points: PathBuf,
+    /// Closest points: x, y, z, distance, primitive (5 × 4 bytes per point).
+    #[arg(long)]
+    pub out: PathBuf,
+    #[command(flatten)]
+    pub accel: AccelArgs,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Workload {
+    Primary,
+    Diffuse,
+    Random,
+    Points,
+    All,
+}
+
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// Mesh file, or `bunny` / `teapot`.
+    pub mesh: String,
+    #[command(flatten)]
+    pub accel: AccelArgs,
+    /// Which standard workload(s).
+    #[arg(long, value_enum, default_value = "all")]
+    pub workload: Workload,
+    /// Timed runs per measurement (the median is reported), after one warm-up run.
+    #[arg(long, default_value_t = 5)]
+    pub runs: usize,
+    /// Image side of the primary workload (the standard is 1024).
+    #[arg(long, default_value_t = 1024)]
+    pub size: u32,
+    /// Rays (and points) of the random and points workloads (the standard is 1,000,000).
+    #[arg(long, default_value_t = 1_000_000)]
+    pub count: usize,
+    /// Write the generated workloads as .rays / .points files into this folder and exit.
+    #[arg(long)]
+    pub write_workloads: Option<PathBuf>,
+    /// Print one JSON object (see workload.md).
+    #[arg(long)]
+    pub json: bool,
+}

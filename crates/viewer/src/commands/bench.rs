@@ -1,0 +1,271 @@
+//! `rayscope bench`: the build and the standard workloads of `workload.md`, timed.
+//!
+//! Each figure is the median of `--runs` timed runs after one warm-up. Counters (nodes and
+//! primitives per ray) come from one extra counted run, so the timed runs pay nothing for them.
+
+use std::time::Instant;
+
+use rayscope_core::accel::{Accel, QueryStats};
+use rayscope_core::geometry::Ray;
+use rayscope_core::mesh::Mesh;
+use rayscope_core::workload;
+use serde_json::{Map, Value, json};
+
+use super::{accel_names, build};
+use crate::args::{BenchArgs, Workload};
+use crate::mesh_source;
+
+/// The standard inputs, generated from the mesh's vertex box.
+struct Inputs {
+    primary: Vec<Ray>,
+    diffuse: Vec<Ray>,
+    random: Vec<Ray>,
+    points: Vec<glam::Vec3>,
+}
+
+/// Run `rayscope bench`.
+pub fn run(args: &BenchArgs) -> Result<(), String> {
+    if args.runs == 0 {
+        return Err("--runs must be at least 1".into());
+    }
+    let mesh = mesh_source::load(&args.mesh)?;
+    let pool = args.accel.pool()?;
+    let mut results = Vec::new();
+    for name in accel_names(&args.accel.accel) {
+        let (build_ms, accel) = time_build(&mesh, &name, args, &pool)?;
+        let inputs = pool.install(|| generate(&mesh, accel.as_ref(), args));
+        if let Some(dir) = &args.write_workloads {
+            return write_workloads(dir, &inputs);
+        }
+        let workloads = pool.install(|| measure(accel.as_ref(), &inputs, args));
+        let s = accel.stats();
+        results.push(json!({
+            "mesh": mesh.name,
+            "triangles": mesh.faces.len(),
+            "accel": name,
+            "threads": pool.current_num_threads(),
+            "device": "cpu",
+            "build_ms": build_ms,
+            "memory_bytes": s.memory_bytes,
+            "sah_cost": s.sah_cost,
+            "runs": args.runs,
+            "workloads": workloads,
+        }));
+    }
+    if args.json {
+        let out = if results.len() == 1 {
+            results.remove(0)
+        } else {
+            Value::Array(results)
+        };
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?
+        );
+    } else {
+        print_table(&results);
+    }
+    Ok(())
+}
+
+fn median(mut samples: Vec<f64>) -> f64 {
+    samples.sort_by(f64::total_cmp);
+    samples[samples.len() / 2]
+}
+
+/// Median wall time of `runs` builds after a warm-up, and the last structure built.
+fn time_build(
+    mesh: &Mesh,
+    name: &str,
+    args: &BenchArgs,
+    pool: &rayon::ThreadPool,
+) -> Result<(f64, Box<dyn Accel>), String> {
+    let (mut accel, _) = build(mesh, name, &args.accel, pool)?;
+    let mut samples = Vec::new();
+    for _ in 0..args.runs {
+        let (a, ms) = build(mesh, name, &args.accel, pool)?;
+        samples.push(ms);
+        accel = a;
+    }
+    Ok((median(samples), accel))
+}
+
+fn generate(mesh: &Mesh, accel: &dyn Accel, args: &BenchArgs) -> Inputs {
+    let bounds = mesh.vertex_bounds();
+    let wants = |w: Workload| args.workload == Workload::All || args.workload == w;
+    let primary = if wants(Workload::Primary) || wants(Workload::Diffuse) {
+        workload::primary_rays(&bounds, args.size, args.size)
+    } else {
+        Vec::new()
+    };
+    let diffuse = if wants(Workload::Diffuse) {
+        let hits = accel.closest_hits(&primary);
+        workload::diffuse_rays(
+            &primary,
+            &hits,
+            &mesh.all_triangles(),
+            &bounds,
+            workload::DIFFUSE_SEED,
+        )
+    } else {
+        Vec::new()
+    };
+    let primary = if wants(Workload::Primary) {
+        primary
+    } else {
+        Vec::new()
+    };
+    let random = if wants(Workload::Random) {
+        workload::random_rays(&bounds, args.count, workload::RANDOM_SEED)
+    } else {
+        Vec::new()
+    };
+    let points = if wants(Workload::Points) {
+        workload::random_points(&bounds, args.count, workload::POINTS_SEED)
+    } else {
+        Vec::new()
+    };
+    Inputs {
+        primary,
+        diffuse,
+        random,
+        points,
+    }
+}
+
+fn write_workloads(dir: &std::path::Path, inputs: &Inputs) -> Result<(), String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    for (name, rays) in [
+        ("primary", &inputs.primary),
+        ("diffuse", &inputs.diffuse),
+        ("random", &inputs.random),
+    ] {
+        if !rays.is_empty() {
+            workload::write_rays(&dir.join(format!("{name}.rays")), rays)?;
+        }
+    }
+    if !inputs.points.is_empty() {
+        workload::write_points(&dir.join("points.points"), &inputs.points)?;
+    }
+    Ok(())
+}
+
+/// Median seconds of `runs` calls of `f` after a warm-up.
+fn time<R>(runs: usize, mut f: impl FnMut() -> R) -> f64 {
+    std::hint::black_box(f());
+    median(
+        (0..runs)
+            .map(|_| {
+                let start = Instant::now();
+                std::hint::black_box(f());
+                start.elapsed().as_secs_f64()
+            })
+            .collect(),
+    )
+}
+
+fn measure(accel: &dyn Accel, inputs: &Inputs, args: &BenchArgs) -> Map<String, Value> {
+    let mut out = Map::new();
+    for (name, rays) in [
+        ("primary", &inputs.primary),
+        ("diffuse", &inputs.diffuse),
+        ("random", &inputs.random),
+    ] {
+        if rays.is_empty() {
+            continue;
+        }
+        let seconds = time(args.runs, || accel.closest_hits(rays));
+        let any_seconds = time(args.runs, || accel.any_hits(rays));
+        let counted = accel.closest_hits_counted(rays);
+        let hits = counted.iter().filter(|(h, _)| h.is_some()).count();
+        let work = sum(counted.iter().map(|(_, s)| *s));
+        let n = rays.len() as f64;
+        out.insert(
+            name.into(),
+            json!({
+                "rays": rays.len(),
+                "mrays_per_s": n / seconds / 1e6,
+                "any_hit_mrays_per_s": n / any_seconds / 1e6,
+                "nodes_per_ray": work.nodes_visited as f64 / n,
+                "boxes_per_ray": work.boxes_tested as f64 / n,
+                "prims_per_ray": work.prims_tested as f64 / n,
+                "hits": hits,
+            }),
+        );
+    }
+    if !inputs.points.is_empty() {
+        let points = &inputs.points;
+        let seconds = time(args.runs, || accel.closest_points(points));
+        let counted = accel.closest_points_counted(points);
+        let work = sum(counted.iter().map(|(_, s)| *s));
+        let n = points.len() as f64;
+        out.insert(
+            "points".into(),
+            json!({
+                "queries": points.len(),
+                "mqueries_per_s": n / seconds / 1e6,
+                "nodes_per_query": work.nodes_visited as f64 / n,
+                "prims_per_query": work.prims_tested as f64 / n,
+            }),
+        );
+    }
+    out
+}
+
+fn sum(stats: impl Iterator<Item = QueryStats>) -> QueryStats {
+    stats.fold(QueryStats::default(), |mut a, s| {
+        a += s;
+        a
+    })
+}
+
+fn print_table(results: &[Value]) {
+    for r in results {
+        println!(
+            "{} ({} triangles), {}, {} threads: build {:.2} ms, {:.1} KiB, SAH cost {:.2}",
+            r["mesh"].as_str().unwrap_or("?"),
+            r["triangles"],
+            r["accel"].as_str().unwrap_or("?"),
+            r["threads"],
+            r["build_ms"].as_f64().unwrap_or(0.0),
+            r["memory_bytes"].as_f64().unwrap_or(0.0) / 1024.0,
+            r["sah_cost"].as_f64().unwrap_or(f64::NAN),
+        );
+        println!(
+            "  {:<9} {:>9} {:>12} {:>12} {:>10} {:>10} {:>9}",
+            "workload", "rays", "Mrays/s", "any Mrays/s", "nodes/ray", "prims/ray", "hits"
+        );
+        let Some(w) = r["workloads"].as_object() else {
+            continue;
+        };
+        for (name, v) in w {
+            if name == "points" {
+                println!(
+                    "  {:<9} {:>9} {:>12.2} {:>12} {:>10.2} {:>10.2} {:>9}",
+                    name,
+                    v["queries"].as_u64().unwrap_or(0),
+                    v["mqueries_per_s"].as_f64().unwrap_or(0.0),
+                    "-",
+                    v["nodes_per_query"].as_f64().unwrap_or(0.0),
+                    v["prims_per_query"].as_f64().unwrap_or(0.0),
+                    "-"
+                );
+            } else {
+                println!(
+                    "  {:<9} {:>9} {:>12.2} {:>12.2} {:>10.2} {:>10.2} {:>9}",
+                    name,
+                    v["rays"].as_u64().unwrap_or(0),
+                    v["mrays_per_s"].as_f64().unwrap_or(0.0),
+                    v["any_hit_mrays_per_s"].as_f64().unwrap_or(0.0),
+                    v["nodes_per_ray"].as_f64().unwrap_or(0.0),
+                    v["prims_per_ray"].as_f64().unwrap_or(0.0),
+                    v["hits"].as_u64().unwrap_or(0)
+                );
+            }
+        }
+        println!(
+            "  (Mq/s for points: closest-point queries per second; median of {} runs after a warm-up)",
+            r["runs"]
+        );
+    }
+}

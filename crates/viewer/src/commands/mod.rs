@@ -1,0 +1,37 @@
+//! One module per subcommand.
+
+pub mod bench;
+pub mod stats;
+pub mod trace;
+
+use std::time::Instant;
+
+use rayscope_core::accel::Accel;
+use rayscope_core::mesh::Mesh;
+
+use crate::args::AccelArgs;
+
+/// Build the structure the arguments name, timing the build (inside the thread pool given).
+pub fn build(
+    mesh: &Mesh,
+    name: &str,
+    args: &AccelArgs,
+    pool: &rayon::ThreadPool,
+) -> Result<(Box<dyn Accel>, f64), String> {
+    let options = args.options()?;
+    let start = Instant::now();
+    let accel = pool.install(|| rayscope_core::select::build(mesh, name, &options))?;
+    Ok((accel, start.elapsed().as_secs_f64() * 1e3))
+}
+
+/// The structure names `--accel` expands to.
+pub fn accel_names(arg: &str) -> Vec<String> {
+    if arg == "all" {
+        rayscope_core::select::ACCEL_NAMES
+            .iter()
+            .map(|s| s.to_string())
+            .collect()
+    } else {
+        vec![arg.to_string()]
+    }
+}

@@ -1,0 +1,33 @@
+//! `rayscope trace` and `rayscope closest`: batch queries from files to files.
+
+use rayscope_core::workload;
+
+use super::build;
+use crate::args::{ClosestArgs, TraceArgs};
+use crate::mesh_source;
+
+/// Run `rayscope trace`.
+pub fn run_trace(args: &TraceArgs) -> Result<(), String> {
+    let mesh = mesh_source::load(&args.mesh)?;
+    let rays = workload::read_rays(&args.rays)?;
+    let pool = args.accel.pool()?;
+    let (accel, _) = build(&mesh, &args.accel.accel, &args.accel, &pool)?;
+    let hits = pool.install(|| {
+        if args.any_hit {
+            accel.any_hits(&rays)
+        } else {
+            accel.closest_hits(&rays)
+        }
+    });
+    workload::write_hits(&args.out, &hits)
+}
+
+/// Run `rayscope closest`.
+pub fn run_closest(args: &ClosestArgs) -> Result<(), String> {
+    let mesh = mesh_source::load(&args.mesh)?;
+    let points = workload::read_points(&args.points)?;
+    let pool = args.accel.pool()?;
+    let (accel, _) = build(&mesh, &args.accel.accel, &args.accel, &pool)?;
+    let hits = pool.install(|| accel.closest_points(&points));
+    workload::write_closest(&args.out, &hits)
+}

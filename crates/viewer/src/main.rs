@@ -1,0 +1,27 @@
+//! `rayscope`: build, traverse and inspect ray-tracing acceleration structures.
+//!
+//! Each subcommand lives in `commands/`; this file parses arguments and turns errors into one
+//! line and a non-zero exit status.
+
+mod args;
+mod commands;
+mod mesh_source;
+
+use clap::{CommandFactory, Parser};
+
+use args::{Cli, Command};
+
+fn main() {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        None => commands::stats::default_view(&mut Cli::command()),
+        Some(Command::Stats(a)) => commands::stats::run(&a),
+        Some(Command::Trace(a)) => commands::trace::run_trace(&a),
+        Some(Command::Closest(a)) => commands::trace::run_closest(&a),
+        Some(Command::Bench(a)) => commands::bench::run(&a),
+    };
+    if let Err(e) = result {
+        eprintln!("rayscope: error: {e}");
+        std::process::exit(1);
+    }
+}
