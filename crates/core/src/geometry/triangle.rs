@@ -73,7 +73,8 @@ impl Triangle {
             return None;
         }
         let t = e2.dot(q) * inv_det;
-        (t >= ray.t_min && t <= t_max).then_some((t, Vec2::new(u, v)))
+        // A product overflowing to infinity is no hit (huge coordinates).
+        (t >= ray.t_min && t <= t_max && t.is_finite()).then_some((t, Vec2::new(u, v)))
     }
 
     /// Woop, Benthin & Wald, "Watertight Ray/Triangle Intersection" (JCGT 2013): no ray passes
@@ -122,7 +123,7 @@ impl Triangle {
         let t_scaled = u * az + v * bz + w * cz;
         let inv_det = 1.0 / det;
         let t = t_scaled * inv_det;
-        (t >= ray.t_min && t <= t_max).then(|| (t, Vec2::new(v * inv_det, w * inv_det)))
+        (t >= ray.t_min && t <= t_max && t.is_finite()).then(|| (t, Vec2::new(v * inv_det, w * inv_det)))
     }
 
     /// The point of the triangle closest to `p`, by Voronoi regions: Ericson, *Real-Time

@@ -1,0 +1,47 @@
+//! Property tests: on random soups, rays and points, every builder's BVH answers what brute
+//! force answers, with both triangle tests.
+
+use proptest::prelude::*;
+use rayscope_core::accel::bvh::{BuildParams, Builder, BvhAccel};
+use rayscope_core::accel::brute::BruteForce;
+use rayscope_core::geometry::WatertightTriangle;
+use rayscope_core::mesh::scenes;
+use rayscope_core::workload;
+use rayscope_tests::{Test, check_points, check_rays, scale_of};
+
+fn builder() -> impl Strategy<Value = Builder> {
+    prop_oneof![Just(Builder::BinnedSah), Just(Builder::SweepSah), Just(Builder::ObjectMedian), Just(Builder::SpatialMedian)]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+
+    #[test]
+    fn bvh_equals_brute_force(
+        n in 0usize..300,
+        size in 0.01f32..0.6,
+        seed in any::<u64>(),
+        builder in builder(),
+        bins in 2usize..40,
+        max_leaf in 1usize..12,
+        c_trav in 0.0f32..4.0,
+    ) {
+        let mesh = scenes::soup(n, size, seed);
+        let (tris, ids) = mesh.triangles();
+        let all = mesh.all_triangles();
+        let params = BuildParams { builder, bins, max_leaf_size: max_leaf, c_trav, ..BuildParams::default() };
+        let bvh = BvhAccel::build(&tris, &ids, &params);
+        prop_assert_eq!(bvh.validate(), Ok(()));
+        let brute = BruteForce::new(tris.clone(), ids.clone());
+        let bounds = mesh.vertex_bounds();
+        let rays = workload::random_rays(&bounds, 200, seed ^ 1);
+        prop_assert_eq!(check_rays(&brute, &bvh, &all, &rays, Test::Mt), Ok(()));
+        let points = workload::random_points(&bounds, 60, seed ^ 2);
+        prop_assert_eq!(check_points(&brute, &bvh, &all, &points, scale_of(&bounds)), Ok(()));
+
+        let wt: Vec<_> = tris.iter().copied().map(WatertightTriangle).collect();
+        let bvh_wt = BvhAccel::build(&wt, &ids, &params);
+        let brute_wt = BruteForce::new(wt, ids);
+        prop_assert_eq!(check_rays(&brute_wt, &bvh_wt, &all, &rays, Test::Watertight), Ok(()));
+    }
+}

@@ -1,0 +1,118 @@
+//! BVH-specific properties: deterministic parallel builds, refit, the depth guard, statistics,
+//! and the SAH ordering of the builders on the bundled bunny.
+
+use std::path::PathBuf;
+
+use glam::Vec3;
+use rayscope_core::accel::bvh::{BuildParams, Builder, BvhAccel};
+use rayscope_core::accel::brute::BruteForce;
+use rayscope_core::accel::{Accel, QueryStats};
+use rayscope_core::geometry::Triangle;
+use rayscope_core::mesh::{Mesh, scenes};
+use rayscope_core::workload;
+use rayscope_tests::{Test, check_rays};
+
+fn model(name: &str) -> Mesh {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/models").join(name);
+    Mesh::load(&path).unwrap()
+}
+
+#[test]
+fn parallel_build_equals_serial_build() {
+    let mesh = scenes::soup(60_000, 0.02, 21);
+    let (tris, ids) = mesh.triangles();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(4).build().unwrap();
+    for builder in Builder::ALL {
+        let serial = BvhAccel::build(&tris, &ids, &BuildParams { builder, parallel: false, ..Default::default() });
+        let parallel = pool.install(|| BvhAccel::build(&tris, &ids, &BuildParams { builder, parallel: true, ..Default::default() }));
+        assert_eq!(serial.bvh().nodes, parallel.bvh().nodes, "{}", builder.label());
+        assert_eq!(serial.bvh().prim_order, parallel.bvh().prim_order, "{}", builder.label());
+    }
+}
+
+#[test]
+fn refit_after_motion_matches_brute_force() {
+    let mesh = scenes::soup(2000, 0.05, 22);
+    let (tris, ids) = mesh.triangles();
+    let mut bvh = BvhAccel::build(&tris, &ids, &BuildParams::default());
+    // Move every vertex along a swirl; same topology.
+    let warp = |p: Vec3| Vec3::new(p.x + 0.3 * (4.0 * p.y).sin(), p.y * 1.5, p.z - 0.2 * (3.0 * p.x).cos());
+    let moved: Vec<Triangle> = tris.iter().map(|t| Triangle::new(warp(t.v0), warp(t.v1), warp(t.v2))).collect();
+    bvh.refit(&moved);
+    assert_eq!(bvh.validate(), Ok(()));
+    let moved_mesh = Mesh::from_triangles("moved", &moved);
+    let brute = BruteForce::new(moved.clone(), ids.clone());
+    let rays = workload::random_rays(&moved_mesh.vertex_bounds(), 3000, 23);
+    // ids are 0..n here, so the moved list doubles as the all-faces list.
+    assert_eq!(check_rays(&brute, &bvh, &moved, &rays, Test::Mt), Ok(()));
+}
+
+#[test]
+fn depth_guard_keeps_adversarial_trees_traversable() {
+    // Triangles at geometrically growing distances: the SAH peels them off one per level.
+    let tris: Vec<Triangle> = (0..400)
+        .map(|i| {
+            let x = 1.08f32.powi(i);
+            Triangle::new(Vec3::new(x, 0.0, 0.0), Vec3::new(x, 1.0, 0.0), Vec3::new(x, 0.0, 1.0))
+        })
+        .collect();
+    let ids: Vec<u32> = (0..tris.len() as u32).collect();
+    for builder in Builder::ALL {
+        let bvh = BvhAccel::build(&tris, &ids, &BuildParams { builder, max_leaf_size: 1, ..Default::default() });
+        assert_eq!(bvh.validate(), Ok(()), "{}", builder.label());
+        let rays: Vec<_> = (0..400).map(|i| rayscope_core::geometry::Ray::new(Vec3::new(-1.0, 0.1, 0.1 + i as f32 * 1e-3), Vec3::X)).collect();
+        let brute = BruteForce::new(tris.clone(), ids.clone());
+        assert_eq!(check_rays(&brute, &bvh, &tris, &rays, Test::Mt), Ok(()), "{}", builder.label());
+    }
+}
+
+#[test]
+fn statistics_are_consistent() {
+    let mesh = model("bunny.ply");
+    let (tris, ids) = mesh.triangles();
+    for builder in Builder::ALL {
+        let bvh = BvhAccel::build(&tris, &ids, &BuildParams::with_builder(builder));
+        let s = bvh.stats();
+        assert_eq!(s.nodes, 2 * s.leaves - 1);
+        assert_eq!(s.leaf_size_histogram.iter().sum::<usize>(), s.leaves);
+        let refs: usize = s.leaf_size_histogram.iter().enumerate().map(|(k, n)| k * n).sum();
+        assert_eq!(refs, tris.len());
+        assert!(s.depth >= (s.leaves as f64).log2().ceil() as usize);
+        assert!(s.leaf_size_histogram.len() <= 9);
+    }
+}
+
+#[test]
+fn binned_sah_is_within_two_percent_of_the_sweep_and_beats_the_medians_on_the_bunny() {
+    let mesh = model("bunny.ply");
+    let (tris, ids) = mesh.triangles();
+    let cost = |b| BvhAccel::build(&tris, &ids, &BuildParams::with_builder(b)).bvh().sah_cost();
+    let (binned, sweep, median, midpoint) =
+        (cost(Builder::BinnedSah), cost(Builder::SweepSah), cost(Builder::ObjectMedian), cost(Builder::SpatialMedian));
+    assert!(binned <= 1.02 * sweep, "binned {binned} vs sweep {sweep}");
+    assert!(binned < median && binned < midpoint, "binned {binned}, median {median}, midpoint {midpoint}");
+}
+
+#[test]
+fn counters_count_and_uncounted_queries_agree() {
+    let mesh = model("teapot.ply");
+    let (tris, ids) = mesh.triangles();
+    let bvh = BvhAccel::build(&tris, &ids, &BuildParams::default());
+    let rays = workload::primary_rays(&mesh.vertex_bounds(), 64, 64);
+    let plain = bvh.closest_hits(&rays);
+    let counted = bvh.closest_hits_counted(&rays);
+    let mut total = QueryStats::default();
+    for (p, (c, s)) in plain.iter().zip(&counted) {
+        assert_eq!(p, c);
+        if c.is_some() {
+            assert!(s.prims_tested >= 1 && s.nodes_visited >= 1 && s.boxes_tested >= 1);
+        }
+        total += *s;
+    }
+    assert!(total.boxes_tested >= total.nodes_visited);
+    // Brute force tests every primitive on every ray.
+    let brute = BruteForce::new(tris.clone(), ids);
+    let mut s = QueryStats::default();
+    brute.closest_hit_counted(&rays[0], &mut s);
+    assert_eq!(s.prims_tested as usize, tris.len());
+}
