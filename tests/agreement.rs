@@ -2,15 +2,20 @@
 //! force answers, with both triangle tests.
 
 use proptest::prelude::*;
-use rayscope_core::accel::bvh::{BuildParams, Builder, BvhAccel};
 use rayscope_core::accel::brute::BruteForce;
+use rayscope_core::accel::bvh::{BuildParams, Builder, BvhAccel};
 use rayscope_core::geometry::WatertightTriangle;
 use rayscope_core::mesh::scenes;
 use rayscope_core::workload;
 use rayscope_tests::{Test, check_points, check_rays, scale_of};
 
 fn builder() -> impl Strategy<Value = Builder> {
-    prop_oneof![Just(Builder::BinnedSah), Just(Builder::SweepSah), Just(Builder::ObjectMedian), Just(Builder::SpatialMedian)]
+    prop_oneof![
+        Just(Builder::BinnedSah),
+        Just(Builder::SweepSah),
+        Just(Builder::ObjectMedian),
+        Just(Builder::SpatialMedian)
+    ]
 }
 
 proptest! {

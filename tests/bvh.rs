@@ -4,8 +4,8 @@
 use std::path::PathBuf;
 
 use glam::Vec3;
-use rayscope_core::accel::bvh::{BuildParams, Builder, BvhAccel};
 use rayscope_core::accel::brute::BruteForce;
+use rayscope_core::accel::bvh::{BuildParams, Builder, BvhAccel};
 use rayscope_core::accel::{Accel, QueryStats};
 use rayscope_core::geometry::Triangle;
 use rayscope_core::mesh::{Mesh, scenes};
@@ -13,7 +13,9 @@ use rayscope_core::workload;
 use rayscope_tests::{Test, check_rays};
 
 fn model(name: &str) -> Mesh {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/models").join(name);
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../assets/models")
+        .join(name);
     Mesh::load(&path).unwrap()
 }
 
@@ -21,12 +23,43 @@ fn model(name: &str) -> Mesh {
 fn parallel_build_equals_serial_build() {
     let mesh = scenes::soup(60_000, 0.02, 21);
     let (tris, ids) = mesh.triangles();
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(4).build().unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(4)
+        .build()
+        .unwrap();
     for builder in Builder::ALL {
-        let serial = BvhAccel::build(&tris, &ids, &BuildParams { builder, parallel: false, ..Default::default() });
-        let parallel = pool.install(|| BvhAccel::build(&tris, &ids, &BuildParams { builder, parallel: true, ..Default::default() }));
-        assert_eq!(serial.bvh().nodes, parallel.bvh().nodes, "{}", builder.label());
-        assert_eq!(serial.bvh().prim_order, parallel.bvh().prim_order, "{}", builder.label());
+        let serial = BvhAccel::build(
+            &tris,
+            &ids,
+            &BuildParams {
+                builder,
+                parallel: false,
+                ..Default::default()
+            },
+        );
+        let parallel = pool.install(|| {
+            BvhAccel::build(
+                &tris,
+                &ids,
+                &BuildParams {
+                    builder,
+                    parallel: true,
+                    ..Default::default()
+                },
+            )
+        });
+        assert_eq!(
+            serial.bvh().nodes,
+            parallel.bvh().nodes,
+            "{}",
+            builder.label()
+        );
+        assert_eq!(
+            serial.bvh().prim_order,
+            parallel.bvh().prim_order,
+            "{}",
+            builder.label()
+        );
     }
 }
 
@@ -36,8 +69,17 @@ fn refit_after_motion_matches_brute_force() {
     let (tris, ids) = mesh.triangles();
     let mut bvh = BvhAccel::build(&tris, &ids, &BuildParams::default());
     // Move every vertex along a swirl; same topology.
-    let warp = |p: Vec3| Vec3::new(p.x + 0.3 * (4.0 * p.y).sin(), p.y * 1.5, p.z - 0.2 * (3.0 * p.x).cos());
-    let moved: Vec<Triangle> = tris.iter().map(|t| Triangle::new(warp(t.v0), warp(t.v1), warp(t.v2))).collect();
+    let warp = |p: Vec3| {
+        Vec3::new(
+            p.x + 0.3 * (4.0 * p.y).sin(),
+            p.y * 1.5,
+            p.z - 0.2 * (3.0 * p.x).cos(),
+        )
+    };
+    let moved: Vec<Triangle> = tris
+        .iter()
+        .map(|t| Triangle::new(warp(t.v0), warp(t.v1), warp(t.v2)))
+        .collect();
     bvh.refit(&moved);
     assert_eq!(bvh.validate(), Ok(()));
     let moved_mesh = Mesh::from_triangles("moved", &moved);
@@ -53,16 +95,40 @@ fn depth_guard_keeps_adversarial_trees_traversable() {
     let tris: Vec<Triangle> = (0..400)
         .map(|i| {
             let x = 1.08f32.powi(i);
-            Triangle::new(Vec3::new(x, 0.0, 0.0), Vec3::new(x, 1.0, 0.0), Vec3::new(x, 0.0, 1.0))
+            Triangle::new(
+                Vec3::new(x, 0.0, 0.0),
+                Vec3::new(x, 1.0, 0.0),
+                Vec3::new(x, 0.0, 1.0),
+            )
         })
         .collect();
     let ids: Vec<u32> = (0..tris.len() as u32).collect();
     for builder in Builder::ALL {
-        let bvh = BvhAccel::build(&tris, &ids, &BuildParams { builder, max_leaf_size: 1, ..Default::default() });
+        let bvh = BvhAccel::build(
+            &tris,
+            &ids,
+            &BuildParams {
+                builder,
+                max_leaf_size: 1,
+                ..Default::default()
+            },
+        );
         assert_eq!(bvh.validate(), Ok(()), "{}", builder.label());
-        let rays: Vec<_> = (0..400).map(|i| rayscope_core::geometry::Ray::new(Vec3::new(-1.0, 0.1, 0.1 + i as f32 * 1e-3), Vec3::X)).collect();
+        let rays: Vec<_> = (0..400)
+            .map(|i| {
+                rayscope_core::geometry::Ray::new(
+                    Vec3::new(-1.0, 0.1, 0.1 + i as f32 * 1e-3),
+                    Vec3::X,
+                )
+            })
+            .collect();
         let brute = BruteForce::new(tris.clone(), ids.clone());
-        assert_eq!(check_rays(&brute, &bvh, &tris, &rays, Test::Mt), Ok(()), "{}", builder.label());
+        assert_eq!(
+            check_rays(&brute, &bvh, &tris, &rays, Test::Mt),
+            Ok(()),
+            "{}",
+            builder.label()
+        );
     }
 }
 
@@ -75,7 +141,12 @@ fn statistics_are_consistent() {
         let s = bvh.stats();
         assert_eq!(s.nodes, 2 * s.leaves - 1);
         assert_eq!(s.leaf_size_histogram.iter().sum::<usize>(), s.leaves);
-        let refs: usize = s.leaf_size_histogram.iter().enumerate().map(|(k, n)| k * n).sum();
+        let refs: usize = s
+            .leaf_size_histogram
+            .iter()
+            .enumerate()
+            .map(|(k, n)| k * n)
+            .sum();
         assert_eq!(refs, tris.len());
         assert!(s.depth >= (s.leaves as f64).log2().ceil() as usize);
         assert!(s.leaf_size_histogram.len() <= 9);
@@ -86,11 +157,22 @@ fn statistics_are_consistent() {
 fn binned_sah_is_within_two_percent_of_the_sweep_and_beats_the_medians_on_the_bunny() {
     let mesh = model("bunny.ply");
     let (tris, ids) = mesh.triangles();
-    let cost = |b| BvhAccel::build(&tris, &ids, &BuildParams::with_builder(b)).bvh().sah_cost();
-    let (binned, sweep, median, midpoint) =
-        (cost(Builder::BinnedSah), cost(Builder::SweepSah), cost(Builder::ObjectMedian), cost(Builder::SpatialMedian));
+    let cost = |b| {
+        BvhAccel::build(&tris, &ids, &BuildParams::with_builder(b))
+            .bvh()
+            .sah_cost()
+    };
+    let (binned, sweep, median, midpoint) = (
+        cost(Builder::BinnedSah),
+        cost(Builder::SweepSah),
+        cost(Builder::ObjectMedian),
+        cost(Builder::SpatialMedian),
+    );
     assert!(binned <= 1.02 * sweep, "binned {binned} vs sweep {sweep}");
-    assert!(binned < median && binned < midpoint, "binned {binned}, median {median}, midpoint {midpoint}");
+    assert!(
+        binned < median && binned < midpoint,
+        "binned {binned}, median {median}, midpoint {midpoint}"
+    );
 }
 
 #[test]

@@ -34,7 +34,9 @@ fn close(a: f32, b: f32) -> bool {
 fn direct(tri: &Triangle, ray: &Ray, test: Test) -> Option<f32> {
     match test {
         Test::Mt => tri.intersect(ray, ray.t_max).map(|h| h.0),
-        Test::Watertight => tri.intersect_watertight(&WatertightRay::new(ray), ray, ray.t_max).map(|h| h.0),
+        Test::Watertight => tri
+            .intersect_watertight(&WatertightRay::new(ray), ray, ray.t_max)
+            .map(|h| h.0),
     }
 }
 
@@ -63,7 +65,13 @@ pub fn grazes(tri: &Triangle, ray: &Ray) -> bool {
 
 /// Compare closest hits and any hits of `candidate` with `reference` on every ray.
 /// `all` holds every face of the mesh by primitive index.
-pub fn check_rays(reference: &dyn Accel, candidate: &dyn Accel, all: &[Triangle], rays: &[Ray], test: Test) -> Result<(), String> {
+pub fn check_rays(
+    reference: &dyn Accel,
+    candidate: &dyn Accel,
+    all: &[Triangle],
+    rays: &[Ray],
+    test: Test,
+) -> Result<(), String> {
     let expected = reference.closest_hits(rays);
     let got = candidate.closest_hits(rays);
     let any = candidate.any_hits(rays);
@@ -76,27 +84,56 @@ pub fn check_rays(reference: &dyn Accel, candidate: &dyn Accel, all: &[Triangle]
             (Some(e), Some(g)) if !close(e.t, g.t) && e.t < g.t && graze(e.prim) => {}
             (Some(e), Some(g)) => {
                 if !close(e.t, g.t) {
-                    return Err(format!("{}: t {} (prim {}) but brute force {} (prim {})", ctx(), g.t, g.prim, e.t, e.prim));
+                    return Err(format!(
+                        "{}: t {} (prim {}) but brute force {} (prim {})",
+                        ctx(),
+                        g.t,
+                        g.prim,
+                        e.t,
+                        e.prim
+                    ));
                 }
                 if g.prim != e.prim {
                     let t = direct(&all[g.prim as usize], ray, test);
                     if !t.is_some_and(|t| close(t, e.t)) {
-                        return Err(format!("{}: prim {} at {:?} is not tied with brute force's {}", ctx(), g.prim, t, e.prim));
+                        return Err(format!(
+                            "{}: prim {} at {:?} is not tied with brute force's {}",
+                            ctx(),
+                            g.prim,
+                            t,
+                            e.prim
+                        ));
                     }
                 }
             }
-            (e, g) => return Err(format!("{}: hit masks differ: brute force {e:?}, candidate {g:?}", ctx())),
+            (e, g) => {
+                return Err(format!(
+                    "{}: hit masks differ: brute force {e:?}, candidate {g:?}",
+                    ctx()
+                ));
+            }
         }
         match (expected[i], any[i]) {
             (None, None) => {}
             (Some(_), Some(a)) => {
                 let t = direct(&all[a.prim as usize], ray, test);
                 if !t.is_some_and(|t| close(t, a.t)) || !(a.t >= ray.t_min && a.t <= ray.t_max) {
-                    return Err(format!("{}: any hit {a:?} is not a real hit (direct test {t:?})", ctx()));
+                    return Err(format!(
+                        "{}: any hit {a:?} is not a real hit (direct test {t:?})",
+                        ctx()
+                    ));
                 }
             }
-            (Some(_), None) if all.iter().all(|t| direct(t, ray, test).is_none() || grazes(t, ray)) => {}
-            (e, a) => return Err(format!("{}: any-hit mask differs: brute force {e:?}, any hit {a:?}", ctx())),
+            (Some(_), None)
+                if all
+                    .iter()
+                    .all(|t| direct(t, ray, test).is_none() || grazes(t, ray)) => {}
+            (e, a) => {
+                return Err(format!(
+                    "{}: any-hit mask differs: brute force {e:?}, any hit {a:?}",
+                    ctx()
+                ));
+            }
         }
     }
     Ok(())
@@ -104,7 +141,13 @@ pub fn check_rays(reference: &dyn Accel, candidate: &dyn Accel, all: &[Triangle]
 
 /// Compare closest points: same distance within tolerance (plus a hair of absolute slack for
 /// points on the surface), and the reported point really lies on the reported primitive.
-pub fn check_points(reference: &dyn Accel, candidate: &dyn Accel, all: &[Triangle], points: &[Vec3], scale: f32) -> Result<(), String> {
+pub fn check_points(
+    reference: &dyn Accel,
+    candidate: &dyn Accel,
+    all: &[Triangle],
+    points: &[Vec3],
+    scale: f32,
+) -> Result<(), String> {
     let expected = reference.closest_points(points);
     let got = candidate.closest_points(points);
     let slack = 1e-6 * scale;
@@ -114,11 +157,21 @@ pub fn check_points(reference: &dyn Accel, candidate: &dyn Accel, all: &[Triangl
             (None, None) => {}
             (Some(e), Some(g)) => {
                 if (e.distance - g.distance).abs() > T_TOLERANCE * e.distance + slack {
-                    return Err(format!("{}: distance {} but brute force {}", ctx(), g.distance, e.distance));
+                    return Err(format!(
+                        "{}: distance {} but brute force {}",
+                        ctx(),
+                        g.distance,
+                        e.distance
+                    ));
                 }
                 let on = all[g.prim as usize].closest_point(q);
                 if on.distance(g.point) > T_TOLERANCE * g.distance + slack {
-                    return Err(format!("{}: point {:?} not on prim {}", ctx(), g.point, g.prim));
+                    return Err(format!(
+                        "{}: point {:?} not on prim {}",
+                        ctx(),
+                        g.point,
+                        g.prim
+                    ));
                 }
             }
             _ => return Err(format!("{}: brute force {e:?}, candidate {g:?}", ctx())),
@@ -133,14 +186,24 @@ pub fn check_points(reference: &dyn Accel, candidate: &dyn Accel, all: &[Triangl
 pub fn troublesome_rays(mesh: &Mesh) -> Vec<Ray> {
     let bounds = mesh.vertex_bounds();
     if bounds.is_empty() {
-        return vec![Ray::new(Vec3::ZERO, Vec3::X), Ray::new(Vec3::ZERO, Vec3::new(-0.0, 1.0, -0.0))];
+        return vec![
+            Ray::new(Vec3::ZERO, Vec3::X),
+            Ray::new(Vec3::ZERO, Vec3::new(-0.0, 1.0, -0.0)),
+        ];
     }
     let tris = mesh.all_triangles();
     let step = (tris.len() / 40).max(1);
     let mut origins = vec![bounds.centroid(), bounds.min, bounds.max];
     for t in tris.iter().step_by(step) {
         let b = t.bounds();
-        origins.extend([t.centroid(), b.centroid(), b.min, b.max, t.v0, 0.5 * (t.v1 + t.v2)]);
+        origins.extend([
+            t.centroid(),
+            b.centroid(),
+            b.min,
+            b.max,
+            t.v0,
+            0.5 * (t.v1 + t.v2),
+        ]);
     }
     let mut rays = Vec::new();
     let outside = 2.0 * bounds.extent().max_element().max(1e-30);

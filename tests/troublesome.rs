@@ -2,8 +2,8 @@
 //! huge meshes, one triangle, none, clusters; rays along axes with signed zeros and rays that
 //! start inside boxes, on faces and at vertices.
 
-use rayscope_core::accel::bvh::{BuildParams, Builder, BvhAccel};
 use rayscope_core::accel::brute::BruteForce;
+use rayscope_core::accel::bvh::{BuildParams, Builder, BvhAccel};
 use rayscope_core::mesh::{Mesh, scenes};
 use rayscope_core::workload;
 use rayscope_tests::{Test, check_points, check_rays, scale_of, troublesome_rays};
@@ -37,13 +37,25 @@ fn every_builder_survives_every_troublesome_scene() {
         let points = workload::random_points(&bounds, 100, 10);
         for builder in Builder::ALL {
             for max_leaf_size in [1, 8] {
-                let params = BuildParams { builder, max_leaf_size, ..BuildParams::default() };
+                let params = BuildParams {
+                    builder,
+                    max_leaf_size,
+                    ..BuildParams::default()
+                };
                 let bvh = BvhAccel::build(&tris, &ids, &params);
                 let what = format!("{} {} max_leaf={max_leaf_size}", mesh.name, builder.label());
                 assert_eq!(bvh.validate(), Ok(()), "{what}");
-                assert_eq!(check_rays(&brute, &bvh, &all, &rays, Test::Mt), Ok(()), "{what}");
+                assert_eq!(
+                    check_rays(&brute, &bvh, &all, &rays, Test::Mt),
+                    Ok(()),
+                    "{what}"
+                );
                 if !bounds.is_empty() {
-                    assert_eq!(check_points(&brute, &bvh, &all, &points, scale_of(&bounds)), Ok(()), "{what}");
+                    assert_eq!(
+                        check_points(&brute, &bvh, &all, &points, scale_of(&bounds)),
+                        Ok(()),
+                        "{what}"
+                    );
                 }
             }
         }
@@ -52,12 +64,20 @@ fn every_builder_survives_every_troublesome_scene() {
 
 #[test]
 fn coincident_centroids_and_boxes_still_give_bounded_leaves() {
-    for mesh in [scenes::all_centroids_equal(1000, 7), scenes::all_boxes_equal(1000, 8)] {
+    for mesh in [
+        scenes::all_centroids_equal(1000, 7),
+        scenes::all_boxes_equal(1000, 8),
+    ] {
         let (tris, ids) = mesh.triangles();
         for builder in Builder::ALL {
             let bvh = BvhAccel::build(&tris, &ids, &BuildParams::with_builder(builder));
             let s = bvh.bvh().stats(tris.len(), 36);
-            assert!(s.leaf_size_histogram.len() <= 9, "{} {}: leaves over max size", mesh.name, builder.label());
+            assert!(
+                s.leaf_size_histogram.len() <= 9,
+                "{} {}: leaves over max size",
+                mesh.name,
+                builder.label()
+            );
             assert_eq!(s.primitive_references, tris.len());
         }
     }
@@ -65,7 +85,8 @@ fn coincident_centroids_and_boxes_still_give_bounded_leaves() {
 
 #[test]
 fn empty_and_single_triangle_structures() {
-    let empty = BvhAccel::<rayscope_core::geometry::Triangle>::build(&[], &[], &BuildParams::default());
+    let empty =
+        BvhAccel::<rayscope_core::geometry::Triangle>::build(&[], &[], &BuildParams::default());
     assert!(empty.bvh().nodes.is_empty());
     let ray = rayscope_core::geometry::Ray::new(glam::Vec3::ZERO, glam::Vec3::X);
     use rayscope_core::accel::Accel;
@@ -76,6 +97,9 @@ fn empty_and_single_triangle_structures() {
     let (tris, ids) = one.triangles();
     let bvh = BvhAccel::build(&tris, &ids, &BuildParams::default());
     assert_eq!(bvh.bvh().nodes.len(), 1);
-    let down = rayscope_core::geometry::Ray::new(glam::Vec3::new(0.2, 0.2, 1.0), glam::Vec3::new(-0.0, 0.0, -1.0));
+    let down = rayscope_core::geometry::Ray::new(
+        glam::Vec3::new(0.2, 0.2, 1.0),
+        glam::Vec3::new(-0.0, 0.0, -1.0),
+    );
     assert_eq!(bvh.closest_hit(&down).map(|h| h.prim), Some(0));
 }

@@ -1,6 +1,6 @@
 //! What a structure needs to know about the things it holds.
 //!
-//! Builders only see boxes and centroids; traversal calls [`Primitive::intersect`] at leaves and
+//! Builders only see boxes; traversal calls [`Primitive::intersect`] at leaves and
 //! [`Primitive::closest_point`] for point queries. Triangles are the fast path; spheres show the
 //! abstraction is real.
 
@@ -18,10 +18,6 @@ pub trait Primitive: Copy + Send + Sync + 'static {
     fn prepare(ray: &Ray) -> Self::RayData;
     /// Bounding box.
     fn bounds(&self) -> Aabb;
-    /// Representative point for splitting (defaults to the box centre).
-    fn centroid(&self) -> Vec3 {
-        self.bounds().centroid()
-    }
     /// Nearest hit `(t, uv)` with `t ∈ [ray.t_min, t_max]`.
     fn intersect(&self, data: &Self::RayData, ray: &Ray, t_max: f32) -> Option<(f32, Vec2)>;
     /// Point of the primitive closest to `p`.
@@ -35,9 +31,6 @@ impl Primitive for Triangle {
     #[inline]
     fn bounds(&self) -> Aabb {
         Triangle::bounds(self)
-    }
-    fn centroid(&self) -> Vec3 {
-        Triangle::centroid(self)
     }
     #[inline(always)]
     fn intersect(&self, _: &(), ray: &Ray, t_max: f32) -> Option<(f32, Vec2)> {
@@ -57,9 +50,6 @@ impl Primitive for WatertightTriangle {
     fn bounds(&self) -> Aabb {
         self.0.bounds()
     }
-    fn centroid(&self) -> Vec3 {
-        self.0.centroid()
-    }
     #[inline(always)]
     fn intersect(&self, data: &WatertightRay, ray: &Ray, t_max: f32) -> Option<(f32, Vec2)> {
         self.0.intersect_watertight(data, ray, t_max)
@@ -74,9 +64,6 @@ impl Primitive for Sphere {
     fn prepare(_: &Ray) {}
     fn bounds(&self) -> Aabb {
         Sphere::bounds(self)
-    }
-    fn centroid(&self) -> Vec3 {
-        self.center
     }
     fn intersect(&self, _: &(), ray: &Ray, t_max: f32) -> Option<(f32, Vec2)> {
         Sphere::intersect(self, ray, t_max)

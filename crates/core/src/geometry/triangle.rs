@@ -52,7 +52,7 @@ impl Triangle {
 
     /// Möller & Trumbore, "Fast, Minimum Storage Ray/Triangle Intersection" (JGT 1997).
     /// Two-sided; returns `(t, (u, v))` for `t ∈ [ray.t_min, t_max]`.
-    #[inline]
+    #[inline(always)]
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<(f32, Vec2)> {
         let e1 = self.v1 - self.v0;
         let e2 = self.v2 - self.v0;
@@ -123,7 +123,8 @@ impl Triangle {
         let t_scaled = u * az + v * bz + w * cz;
         let inv_det = 1.0 / det;
         let t = t_scaled * inv_det;
-        (t >= ray.t_min && t <= t_max && t.is_finite()).then(|| (t, Vec2::new(v * inv_det, w * inv_det)))
+        (t >= ray.t_min && t <= t_max && t.is_finite())
+            .then(|| (t, Vec2::new(v * inv_det, w * inv_det)))
     }
 
     /// The point of the triangle closest to `p`, by Voronoi regions: Ericson, *Real-Time

@@ -159,15 +159,16 @@ pub fn cornell_box() -> Mesh {
     Mesh::from_triangles("cornell-box", &t)
 }
 
-/// `n` triangles whose vertex means are all exactly the origin (`v2 = -(v0 + v1)`), in random
-/// orientations: no centroid split can separate them.
+/// `n` different triangles whose bounding-box centres (what builders split by) are all exactly
+/// the origin: corners `a`, `-a` and `a ⊙ s` with `|s| < 1` per component. No centre split
+/// can separate them.
 pub fn all_centroids_equal(n: usize, seed: u64) -> Mesh {
     let mut r = rng(seed);
     let tris: Vec<Triangle> = (0..n)
         .map(|_| {
-            let a = unit_vec(&mut r) - 0.5;
-            let b = unit_vec(&mut r) - 0.5;
-            Triangle::new(a, b, -(a + b))
+            let a = unit_vec(&mut r) + 0.1;
+            let s = 1.8 * (unit_vec(&mut r) - 0.5);
+            Triangle::new(a, -a, a * s)
         })
         .collect();
     Mesh::from_triangles(format!("centroids-equal-{n}"), &tris)
@@ -250,7 +251,11 @@ mod tests {
     #[test]
     fn troublesome_scenes_are_what_they_claim() {
         let m = all_centroids_equal(50, 1);
-        assert!(m.all_triangles().iter().all(|t| t.centroid() == Vec3::ZERO));
+        assert!(
+            m.all_triangles()
+                .iter()
+                .all(|t| t.bounds().centroid() == Vec3::ZERO)
+        );
         assert_eq!(m.kept.len(), 50);
         let m = all_boxes_equal(50, 1);
         let b = m.all_triangles()[0].bounds();

@@ -35,7 +35,7 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
         let (build_ms, accel) = time_build(&mesh, &name, args, &pool)?;
         let inputs = pool.install(|| generate(&mesh, accel.as_ref(), args));
         if let Some(dir) = &args.write_workloads {
-            return write_workloads(dir, &inputs);
+            return write_workloads(dir, &mesh, &inputs);
         }
         let workloads = pool.install(|| measure(accel.as_ref(), &inputs, args));
         let s = accel.stats();
@@ -133,8 +133,16 @@ fn generate(mesh: &Mesh, accel: &dyn Accel, args: &BenchArgs) -> Inputs {
     }
 }
 
-fn write_workloads(dir: &std::path::Path, inputs: &Inputs) -> Result<(), String> {
+/// Write the rays and points, plus `triangles.f32` (every face as loaded, 9 × f32, so that the
+/// position of a face in the file is its primitive index) for tools that cannot read the mesh.
+fn write_workloads(dir: &std::path::Path, mesh: &Mesh, inputs: &Inputs) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let corners: Vec<glam::Vec3> = mesh
+        .all_triangles()
+        .iter()
+        .flat_map(|t| [t.v0, t.v1, t.v2])
+        .collect();
+    workload::write_points(&dir.join("triangles.f32"), &corners)?;
     for (name, rays) in [
         ("primary", &inputs.primary),
         ("diffuse", &inputs.diffuse),

@@ -1,4 +1,4 @@
-use glam::Vec3;
+use rayon::prelude::*;
 
 use super::{BuildParams, Bvh, build};
 use crate::Primitive;
@@ -19,11 +19,14 @@ impl<P: Primitive> BvhAccel<P> {
     /// Build over `prims`, reported with the ids `ids` (same length).
     pub fn build(prims: &[P], ids: &[u32], params: &BuildParams) -> Self {
         assert_eq!(prims.len(), ids.len(), "one id per primitive");
-        let boxes: Vec<Aabb> = prims.iter().map(P::bounds).collect();
-        let centroids: Vec<Vec3> = prims.iter().map(P::centroid).collect();
-        let bvh = build::build(&boxes, &centroids, params);
-        let prims = bvh.prim_order.iter().map(|&i| prims[i as usize]).collect();
-        let ids = bvh.prim_order.iter().map(|&i| ids[i as usize]).collect();
+        let start = std::time::Instant::now();
+        let boxes: Vec<Aabb> = prims.par_iter().with_min_len(4096).map(P::bounds).collect();
+        let bvh = build::build(&boxes, params);
+        let order = bvh.prim_order.par_iter().with_min_len(4096);
+        let (prims, ids) = order.map(|&i| (prims[i as usize], ids[i as usize])).unzip();
+        let mut bvh = bvh;
+        // The whole build, boxes to reordered primitives, is what statistics report.
+        bvh.build_time = start.elapsed();
         Self { bvh, prims, ids }
     }
 

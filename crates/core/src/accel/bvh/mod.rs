@@ -3,7 +3,7 @@
 //!
 //! Layout (`node.rs`), builders (`build/`), traversal (`traverse.rs`) and the maintenance tools
 //! (`refit.rs`, `stats.rs`, `validate.rs`) live apart. Builders see only primitive boxes and
-//! centroids and return a [`Bvh`] (topology plus primitive order); [`BvhAccel`] pairs it with the
+//! return a [`Bvh`] (topology plus primitive order); [`BvhAccel`] pairs it with the
 //! primitives, reordered once into leaf order.
 
 mod accel;
@@ -33,6 +33,6 @@ pub struct Bvh {
     pub prim_order: Vec<u32>,
     /// The parameters it was built with (the SAH cost constants are reused by its statistics).
     pub params: BuildParams,
-    /// Time the build took.
+    /// Time the build took (for a [`BvhAccel`]: from primitive boxes to reordered primitives).
     pub build_time: Duration,
 }

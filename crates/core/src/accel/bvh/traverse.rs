@@ -5,12 +5,55 @@
 //! skipped. Ordering by entry distance rather than by split axis stays correct when the two
 //! child boxes overlap.
 
-use glam::{Vec2, Vec3};
+use glam::{BVec3A, Vec2, Vec3, Vec3A};
 
-use super::{BvhAccel, MAX_DEPTH};
+use super::{BvhAccel, BvhNode, MAX_DEPTH};
 use crate::Primitive;
 use crate::accel::{AccelStats, Counter, Hit, PointHit, Traversal};
-use crate::geometry::Ray;
+use crate::geometry::{Ray, SLAB_EXIT_WIDEN};
+
+/// Per-ray constants of the SIMD slab test: the same arithmetic as
+/// [`crate::geometry::Aabb::slab`], three axes at once. Lanes that come out NaN (an origin in a
+/// face with a zero direction component) are dropped by `max`/`min`, which return their second
+/// operand for NaN, exactly as the scalar test keeps its bound.
+struct SlabRay {
+    origin: Vec3A,
+    inv: Vec3A,
+    inv_far: Vec3A,
+    negative: BVec3A,
+}
+
+impl SlabRay {
+    fn new(ray: &Ray) -> Self {
+        let inv = Vec3A::from(ray.inv_direction);
+        let negative = BVec3A::new(
+            inv.x.is_sign_negative(),
+            inv.y.is_sign_negative(),
+            inv.z.is_sign_negative(),
+        );
+        Self {
+            origin: ray.origin.into(),
+            inv,
+            inv_far: inv * SLAB_EXIT_WIDEN,
+            negative,
+        }
+    }
+
+    /// Entry and exit distance of the ray in the node's box, clipped to `[t_min, t_max]`;
+    /// the box is missed when entry > exit.
+    #[inline(always)]
+    fn test(&self, node: &BvhNode, t_min: f32, t_max: f32) -> (f32, f32) {
+        let lo = Vec3A::from(node.min);
+        let hi = Vec3A::from(node.max);
+        let near = Vec3A::select(self.negative, hi, lo);
+        let far = Vec3A::select(self.negative, lo, hi);
+        let t_near = (near - self.origin) * self.inv;
+        let t_far = (far - self.origin) * self.inv_far;
+        let enter = t_near.max(Vec3A::splat(t_min)).max_element();
+        let exit = t_far.min(Vec3A::splat(t_max)).min_element();
+        (enter, exit)
+    }
+}
 
 impl<P: Primitive> BvhAccel<P> {
     /// Shared loop of closest and any hit; `ANY` returns on the first hit.
@@ -21,12 +64,13 @@ impl<P: Primitive> BvhAccel<P> {
             return None;
         }
         let data = P::prepare(ray);
-        let (o, inv, t_min) = (ray.origin, ray.inv_direction, ray.t_min);
+        let slab = SlabRay::new(ray);
+        let t_min = ray.t_min;
         let mut best_t = ray.t_max;
         let mut best: Option<(usize, Vec2)> = None;
 
         c.boxes(1);
-        let (t0, t1) = nodes[0].bounds().slab_interval(o, inv, t_min, best_t);
+        let (t0, t1) = slab.test(&nodes[0], t_min, best_t);
         if t0 > t1 {
             return None;
         }
@@ -54,8 +98,8 @@ impl<P: Primitive> BvhAccel<P> {
             } else {
                 let (left, right) = (current + 1, node.index as usize);
                 c.boxes(2);
-                let (l0, l1) = nodes[left].bounds().slab_interval(o, inv, t_min, best_t);
-                let (r0, r1) = nodes[right].bounds().slab_interval(o, inv, t_min, best_t);
+                let (l0, l1) = slab.test(&nodes[left], t_min, best_t);
+                let (r0, r1) = slab.test(&nodes[right], t_min, best_t);
                 match (l0 <= l1, r0 <= r1) {
                     (true, true) => {
                         let (near, far, far_t) = if l0 <= r0 {

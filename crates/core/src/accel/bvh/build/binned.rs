@@ -1,79 +1,143 @@
 //! Binned SAH: Wald, "On fast Construction of SAH-based Bounding Volume Hierarchies"
 //! (IEEE Symposium on Interactive Ray Tracing 2007).
 //!
-//! Centroids are projected into `B` equal buckets per axis; the SAH is evaluated only at the
-//! `B - 1` bucket boundaries, in two linear sweeps.
+//! Centres are projected into `B` equal buckets per axis; the SAH is evaluated only at bucket
+//! boundaries, in two linear sweeps over box areas. Empty buckets are skipped (a cut beside an
+//! empty bucket gives the same partition as the next one), which keeps the many small nodes
+//! near the leaves cheap. The children's boxes and centre bounds are gathered by the
+//! partition pass itself.
 
-use super::{Input, partition};
-use crate::geometry::Aabb;
+use glam::Vec3A;
+
+use super::primref::{Bounds, NodeBounds, PrimRef};
+use super::{BuildParams, MAX_BINS, Split};
 
 #[derive(Clone, Copy)]
 struct Bucket {
     count: u32,
-    bounds: Aabb,
+    bounds: Bounds,
+}
+
+const EMPTY: Bucket = Bucket {
+    count: 0,
+    bounds: Bounds::EMPTY,
+};
+
+/// Bucket storage reused across the nodes one thread builds, so a node clears only the
+/// `3 × bins` buckets it uses.
+pub(super) struct Scratch {
+    buckets: Vec<Bucket>,
+}
+
+impl Scratch {
+    pub fn new() -> Self {
+        Self {
+            buckets: vec![EMPTY; 3 * MAX_BINS],
+        }
+    }
 }
 
 /// Choose the cheapest bucket boundary over all axes and partition `refs` at it.
-/// `None` when all centroids coincide (no axis has extent).
-pub(super) fn split(input: &Input, refs: &mut [u32], centroid_bounds: &Aabb) -> Option<usize> {
-    let bins = input.params.bins;
-    let extent = centroid_bounds.extent();
-    let lo = centroid_bounds.min;
-    // Scale so that the largest centroid lands in the last bucket, not one past it.
-    let scale = extent.map(|e| {
-        if e > 0.0 {
-            bins as f32 * (1.0 - 1e-6) / e
-        } else {
-            0.0
-        }
-    });
-    let bucket_of = |r: u32, axis: usize| {
-        let k = ((input.centroids[r as usize][axis] - lo[axis]) * scale[axis]) as usize;
-        k.min(bins - 1)
-    };
+/// `None` when all centres coincide (no axis has extent).
+pub(super) fn split(
+    params: &BuildParams,
+    refs: &mut [PrimRef],
+    node: &NodeBounds,
+    scratch: &mut Scratch,
+) -> Option<Split> {
+    let bins = params.bins;
+    let extent = node.centers.extent();
+    let lo = node.centers.lo;
+    // Scale so that the largest centre lands in the last bucket, not one past it.
+    let scale = Vec3A::select(
+        extent.cmpgt(Vec3A::ZERO),
+        (bins as f32 * (1.0 - 1e-6)) / extent,
+        Vec3A::ZERO,
+    );
+    let last = Vec3A::splat((bins - 1) as f32);
+    let bucket_of = |c: Vec3A| bucket_index((c - lo) * scale, last);
 
     // Fill the buckets of the three axes in one pass over the references.
-    let empty = Bucket {
-        count: 0,
-        bounds: Aabb::EMPTY,
-    };
-    let mut buckets = [vec![empty; bins], vec![empty; bins], vec![empty; bins]];
-    for &r in refs.iter() {
-        let b = input.boxes[r as usize];
-        for (axis, axis_buckets) in buckets.iter_mut().enumerate() {
-            let bucket = &mut axis_buckets[bucket_of(r, axis)];
-            bucket.count += 1;
-            bucket.bounds = bucket.bounds.union(b);
+    let buckets = &mut scratch.buckets[..3 * bins];
+    buckets.fill(EMPTY);
+    for r in refs.iter() {
+        let k = bucket_of(r.center2());
+        for axis in 0..3 {
+            let b = &mut buckets[axis * bins + k[axis]];
+            b.count += 1;
+            b.bounds.grow_box(r);
         }
     }
 
-    // Compute costs for splitting after each bucket, sweeping from both ends.
+    // Compute costs for splitting before each non-empty bucket, sweeping from both ends.
     let mut best: Option<(f32, usize, usize)> = None; // (cost without constants, axis, boundary)
-    for (axis, axis_buckets) in buckets.iter().enumerate() {
+    for axis in 0..3 {
         if extent[axis] <= 0.0 {
             continue;
         }
-        let mut cost_below = vec![0.0f32; bins];
-        let (mut count_below, mut bound_below) = (0u32, Aabb::EMPTY);
-        for (i, bucket) in axis_buckets[..bins - 1].iter().enumerate() {
-            count_below += bucket.count;
-            bound_below = bound_below.union(bucket.bounds);
-            cost_below[i] = count_below as f32 * bound_below.surface_area();
+        let axis_buckets = &buckets[axis * bins..(axis + 1) * bins];
+        let mut used = [0u8; MAX_BINS];
+        let mut m = 0;
+        for (i, b) in axis_buckets.iter().enumerate() {
+            if b.count > 0 {
+                used[m] = i as u8;
+                m += 1;
+            }
         }
-        let (mut count_above, mut bound_above) = (0u32, Aabb::EMPTY);
-        for i in (1..bins).rev() {
-            count_above += axis_buckets[i].count;
-            bound_above = bound_above.union(axis_buckets[i].bounds);
-            let cost = cost_below[i - 1] + count_above as f32 * bound_above.surface_area();
-            // Find bucket to split at that minimizes the SAH metric (first minimum wins).
-            if count_above > 0
-                && count_above < refs.len() as u32
-                && best.is_none_or(|(c, ..)| cost < c)
-            {
-                best = Some((cost, axis, i));
+        let mut cost_below = [0.0f32; MAX_BINS];
+        let (mut count_below, mut bound_below) = (0u32, Bounds::EMPTY);
+        for j in 0..m.saturating_sub(1) {
+            let b = &axis_buckets[used[j] as usize];
+            count_below += b.count;
+            bound_below = bound_below.union(b.bounds);
+            cost_below[j] = count_below as f32 * bound_below.area();
+        }
+        let (mut count_above, mut bound_above) = (0u32, Bounds::EMPTY);
+        for j in (1..m).rev() {
+            let b = &axis_buckets[used[j] as usize];
+            count_above += b.count;
+            bound_above = bound_above.union(b.bounds);
+            let cost = cost_below[j - 1] + count_above as f32 * bound_above.area();
+            // Find the bucket to split at that minimizes the SAH metric (first minimum wins).
+            if best.is_none_or(|(c, ..)| cost < c) {
+                best = Some((cost, axis, used[j] as usize));
             }
         }
     }
     let (_, axis, boundary) = best?;
-    Some(partition(refs, |r| bucket_of(r, axis) < boundary))
+
+    // Partition, measuring both sides as the references go by. `floor(x) < b` iff `x < b` for
+    // integer b, so comparing the unclamped scaled offset puts each reference in its bucket's
+    // side without recomputing the bucket.
+    let (mut left, mut right) = (NodeBounds::EMPTY, NodeBounds::EMPTY);
+    let (axis_lo, axis_scale, plane) = (lo[axis], scale[axis], boundary as f32);
+    let mut mid = 0;
+    for i in 0..refs.len() {
+        let r = refs[i];
+        let c = r.center2();
+        if (c[axis] - axis_lo) * axis_scale < plane {
+            left.add(&r, c);
+            refs.swap(i, mid);
+            mid += 1;
+        } else {
+            right.add(&r, c);
+        }
+    }
+    Some(Split { mid, left, right })
+}
+
+/// Bucket indices of a scaled centre offset: clamped in SIMD, then truncated per lane.
+#[inline(always)]
+fn bucket_index(scaled: Vec3A, last: Vec3A) -> [usize; 3] {
+    let k = scaled.clamp(Vec3A::ZERO, last);
+    // SAFETY: every lane is finite and in [0, MAX_BINS) after the clamp (NaN cannot occur:
+    // centres are finite and `scale` is finite), so the unchecked conversion is exact; the
+    // checked `as` cast would add a NaN and range test per lane in the hottest loop.
+    unsafe {
+        [
+            k.x.to_int_unchecked::<u32>() as usize,
+            k.y.to_int_unchecked::<u32>() as usize,
+            k.z.to_int_unchecked::<u32>() as usize,
+        ]
+    }
 }

@@ -1,31 +1,26 @@
 //! The two median splits, for teaching and as the fallback of the others.
 
-use super::{Input, by_centroid, partition};
-use crate::geometry::Aabb;
+use super::primref::{NodeBounds, PrimRef};
+use super::{Split, by_center, partition};
 
-/// Equal counts: the lower half by centroid along the longest centroid axis goes left. Always
+/// Equal counts: the lower half by centre along the longest centre axis goes left. Always
 /// separates (`mid = n / 2`), so it is also the fallback when another strategy fails.
-pub(super) fn object_median(input: &Input, refs: &mut [u32], centroid_bounds: &Aabb) -> usize {
-    let axis = centroid_bounds.largest_axis();
+pub(super) fn object_median(refs: &mut [PrimRef], bounds: &NodeBounds) -> Split {
+    let axis = bounds.centers.largest_axis();
     let mid = refs.len() / 2;
-    refs.select_nth_unstable_by(mid, by_centroid(input, axis));
-    mid
+    refs.select_nth_unstable_by(mid, by_center(axis));
+    Split::measured(refs, mid)
 }
 
-/// The midpoint of the centroid extent along its longest axis. `None` when every centroid is
-/// the same point; may put everything on one side when the extent is a few ulps wide, which the
+/// The midpoint of the centre extent along its longest axis. `None` when every centre is the
+/// same point; may put everything on one side when the extent is a few ulps wide, which the
 /// work loop treats as a failed split.
-pub(super) fn spatial_median(
-    input: &Input,
-    refs: &mut [u32],
-    centroid_bounds: &Aabb,
-) -> Option<usize> {
-    let axis = centroid_bounds.largest_axis();
-    if centroid_bounds.extent()[axis] <= 0.0 {
+pub(super) fn spatial_median(refs: &mut [PrimRef], bounds: &NodeBounds) -> Option<Split> {
+    let axis = bounds.centers.largest_axis();
+    if bounds.centers.extent()[axis] <= 0.0 {
         return None;
     }
-    let plane = centroid_bounds.centroid()[axis];
-    Some(partition(refs, |r| {
-        input.centroids[r as usize][axis] < plane
-    }))
+    let plane = 0.5 * (bounds.centers.lo[axis] + bounds.centers.hi[axis]);
+    let mid = partition(refs, |r| r.center2()[axis] < plane);
+    Some(Split::measured(refs, mid))
 }

@@ -1,20 +1,23 @@
 //! Top-down BVH construction: one work loop ([`build`]) and one split strategy per builder.
 //!
-//! The loop owns everything the strategies share: node bounds, the leaf-or-split decision by the
-//! surface area heuristic, the fallbacks for splits that fail, the depth guard, parallelism and
-//! flattening. A strategy only reorders a node's primitive references and says where to cut.
+//! The loop owns everything the strategies share: the leaf-or-split decision by the surface
+//! area heuristic, the fallbacks for splits that fail, the depth guard, parallelism and the
+//! final node layout. A strategy only reorders a node's [`PrimRef`]s and says where to cut.
+//! Builders see primitive boxes only and split by box centres.
 
 mod binned;
 mod median;
+mod primref;
 mod sweep;
 
 use std::time::Instant;
 
-use glam::Vec3;
+use rayon::prelude::*;
 use serde::Serialize;
 
 use super::{Bvh, BvhNode, MAX_DEPTH};
 use crate::geometry::Aabb;
+use primref::{NodeBounds, PrimRef};
 
 /// The BVH builders.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize)]
@@ -22,11 +25,11 @@ pub enum Builder {
     /// Binned SAH over [`BuildParams::bins`] buckets per axis (Wald 2007).
     #[default]
     BinnedSah,
-    /// SAH evaluated at every primitive boundary of sorted centroids (MacDonald & Booth 1990).
+    /// SAH evaluated at every primitive boundary of sorted centres (MacDonald & Booth 1990).
     SweepSah,
-    /// Equal counts: split at the median centroid of the longest axis.
+    /// Equal counts: split at the median centre of the longest axis.
     ObjectMedian,
-    /// Split at the midpoint of the centroid extent of the longest axis.
+    /// Split at the midpoint of the centre extent of the longest axis.
     SpatialMedian,
 }
 
@@ -55,12 +58,15 @@ impl Builder {
     }
 }
 
+/// Most buckets per axis the binned builder takes.
+pub const MAX_BINS: usize = 64;
+
 /// Build settings shared by every builder.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct BuildParams {
     /// Which split strategy.
     pub builder: Builder,
-    /// Buckets per axis for [`Builder::BinnedSah`] (2..=256).
+    /// Buckets per axis for [`Builder::BinnedSah`] (2..=[`MAX_BINS`]).
     pub bins: usize,
     /// SAH cost of visiting an interior node.
     pub c_trav: f32,
@@ -105,157 +111,210 @@ const _: () = assert!(SAH_DEPTH_LIMIT + 31 < MAX_DEPTH);
 /// Nodes with more references than this build their two subtrees with `rayon::join`.
 const PARALLEL_THRESHOLD: usize = 4096;
 
-/// What a strategy sees: the inputs of the whole build.
-pub(super) struct Input<'a> {
-    pub boxes: &'a [Aabb],
-    pub centroids: &'a [Vec3],
-    pub params: &'a BuildParams,
+/// A strategy's answer: primitives `..mid` go left, and the bounds of both sides.
+pub(super) struct Split {
+    mid: usize,
+    left: NodeBounds,
+    right: NodeBounds,
 }
 
-/// A node of the build tree, before flattening.
-enum BuildNode {
-    Leaf {
-        bounds: Aabb,
-        first: usize,
-        count: usize,
-    },
-    Interior {
-        bounds: Aabb,
-        children: Box<[BuildNode; 2]>,
-    },
+impl Split {
+    /// A cut at `mid` whose bounds are measured from the references.
+    fn measured(refs: &[PrimRef], mid: usize) -> Self {
+        Self {
+            mid,
+            left: NodeBounds::of(&refs[..mid]),
+            right: NodeBounds::of(&refs[mid..]),
+        }
+    }
 }
 
-/// Build a BVH over primitives given by their boxes and centroids (same length, all finite).
-pub fn build(boxes: &[Aabb], centroids: &[Vec3], params: &BuildParams) -> Bvh {
-    assert_eq!(boxes.len(), centroids.len());
+/// Build a BVH over primitives given by their boxes (all finite).
+pub fn build(boxes: &[Aabb], params: &BuildParams) -> Bvh {
     assert!(boxes.len() < (1 << 31), "at most 2^31 - 1 primitives");
-    assert!((2..=256).contains(&params.bins), "bins must be in 2..=256");
+    assert!(
+        (2..=MAX_BINS).contains(&params.bins),
+        "bins must be in 2..={MAX_BINS}"
+    );
     let start = Instant::now();
-    let input = Input {
-        boxes,
-        centroids,
-        params,
+    let to_ref = |(i, b): (usize, &Aabb)| PrimRef::new(b, i as u32);
+    let mut refs: Vec<PrimRef> = if params.parallel {
+        boxes
+            .par_iter()
+            .enumerate()
+            .with_min_len(4096)
+            .map(to_ref)
+            .collect()
+    } else {
+        boxes.iter().enumerate().map(to_ref).collect()
     };
-    let mut refs: Vec<u32> = (0..boxes.len() as u32).collect();
     let mut nodes = Vec::new();
     if !refs.is_empty() {
-        let bounds = bounds_of(&input, &refs);
-        let root = build_node(&input, &mut refs, 0, bounds, 0);
-        nodes.reserve(2 * boxes.len());
-        flatten(&root, &mut nodes);
+        // A subtree over n primitives takes at most 2n - 1 nodes: each subtree is given exactly
+        // that many slots, so parallel subtrees write disjoint ranges; the gaps are squeezed
+        // out afterwards without changing the depth-first order.
+        let mut slots = vec![BvhNode::default(); 2 * refs.len() - 1];
+        let bounds = if params.parallel {
+            refs.par_chunks(4096)
+                .map(NodeBounds::of)
+                .reduce(|| NodeBounds::EMPTY, NodeBounds::union)
+        } else {
+            NodeBounds::of(&refs)
+        };
+        let job = Job {
+            params,
+            first: 0,
+            node: 0,
+            depth: 0,
+        };
+        build_node(
+            &job,
+            &mut refs,
+            &mut slots,
+            bounds,
+            &mut binned::Scratch::new(),
+        );
+        nodes = compact(slots);
     }
+    let prim_order = refs.iter().map(PrimRef::id).collect();
     Bvh {
         nodes,
-        prim_order: refs,
+        prim_order,
         params: *params,
         build_time: start.elapsed(),
     }
 }
 
-fn build_node(
-    input: &Input,
-    refs: &mut [u32],
+/// Where a subtree goes: its first primitive slot, its root's node index, its depth.
+#[derive(Clone, Copy)]
+struct Job<'a> {
+    params: &'a BuildParams,
     first: usize,
-    bounds: Aabb,
+    node: usize,
     depth: usize,
-) -> BuildNode {
+}
+
+fn build_node(
+    job: &Job,
+    refs: &mut [PrimRef],
+    slots: &mut [BvhNode],
+    bounds: NodeBounds,
+    scratch: &mut binned::Scratch,
+) {
     let n = refs.len();
-    let params = input.params;
-    let leaf = BuildNode::Leaf {
-        bounds,
-        first,
-        count: n,
-    };
-    if n <= 1 {
-        return leaf;
+    let params = job.params;
+    let leaf = BvhNode::leaf(bounds.boxes.to_aabb(), job.first as u32, n as u32);
+    if n == 1 {
+        slots[0] = leaf;
+        return;
     }
-    let centroid_bounds = Aabb::from_points(refs.iter().map(|&r| input.centroids[r as usize]));
 
     // Ask the strategy where to cut, unless the depth guard says object median.
-    let proposed = if depth >= SAH_DEPTH_LIMIT {
+    let proposed = if job.depth >= SAH_DEPTH_LIMIT {
         None
     } else {
         match params.builder {
-            Builder::BinnedSah => binned::split(input, refs, &centroid_bounds),
-            Builder::SweepSah => sweep::split(input, refs),
-            Builder::ObjectMedian => Some(median::object_median(input, refs, &centroid_bounds)),
-            Builder::SpatialMedian => median::spatial_median(input, refs, &centroid_bounds),
+            Builder::BinnedSah => binned::split(params, refs, &bounds, scratch),
+            Builder::SweepSah => sweep::split(refs),
+            Builder::ObjectMedian => Some(median::object_median(refs, &bounds)),
+            Builder::SpatialMedian => median::spatial_median(refs, &bounds),
         }
     };
-    // Fallback: a strategy that cannot separate the references (all centroids equal, a midpoint
+    // Fallback: a strategy that cannot separate the references (all centres equal, a midpoint
     // with everything on one side) makes a leaf if the node is small enough, else equal counts.
-    let mid = match proposed {
-        Some(mid) if mid > 0 && mid < n => mid,
-        _ if n <= params.max_leaf_size => return leaf,
-        _ => median::object_median(input, refs, &centroid_bounds),
+    let split = match proposed {
+        Some(s) if s.mid > 0 && s.mid < n => s,
+        _ if n <= params.max_leaf_size => {
+            slots[0] = leaf;
+            return;
+        }
+        _ => median::object_median(refs, &bounds),
     };
 
     // Compare the split's SAH cost with the leaf's.
-    let (left_refs, right_refs) = refs.split_at_mut(mid);
-    let left_bounds = bounds_of(input, left_refs);
-    let right_bounds = bounds_of(input, right_refs);
+    let mid = split.mid;
     let leaf_cost = params.c_isect * n as f32;
-    let area = bounds.surface_area();
+    let area = bounds.boxes.area();
     let split_cost = if area > 0.0 {
         params.c_trav
             + params.c_isect
-                * (left_bounds.surface_area() * mid as f32
-                    + right_bounds.surface_area() * (n - mid) as f32)
+                * (split.left.boxes.area() * mid as f32
+                    + split.right.boxes.area() * (n - mid) as f32)
                 / area
     } else {
         params.c_trav + leaf_cost // points only: splitting never pays
     };
     if n <= params.max_leaf_size && split_cost >= leaf_cost {
-        return leaf;
+        slots[0] = leaf;
+        return;
     }
 
-    let recurse = |r: &mut [u32], f, b| build_node(input, r, f, b, depth + 1);
-    let (left, right) = if params.parallel && n > PARALLEL_THRESHOLD {
+    let right_node = job.node + 2 * mid;
+    slots[0] = BvhNode::interior(bounds.boxes.to_aabb(), right_node as u32);
+    let (left_refs, right_refs) = refs.split_at_mut(mid);
+    let (left_slots, right_slots) = slots[1..].split_at_mut(2 * mid - 1);
+    let left_job = Job {
+        first: job.first,
+        node: job.node + 1,
+        depth: job.depth + 1,
+        ..*job
+    };
+    let right_job = Job {
+        first: job.first + mid,
+        node: right_node,
+        depth: job.depth + 1,
+        ..*job
+    };
+    if params.parallel && n > PARALLEL_THRESHOLD {
         rayon::join(
-            || recurse(left_refs, first, left_bounds),
-            || recurse(right_refs, first + mid, right_bounds),
-        )
+            || build_node(&left_job, left_refs, left_slots, split.left, scratch),
+            || {
+                build_node(
+                    &right_job,
+                    right_refs,
+                    right_slots,
+                    split.right,
+                    &mut binned::Scratch::new(),
+                )
+            },
+        );
     } else {
-        (
-            recurse(left_refs, first, left_bounds),
-            recurse(right_refs, first + mid, right_bounds),
-        )
-    };
-    BuildNode::Interior {
-        bounds,
-        children: Box::new([left, right]),
+        build_node(&left_job, left_refs, left_slots, split.left, scratch);
+        build_node(&right_job, right_refs, right_slots, split.right, scratch);
     }
 }
 
-/// Write `node` and its subtree in depth-first order; returns its index.
-fn flatten(node: &BuildNode, out: &mut Vec<BvhNode>) -> u32 {
-    let index = out.len();
-    out.push(BvhNode::default());
-    out[index] = match node {
-        BuildNode::Leaf {
-            bounds,
-            first,
-            count,
-        } => BvhNode::leaf(*bounds, *first as u32, *count as u32),
-        BuildNode::Interior { bounds, children } => {
-            flatten(&children[0], out);
-            let second = flatten(&children[1], out);
-            BvhNode::interior(*bounds, second)
-        }
-    };
-    index as u32
-}
-
-fn bounds_of(input: &Input, refs: &[u32]) -> Aabb {
-    refs.iter()
-        .fold(Aabb::EMPTY, |b, &r| b.union(input.boxes[r as usize]))
+/// Drop the unused slots (all-zero nodes: no real node is an interior with second child 0)
+/// and renumber second children. Used slots are already in depth-first order.
+fn compact(slots: Vec<BvhNode>) -> Vec<BvhNode> {
+    let used = |n: &BvhNode| n.count > 0 || n.index > 0;
+    let mut new_index = vec![0u32; slots.len()];
+    let mut next = 0u32;
+    for (i, n) in slots.iter().enumerate() {
+        new_index[i] = next;
+        next += used(n) as u32;
+    }
+    slots
+        .iter()
+        .filter(|n| used(n))
+        .map(|&n| {
+            if n.is_leaf() {
+                n
+            } else {
+                BvhNode {
+                    index: new_index[n.index as usize],
+                    ..n
+                }
+            }
+        })
+        .collect()
 }
 
 /// Reorder `refs` so those satisfying `pred` come first; returns how many do. Deterministic.
-fn partition(refs: &mut [u32], mut pred: impl FnMut(u32) -> bool) -> usize {
+fn partition(refs: &mut [PrimRef], mut pred: impl FnMut(&PrimRef) -> bool) -> usize {
     let mut first_false = 0;
     for i in 0..refs.len() {
-        if pred(refs[i]) {
+        if pred(&refs[i]) {
             refs.swap(i, first_false);
             first_false += 1;
         }
@@ -263,15 +322,12 @@ fn partition(refs: &mut [u32], mut pred: impl FnMut(u32) -> bool) -> usize {
     first_false
 }
 
-/// Total order on references by centroid along `axis`, ties broken by index, so that sorts and
+/// Total order on references by centre along `axis`, ties broken by id, so that sorts and
 /// selections give the same tree on every run and thread count.
-fn by_centroid<'a>(
-    input: &'a Input<'a>,
-    axis: usize,
-) -> impl Fn(&u32, &u32) -> std::cmp::Ordering + 'a {
-    move |&a, &b| {
-        input.centroids[a as usize][axis]
-            .total_cmp(&input.centroids[b as usize][axis])
-            .then(a.cmp(&b))
+fn by_center(axis: usize) -> impl Fn(&PrimRef, &PrimRef) -> std::cmp::Ordering {
+    move |a, b| {
+        a.center2()[axis]
+            .total_cmp(&b.center2()[axis])
+            .then(a.id().cmp(&b.id()))
     }
 }

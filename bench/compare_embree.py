@@ -1,0 +1,179 @@
+#!/usr/bin/env python3
+"""Compare rayscope with Embree 4 on the same rays, in one run.
+
+Usage (from the repository root; the script makes its own virtual environment in .venv):
+    cargo build --release && python3 bench/compare_embree.py MESH [--threads 1,2] [--runs 5]
+
+Embree is driven through the PyPI package `embreex` (Embree 4.4, build quality HIGH), whose
+`run` loops over rays in Cython calling rtcIntersect1 on one thread. For several threads the
+script forks worker processes over a shared copy of the rays, each with its own scene (its
+build is not timed). rayscope's figures come from `rayscope bench --json` on the very rays
+written by `rayscope bench --write-workloads`; agreement is checked on `rayscope trace` output.
+"""
+import argparse
+import json
+import multiprocessing as mp
+import os
+import subprocess
+import sys
+import tempfile
+import time
+import venv
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+VENV = ROOT / ".venv"
+
+
+def ensure_env():
+    """Re-run inside .venv with numpy and embreex installed."""
+    if Path(sys.prefix).resolve() == VENV.resolve():
+        return
+    py = VENV / "bin" / "python"
+    if not py.exists():
+        venv.create(VENV, with_pip=True)
+        subprocess.run([str(py), "-m", "pip", "install", "-q", "numpy", "embreex==4.4.0.post1"], check=True)
+    os.execv(str(py), [str(py), *sys.argv])
+
+
+ensure_env()
+import numpy as np  # noqa: E402
+from embreex import rtcore_scene as rtcs  # noqa: E402
+from embreex.mesh_construction import TriangleMesh  # noqa: E402
+
+RAYS = {}  # workload -> (origins, directions), set before forking so workers share it
+TRIS = None
+
+
+def make_scene(tris):
+    scene = rtcs.EmbreeScene()
+    TriangleMesh(scene, tris)
+    start = time.perf_counter()
+    scene.run(np.zeros((1, 3), np.float32), np.ones((1, 3), np.float32))  # commits the scene
+    return scene, time.perf_counter() - start
+
+
+def trace(scene, o, d):
+    return scene.run(o, d, output=1)
+
+
+def worker(args):
+    name, lo, hi = args
+    global WORKER_SCENE
+    if "WORKER_SCENE" not in globals():
+        WORKER_SCENE, _ = make_scene(TRIS)
+    o, d = RAYS[name]
+    start = time.perf_counter()
+    trace(WORKER_SCENE, o[lo:hi], d[lo:hi])
+    return time.perf_counter() - start
+
+
+def median(xs):
+    return sorted(xs)[len(xs) // 2]
+
+
+def embree_seconds(scene, pool, threads, name, runs):
+    o, d = RAYS[name]
+    n = len(o)
+    if threads == 1:
+        run = lambda: trace(scene, o, d)
+    else:
+        chunks = [(name, k * n // threads, (k + 1) * n // threads) for k in range(threads)]
+        pool.map(worker, chunks)  # warms every worker's scene
+        run = lambda: pool.map(worker, chunks)
+    run()
+    samples = []
+    for _ in range(runs):
+        start = time.perf_counter()
+        run()
+        samples.append(time.perf_counter() - start)
+    return median(samples)
+
+
+def graze(tris, o, d, prim):
+    """f64 Möller–Trumbore barycentrics: True near an edge or in the plane (ambiguous in f32)."""
+    v0, v1, v2 = (tris[prim, k].astype(np.float64) for k in range(3))
+    e1, e2 = v1 - v0, v2 - v0
+    p = np.cross(d, e2)
+    det = e1 @ p
+    if abs(det) < 1e-12 * np.linalg.norm(e1) * np.linalg.norm(e2):
+        return True
+    s = o - v0
+    u = (s @ p) / det
+    v = (d @ np.cross(s, e1)) / det
+    return abs(min(u, v, 1 - u - v)) < 1e-4
+
+
+def agreement(tris, o, d, ours, theirs):
+    """Counts of (agreeing, ties or edge grazes, real disagreements)."""
+    t_ours = ours[:, 0]
+    p_ours = ours[:, 1].view(np.uint32)
+    t_emb = np.where(theirs["geomID"] == -1, np.inf, theirs["tfar"])
+    p_emb = np.where(theirs["geomID"] == -1, 0xFFFFFFFF, theirs["primID"].astype(np.int64)).astype(np.uint32)
+    hit_o, hit_e = np.isfinite(t_ours), np.isfinite(t_emb)
+    same = (hit_o == hit_e) & (~hit_o | ((p_ours == p_emb) & (np.abs(t_ours - t_emb) <= 1e-5 * np.abs(t_emb) + 1e-30)))
+    tie = (~same) & hit_o & hit_e & (np.abs(t_ours - t_emb) <= 1e-5 * np.abs(t_emb))
+    rest = np.nonzero(~same & ~tie)[0]
+    excused = 0
+    for i in rest:
+        prims = [p for p in (p_ours[i], p_emb[i]) if p != 0xFFFFFFFF]
+        if any(graze(tris, o[i].astype(np.float64), d[i].astype(np.float64), p) for p in prims):
+            excused += 1
+    return int(same.sum()), int(tie.sum()) + excused, len(rest) - excused
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("mesh")
+    ap.add_argument("--rayscope", default=str(ROOT / "target/release/rayscope"))
+    ap.add_argument("--threads", default=f"1,{os.cpu_count()}")
+    ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--json", action="store_true", help="print the results as JSON too")
+    args = ap.parse_args()
+    threads = sorted({int(t) for t in args.threads.split(",")})
+    exe = args.rayscope
+    if not Path(exe).exists():
+        sys.exit(f"{exe} not found: run `cargo build --release` first")
+
+    global TRIS
+    work = Path(tempfile.mkdtemp(prefix="rayscope-embree-"))
+    subprocess.run([exe, "bench", args.mesh, "--write-workloads", str(work)], check=True)
+    TRIS = np.fromfile(work / "triangles.f32", np.float32).reshape(-1, 3, 3)
+    names = ["primary", "diffuse", "random"]
+    for name in names:
+        r = np.fromfile(work / f"{name}.rays", np.float32).reshape(-1, 6)
+        RAYS[name] = (np.ascontiguousarray(r[:, :3]), np.ascontiguousarray(r[:, 3:]))
+
+    builds = [make_scene(TRIS) for _ in range(args.runs + 1)]
+    embree_build_ms = median([b[1] for b in builds[1:]]) * 1e3
+    scene = builds[-1][0]
+    pool = mp.get_context("fork").Pool(max(threads)) if max(threads) > 1 else None
+
+    print(f"{Path(args.mesh).name}: {len(TRIS)} triangles; Embree 4 (embreex) vs rayscope bvh-sah, median of {args.runs} runs")
+    results = {"mesh": Path(args.mesh).name, "triangles": len(TRIS), "embree_build_ms": embree_build_ms, "rows": []}
+    for name in names:
+        o, d = RAYS[name]
+        hits = work / f"{name}.hits"
+        subprocess.run([exe, "trace", args.mesh, "--rays", str(work / f"{name}.rays"), "--out", str(hits)], check=True)
+        ours = np.fromfile(hits, np.float32).reshape(-1, 4)
+        same, ties, wrong = agreement(TRIS, o, d, ours, trace(scene, o, d))
+        print(f"  {name}: {len(o)} rays, agree {same}, ties/edge grazes {ties}, disagree {wrong}")
+        results["rows"].append({"workload": name, "rays": len(o), "agree": same, "ties_or_grazes": ties, "disagree": wrong})
+
+    print(f"  {'threads':>7} {'workload':<8} {'Embree Mrays/s':>15} {'rayscope Mrays/s':>17} {'ratio':>7}   build ms (Embree / rayscope / ratio)")
+    for t in threads:
+        bench = json.loads(subprocess.run([exe, "bench", args.mesh, "--json", "--threads", str(t), "--runs", str(args.runs),
+                                           "--workload", "all"], check=True, capture_output=True, text=True).stdout)
+        for name in names:
+            emb = len(RAYS[name][0]) / embree_seconds(scene, pool, t, name, args.runs) / 1e6
+            ours = bench["workloads"][name]["mrays_per_s"]
+            print(f"  {t:>7} {name:<8} {emb:>15.2f} {ours:>17.2f} {ours / emb:>7.2f}   "
+                  f"{embree_build_ms:.2f} / {bench['build_ms']:.2f} / {embree_build_ms / bench['build_ms']:.2f}")
+            results["rows"].append({"threads": t, "workload": name, "embree_mrays_per_s": emb, "rayscope_mrays_per_s": ours,
+                                    "ratio": ours / emb, "rayscope_build_ms": bench["build_ms"]})
+    if args.json:
+        print(json.dumps(results, indent=2))
+
+
+if __name__ == "__main__":
+    main()
