@@ -117,7 +117,7 @@ pub fn check_rays(
             (None, None) => {}
             (Some(_), Some(a)) => {
                 let t = direct(&all[a.prim as usize], ray, test);
-                if !t.is_some_and(|t| close(t, a.t)) || !(a.t >= ray.t_min && a.t <= ray.t_max) {
+                if !(t.is_some_and(|t| close(t, a.t)) && a.t >= ray.t_min && a.t <= ray.t_max) {
                     return Err(format!(
                         "{}: any hit {a:?} is not a real hit (direct test {t:?})",
                         ctx()

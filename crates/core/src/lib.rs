@@ -6,6 +6,8 @@
 //! - [`workload`]: the standard rays and points of `workload.md`, and their file formats.
 //! - [`select`]: build any structure by its `--accel` name.
 
+#![warn(missing_docs)]
+
 pub mod accel;
 pub mod geometry;
 pub mod mesh;

@@ -166,7 +166,7 @@ pub fn random_points(bounds: &Aabb, n: usize, seed: u64) -> Vec<Vec3> {
 fn read_f32_records(path: &Path, floats: usize, what: &str) -> Result<Vec<f32>, String> {
     let bytes = std::fs::read(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
     let record = 4 * floats;
-    if bytes.len() % record != 0 {
+    if !bytes.len().is_multiple_of(record) {
         return Err(format!(
             "{}: {} bytes is not a whole number of {record}-byte {what} records",
             path.display(),

@@ -99,7 +99,7 @@ fn add_primitive(
     let mut tris = Vec::with_capacity(indices.len() / 3);
     match prim.mode() {
         Mode::Triangles => {
-            if indices.len() % 3 != 0 {
+            if !indices.len().is_multiple_of(3) {
                 return Err(err(format!(
                     "{} indices is not a multiple of 3",
                     indices.len()

@@ -24,7 +24,7 @@ pub(super) fn load(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
     let mut faces = Vec::new();
     for model in models {
         let m = &model.mesh;
-        if m.positions.len() % 3 != 0 {
+        if !m.positions.len().is_multiple_of(3) {
             return Err(MeshError::new(
                 path,
                 format!("object '{}': truncated vertex list", model.name),
