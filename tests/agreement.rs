@@ -41,6 +41,8 @@ proptest! {
         let bounds = mesh.vertex_bounds();
         let rays = workload::random_rays(&bounds, 200, seed ^ 1);
         prop_assert_eq!(check_rays(&brute, &bvh, &all, &rays, Test::Mt), Ok(()));
+        let wide = bvh.clone().with_wide_layout();
+        prop_assert_eq!(check_rays(&brute, &wide, &all, &rays, Test::Mt), Ok(()));
         let points = workload::random_points(&bounds, 60, seed ^ 2);
         prop_assert_eq!(check_points(&brute, &bvh, &all, &points, scale_of(&bounds)), Ok(()));
 

@@ -198,3 +198,29 @@ fn counters_count_and_uncounted_queries_agree() {
     brute.closest_hit_counted(&rays[0], &mut s);
     assert_eq!(s.prims_tested as usize, tris.len());
 }
+
+#[test]
+fn wide_layout_holds_every_leaf_once_and_visits_fewer_nodes() {
+    let mesh = model("bunny.ply");
+    let (tris, ids) = mesh.triangles();
+    let bvh = BvhAccel::build(&tris, &ids, &BuildParams::default());
+    let leaves = bvh.stats().leaves;
+    let wide = bvh.clone().with_wide_layout();
+    let layout = wide.wide().unwrap();
+    let leaf_slots: usize = layout
+        .nodes
+        .iter()
+        .map(|n| n.count.iter().filter(|&&c| c > 0).count())
+        .sum();
+    assert_eq!(leaf_slots, leaves);
+    assert!(layout.nodes.len() < bvh.stats().nodes / 2);
+    let rays = workload::primary_rays(&mesh.vertex_bounds(), 64, 64);
+    let nodes = |a: &dyn Accel| {
+        a.closest_hits_counted(&rays)
+            .iter()
+            .map(|(_, s)| s.nodes_visited as u64)
+            .sum::<u64>()
+    };
+    assert!(nodes(&wide) < nodes(&bvh));
+    assert_eq!(wide.stats().layout, "bvh4");
+}

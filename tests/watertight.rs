@@ -32,8 +32,12 @@ fn rays_from_inside_a_closed_sphere_all_hit() {
             rays.push(Ray::new(o, 0.5 * (a + b) - o));
         }
     }
-    for name in select::ACCEL_NAMES.iter().chain(&["brute"]) {
-        let accel = select::build(&mesh, name, &options).unwrap();
+    for (name, wide) in select::ACCEL_NAMES
+        .iter()
+        .chain(&["brute"])
+        .flat_map(|n| [(n, false), (n, true)])
+    {
+        let accel = select::build(&mesh, name, &BuildOptions { wide, ..options }).unwrap();
         let misses: Vec<usize> = accel
             .closest_hits(&rays)
             .iter()

@@ -25,6 +25,8 @@ pub struct BuildOptions {
     pub bvh: BuildParams,
     /// Triangle test.
     pub triangle_test: TriangleTest,
+    /// Traverse BVHs on the four-wide layout ([`crate::accel::bvh::Bvh4`]).
+    pub wide: bool,
 }
 
 /// Build the structure called `name` (one of [`ACCEL_NAMES`] or `brute`) over the mesh's usable
@@ -48,8 +50,18 @@ pub fn build(mesh: &Mesh, name: &str, options: &BuildOptions) -> Result<Box<dyn 
         ..options.bvh
     };
     Ok(match options.triangle_test {
-        TriangleTest::MollerTrumbore => Box::new(BvhAccel::build(&tris, &ids, &params)),
-        TriangleTest::Watertight => Box::new(BvhAccel::build(&watertight(&tris), &ids, &params)),
+        TriangleTest::MollerTrumbore => finish(BvhAccel::build(&tris, &ids, &params), options),
+        TriangleTest::Watertight => {
+            finish(BvhAccel::build(&watertight(&tris), &ids, &params), options)
+        }
+    })
+}
+
+fn finish<P: crate::Primitive>(bvh: BvhAccel<P>, options: &BuildOptions) -> Box<dyn Accel> {
+    Box::new(if options.wide {
+        bvh.with_wide_layout()
+    } else {
+        bvh
     })
 }
 

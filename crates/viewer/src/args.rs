@@ -47,6 +47,9 @@ pub struct AccelArgs {
     /// Use the watertight triangle test (Woop et al. 2013) instead of Möller–Trumbore.
     #[arg(long)]
     pub watertight: bool,
+    /// Memory layout BVH rays traverse: the binary tree, or its four-wide collapse.
+    #[arg(long, value_enum, default_value = "bvh2")]
+    pub layout: Layout,
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
@@ -79,7 +82,11 @@ impl AccelArgs {
         } else {
             TriangleTest::MollerTrumbore
         };
-        Ok(BuildOptions { bvh, triangle_test })
+        Ok(BuildOptions {
+            bvh,
+            triangle_test,
+            wide: self.layout == Layout::Bvh4,
+        })
     }
 
     /// The rayon pool of `--threads` (the global pool's size when not given).
@@ -93,6 +100,15 @@ impl AccelArgs {
             .build()
             .map_err(|e| e.to_string())
     }
+}
+
+/// BVH traversal layouts.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Layout {
+    /// 32-byte binary nodes, depth-first.
+    Bvh2,
+    /// 128-byte four-wide nodes (SoA boxes), one SIMD test per node.
+    Bvh4,
 }
 
 #[derive(Args, Debug)]

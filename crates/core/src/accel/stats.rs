@@ -6,6 +6,8 @@ use serde::Serialize;
 pub struct AccelStats {
     /// Short name (`bvh-sah`, …).
     pub accel: String,
+    /// Memory layout queries traverse (`bvh2`, `bvh4`, or the structure's own).
+    pub layout: String,
     /// Primitives held.
     pub primitives: usize,
     /// All nodes (or cells), leaves included.

@@ -43,6 +43,7 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
             "mesh": mesh.name,
             "triangles": mesh.faces.len(),
             "accel": name,
+            "layout": s.layout,
             "threads": pool.current_num_threads(),
             "device": "cpu",
             "build_ms": build_ms,

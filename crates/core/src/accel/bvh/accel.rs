@@ -1,6 +1,6 @@
 use rayon::prelude::*;
 
-use super::{BuildParams, Bvh, build};
+use super::{BuildParams, Bvh, Bvh4, build};
 use crate::Primitive;
 use crate::geometry::Aabb;
 
@@ -13,6 +13,8 @@ pub struct BvhAccel<P> {
     pub(super) bvh: Bvh,
     pub(super) prims: Vec<P>,
     pub(super) ids: Vec<u32>,
+    /// When set, ray queries traverse this four-wide collapse of `bvh` instead.
+    pub(super) wide: Option<Bvh4>,
 }
 
 impl<P: Primitive> BvhAccel<P> {
@@ -27,7 +29,24 @@ impl<P: Primitive> BvhAccel<P> {
         let mut bvh = bvh;
         // The whole build, boxes to reordered primitives, is what statistics report.
         bvh.build_time = start.elapsed();
-        Self { bvh, prims, ids }
+        Self {
+            bvh,
+            prims,
+            ids,
+            wide: None,
+        }
+    }
+
+    /// Traverse rays on the four-wide layout ([`Bvh4`]) collapsed from the tree: same answers,
+    /// fewer memory fetches per ray. Counters then count wide nodes and four boxes per node.
+    pub fn with_wide_layout(mut self) -> Self {
+        self.wide = Some(Bvh4::collapse(&self.bvh));
+        self
+    }
+
+    /// The four-wide layout, when [`Self::with_wide_layout`] made one.
+    pub fn wide(&self) -> Option<&Bvh4> {
+        self.wide.as_ref()
     }
 
     /// The hierarchy.

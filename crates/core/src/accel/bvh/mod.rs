@@ -12,11 +12,14 @@ mod node;
 mod refit;
 mod stats;
 mod traverse;
+mod traverse_wide;
 mod validate;
+pub mod wide;
 
 pub use accel::BvhAccel;
 pub use build::{BuildParams, Builder};
 pub use node::BvhNode;
+pub use wide::{Bvh4, Bvh4Node};
 
 use std::time::Duration;
 

@@ -11,6 +11,7 @@ impl Bvh {
             memory_bytes: self.nodes.len() * size_of::<BvhNode>() + prim_count * (prim_size + 4),
             build_ms: self.build_time.as_secs_f64() * 1e3,
             sah_cost: Some(self.sah_cost()),
+            layout: "bvh2".into(),
             ..Default::default()
         };
         let mut stack = vec![(0usize, 0usize)];

@@ -150,11 +150,17 @@ impl<P: Primitive> Traversal for BvhAccel<P> {
     }
 
     fn closest_hit_with<C: Counter>(&self, ray: &Ray, c: &mut C) -> Option<Hit> {
-        self.trace::<C, false>(ray, c)
+        match &self.wide {
+            Some(wide) => self.trace_wide::<C, false>(wide, ray, c),
+            None => self.trace::<C, false>(ray, c),
+        }
     }
 
     fn any_hit_with<C: Counter>(&self, ray: &Ray, c: &mut C) -> Option<Hit> {
-        self.trace::<C, true>(ray, c)
+        match &self.wide {
+            Some(wide) => self.trace_wide::<C, true>(wide, ray, c),
+            None => self.trace::<C, true>(ray, c),
+        }
     }
 
     /// Nearest-first descent by squared distance to the child boxes, pruned by the best
@@ -226,6 +232,11 @@ impl<P: Primitive> Traversal for BvhAccel<P> {
     }
 
     fn structure_stats(&self) -> AccelStats {
-        self.bvh.stats(self.prims.len(), size_of::<P>())
+        let mut s = self.bvh.stats(self.prims.len(), size_of::<P>());
+        if let Some(wide) = &self.wide {
+            s.layout = "bvh4".into();
+            s.memory_bytes += wide.nodes.len() * size_of::<super::Bvh4Node>();
+        }
+        s
     }
 }
