@@ -68,6 +68,26 @@ def worker(args):
     return time.perf_counter() - start
 
 
+def embree_build_ms(tris_path, threads, runs):
+    """Median scene commit time with Embree limited to `threads` cores: a fresh interpreter
+    pinned to that many CPUs, so that TBB sizes its pool from the affinity mask."""
+    code = (
+        "import os, sys, time, numpy as np\n"
+        f"os.sched_setaffinity(0, set(sorted(os.sched_getaffinity(0))[:{threads}]))\n"
+        "from embreex import rtcore_scene as rtcs\n"
+        "from embreex.mesh_construction import TriangleMesh\n"
+        f"tris = np.fromfile({str(tris_path)!r}, np.float32).reshape(-1, 3, 3)\n"
+        "o, d = np.zeros((1, 3), np.float32), np.ones((1, 3), np.float32)\n"
+        "ms = []\n"
+        f"for _ in range({runs + 1}):\n"
+        "    s = rtcs.EmbreeScene(); TriangleMesh(s, tris)\n"
+        "    t = time.perf_counter(); s.run(o, d); ms.append((time.perf_counter() - t) * 1e3)\n"
+        "print(sorted(ms[1:])[len(ms[1:]) // 2])\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout
+    return float(out.strip())
+
+
 def median(xs):
     return sorted(xs)[len(xs) // 2]
 
@@ -105,14 +125,21 @@ def graze(tris, o, d, prim):
 
 
 def agreement(tris, o, d, ours, theirs):
-    """Counts of (agreeing, ties or edge grazes, real disagreements)."""
+    """Counts of (agreeing, ties or edge grazes, real disagreements).
+
+    Distances agree within 1e-5 relative plus 1e-6 of the mesh's diagonal: two f32 triangle
+    tests differ by a few ulps of the coordinates, which is a large fraction of a tiny t (rays
+    starting next to a triangle)."""
+    np.seterr(invalid="ignore")  # inf - inf for rays both miss
+    diag = float(np.linalg.norm(tris.reshape(-1, 3).max(0) - tris.reshape(-1, 3).min(0)))
+    tol = lambda t: 1e-5 * np.abs(t) + 1e-6 * diag
     t_ours = ours[:, 0]
     p_ours = ours[:, 1].view(np.uint32)
     t_emb = np.where(theirs["geomID"] == -1, np.inf, theirs["tfar"])
     p_emb = np.where(theirs["geomID"] == -1, 0xFFFFFFFF, theirs["primID"].astype(np.int64)).astype(np.uint32)
     hit_o, hit_e = np.isfinite(t_ours), np.isfinite(t_emb)
-    same = (hit_o == hit_e) & (~hit_o | ((p_ours == p_emb) & (np.abs(t_ours - t_emb) <= 1e-5 * np.abs(t_emb) + 1e-30)))
-    tie = (~same) & hit_o & hit_e & (np.abs(t_ours - t_emb) <= 1e-5 * np.abs(t_emb))
+    same = (hit_o == hit_e) & (~hit_o | ((p_ours == p_emb) & (np.abs(t_ours - t_emb) <= tol(t_emb))))
+    tie = (~same) & hit_o & hit_e & (np.abs(t_ours - t_emb) <= tol(t_emb))
     rest = np.nonzero(~same & ~tie)[0]
     excused = 0
     for i in rest:
@@ -128,6 +155,7 @@ def main():
     ap.add_argument("--rayscope", default=str(ROOT / "target/release/rayscope"))
     ap.add_argument("--threads", default=f"1,{os.cpu_count()}")
     ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--layouts", default="bvh2,bvh4", help="rayscope BVH layouts to time")
     ap.add_argument("--json", action="store_true", help="print the results as JSON too")
     args = ap.parse_args()
     threads = sorted({int(t) for t in args.threads.split(",")})
@@ -144,13 +172,11 @@ def main():
         r = np.fromfile(work / f"{name}.rays", np.float32).reshape(-1, 6)
         RAYS[name] = (np.ascontiguousarray(r[:, :3]), np.ascontiguousarray(r[:, 3:]))
 
-    builds = [make_scene(TRIS) for _ in range(args.runs + 1)]
-    embree_build_ms = median([b[1] for b in builds[1:]]) * 1e3
-    scene = builds[-1][0]
+    scene, _ = make_scene(TRIS)
     pool = mp.get_context("fork").Pool(max(threads)) if max(threads) > 1 else None
 
     print(f"{Path(args.mesh).name}: {len(TRIS)} triangles; Embree 4 (embreex) vs rayscope bvh-sah, median of {args.runs} runs")
-    results = {"mesh": Path(args.mesh).name, "triangles": len(TRIS), "embree_build_ms": embree_build_ms, "rows": []}
+    results = {"mesh": Path(args.mesh).name, "triangles": len(TRIS), "rows": []}
     for name in names:
         o, d = RAYS[name]
         hits = work / f"{name}.hits"
@@ -160,17 +186,24 @@ def main():
         print(f"  {name}: {len(o)} rays, agree {same}, ties/edge grazes {ties}, disagree {wrong}")
         results["rows"].append({"workload": name, "rays": len(o), "agree": same, "ties_or_grazes": ties, "disagree": wrong})
 
-    print(f"  {'threads':>7} {'workload':<8} {'Embree Mrays/s':>15} {'rayscope Mrays/s':>17} {'ratio':>7}   build ms (Embree / rayscope / ratio)")
+    print("  ratio = rayscope / Embree throughput; build ratio = Embree commit time / rayscope build time (> 1: rayscope faster)")
+    print(f"  {'threads':>7} {'layout':<6} {'workload':<8} {'Embree Mrays/s':>15} {'rayscope Mrays/s':>17} {'ratio':>7}")
     for t in threads:
-        bench = json.loads(subprocess.run([exe, "bench", args.mesh, "--json", "--threads", str(t), "--runs", str(args.runs),
-                                           "--workload", "all"], check=True, capture_output=True, text=True).stdout)
-        for name in names:
-            emb = len(RAYS[name][0]) / embree_seconds(scene, pool, t, name, args.runs) / 1e6
-            ours = bench["workloads"][name]["mrays_per_s"]
-            print(f"  {t:>7} {name:<8} {emb:>15.2f} {ours:>17.2f} {ours / emb:>7.2f}   "
-                  f"{embree_build_ms:.2f} / {bench['build_ms']:.2f} / {embree_build_ms / bench['build_ms']:.2f}")
-            results["rows"].append({"threads": t, "workload": name, "embree_mrays_per_s": emb, "rayscope_mrays_per_s": ours,
-                                    "ratio": ours / emb, "rayscope_build_ms": bench["build_ms"]})
+        emb_build = embree_build_ms(work / "triangles.f32", t, args.runs)
+        emb = {name: len(RAYS[name][0]) / embree_seconds(scene, pool, t, name, args.runs) / 1e6 for name in names}
+        for layout in args.layouts.split(","):
+            bench = json.loads(subprocess.run([exe, "bench", args.mesh, "--json", "--threads", str(t), "--runs", str(args.runs),
+                                               "--layout", layout, "--workload", "all"],
+                                              check=True, capture_output=True, text=True).stdout)
+            for name in names:
+                ours = bench["workloads"][name]["mrays_per_s"]
+                print(f"  {t:>7} {layout:<6} {name:<8} {emb[name]:>15.2f} {ours:>17.2f} {ours / emb[name]:>7.2f}")
+                results["rows"].append({"threads": t, "layout": layout, "workload": name, "embree_mrays_per_s": emb[name],
+                                        "rayscope_mrays_per_s": ours, "ratio": ours / emb[name]})
+            print(f"  {t:>7} build: Embree commit {emb_build:.2f} ms, rayscope bvh-sah {bench['build_ms']:.2f} ms, "
+                  f"ratio {emb_build / bench['build_ms']:.2f}")
+            results["rows"].append({"threads": t, "embree_build_ms": emb_build, "rayscope_build_ms": bench["build_ms"],
+                                    "build_ratio": emb_build / bench["build_ms"]})
     if args.json:
         print(json.dumps(results, indent=2))
 

@@ -35,6 +35,9 @@ pub struct AccelArgs {
     /// Buckets per axis of the binned SAH builder.
     #[arg(long, default_value_t = 16)]
     pub bins: usize,
+    /// Binned SAH: bin only the axis of largest centre extent (faster build, slightly worse tree).
+    #[arg(long)]
+    pub longest_axis_only: bool,
     /// SAH cost of an interior node visit.
     #[arg(long, default_value_t = 1.0)]
     pub c_trav: f32,
@@ -75,6 +78,7 @@ impl AccelArgs {
             c_trav: self.c_trav,
             c_isect: self.c_isect,
             max_leaf_size: self.max_leaf,
+            all_axes: !self.longest_axis_only,
             ..BuildParams::default()
         };
         let triangle_test = if self.watertight {

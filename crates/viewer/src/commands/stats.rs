@@ -41,6 +41,7 @@ pub fn default_view(cmd: &mut clap::Command) -> Result<(), String> {
         accel: AccelArgs {
             accel: "all".into(),
             bins: 16,
+            longest_axis_only: false,
             c_trav: 1.0,
             c_isect: 1.0,
             max_leaf: 8,

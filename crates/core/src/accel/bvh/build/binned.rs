@@ -57,21 +57,36 @@ pub(super) fn split(
     let last = Vec3A::splat((bins - 1) as f32);
     let bucket_of = |c: Vec3A| bucket_index((c - lo) * scale, last);
 
-    // Fill the buckets of the three axes in one pass over the references.
+    // Fill the buckets of the axes tried, in one pass over the references.
+    let axes: &[usize] = if params.all_axes { &[0, 1, 2] } else { &[node.centers.largest_axis()] };
     let buckets = &mut scratch.buckets[..3 * bins];
-    buckets.fill(EMPTY);
-    for r in refs.iter() {
-        let k = bucket_of(r.center2());
-        for axis in 0..3 {
-            let b = &mut buckets[axis * bins + k[axis]];
-            b.count += 1;
-            b.bounds.grow_box(r);
+    for &axis in axes {
+        buckets[axis * bins..(axis + 1) * bins].fill(EMPTY);
+    }
+    let add = |buckets: &mut [Bucket], slot: usize, r: &PrimRef| {
+        let b = &mut buckets[slot];
+        b.count += 1;
+        b.bounds.grow_box(r);
+    };
+    if params.all_axes {
+        for r in refs.iter() {
+            let k = bucket_of(r.center2());
+            for (axis, &slot) in k.iter().enumerate() {
+                add(buckets, axis * bins + slot, r);
+            }
+        }
+    } else {
+        let axis = axes[0];
+        let (axis_lo, axis_scale, top) = (lo[axis], scale[axis], (bins - 1) as f32);
+        for r in refs.iter() {
+            let x = ((r.center2()[axis] - axis_lo) * axis_scale).clamp(0.0, top);
+            add(buckets, axis * bins + x as usize, r);
         }
     }
 
     // Compute costs for splitting before each non-empty bucket, sweeping from both ends.
     let mut best: Option<(f32, usize, usize)> = None; // (cost without constants, axis, boundary)
-    for axis in 0..3 {
+    for &axis in axes {
         if extent[axis] <= 0.0 {
             continue;
         }

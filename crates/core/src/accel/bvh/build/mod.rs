@@ -72,6 +72,10 @@ pub struct BuildParams {
     pub c_trav: f32,
     /// SAH cost of one primitive test.
     pub c_isect: f32,
+    /// Binned SAH: evaluate the buckets of all three axes rather than only the axis of largest
+    /// centre extent (pbrt's and Wald's choice). Three times the binning work for a tree a
+    /// few percent cheaper by the SAH.
+    pub all_axes: bool,
     /// Largest leaf: bigger nodes are split even when the SAH says a leaf is cheaper.
     pub max_leaf_size: usize,
     /// Build subtrees in parallel on rayon's pool. The tree is identical either way.
@@ -85,6 +89,7 @@ impl Default for BuildParams {
             bins: 16,
             c_trav: 1.0,
             c_isect: 1.0,
+            all_axes: true,
             max_leaf_size: 8,
             parallel: true,
         }
