@@ -11,7 +11,9 @@ use rayscope_core::mesh::Mesh;
 use rayscope_core::workload;
 use serde_json::{Map, Value, json};
 
-use super::{accel_names, build};
+use std::fmt::Write;
+
+use super::{accel_names, build, emit};
 use crate::args::{BenchArgs, Workload};
 use crate::mesh_source;
 
@@ -64,7 +66,7 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
             serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?
         );
     } else {
-        print_table(&results);
+        print_table(&results)?;
     }
     Ok(())
 }
@@ -228,9 +230,11 @@ fn sum(stats: impl Iterator<Item = QueryStats>) -> QueryStats {
     })
 }
 
-fn print_table(results: &[Value]) {
+fn print_table(results: &[Value]) -> Result<(), String> {
+    let mut s = String::new();
     for r in results {
-        println!(
+        let _ = writeln!(
+            s,
             "{} ({} triangles), {}, {} threads: build {:.2} ms, {:.1} KiB, SAH cost {:.2}",
             r["mesh"].as_str().unwrap_or("?"),
             r["triangles"],
@@ -240,16 +244,19 @@ fn print_table(results: &[Value]) {
             r["memory_bytes"].as_f64().unwrap_or(0.0) / 1024.0,
             r["sah_cost"].as_f64().unwrap_or(f64::NAN),
         );
-        println!(
+        let _ = writeln!(
+            s,
             "  {:<9} {:>9} {:>12} {:>12} {:>10} {:>10} {:>9}",
             "workload", "rays", "Mrays/s", "any Mrays/s", "nodes/ray", "prims/ray", "hits"
         );
         let Some(w) = r["workloads"].as_object() else {
             continue;
         };
-        for (name, v) in w {
+        let ordered = ["primary", "diffuse", "random", "points"].map(|n| (n, w.get(n)));
+        for (name, v) in ordered.into_iter().filter_map(|(n, v)| v.map(|v| (n, v))) {
             if name == "points" {
-                println!(
+                let _ = writeln!(
+                    s,
                     "  {:<9} {:>9} {:>12.2} {:>12} {:>10.2} {:>10.2} {:>9}",
                     name,
                     v["queries"].as_u64().unwrap_or(0),
@@ -260,7 +267,8 @@ fn print_table(results: &[Value]) {
                     "-"
                 );
             } else {
-                println!(
+                let _ = writeln!(
+                    s,
                     "  {:<9} {:>9} {:>12.2} {:>12.2} {:>10.2} {:>10.2} {:>9}",
                     name,
                     v["rays"].as_u64().unwrap_or(0),
@@ -272,9 +280,11 @@ fn print_table(results: &[Value]) {
                 );
             }
         }
-        println!(
+        let _ = writeln!(
+            s,
             "  (Mq/s for points: closest-point queries per second; median of {} runs after a warm-up)",
             r["runs"]
         );
     }
+    emit(&s)
 }

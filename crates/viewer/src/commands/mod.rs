@@ -24,6 +24,17 @@ pub fn build(
     Ok((accel, start.elapsed().as_secs_f64() * 1e3))
 }
 
+/// Write `text` to standard output. A closed pipe (`rayscope stats … | head`) ends the program
+/// quietly, as it does for other command-line tools, instead of panicking in `println!`.
+pub fn emit(text: &str) -> Result<(), String> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => std::process::exit(0),
+        r => r.map_err(|e| format!("cannot write to standard output: {e}")),
+    }
+}
+
 /// The structure names `--accel` expands to.
 pub fn accel_names(arg: &str) -> Vec<String> {
     if arg == "all" {

@@ -5,7 +5,9 @@ use rayscope_core::mesh::Mesh;
 use rayscope_core::workload;
 use serde_json::{Value, json};
 
-use super::{accel_names, build};
+use std::fmt::Write;
+
+use super::{accel_names, build, emit};
 use crate::args::{AccelArgs, StatsArgs};
 use crate::mesh_source;
 
@@ -27,15 +29,17 @@ pub fn run(args: &StatsArgs) -> Result<(), String> {
             serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?
         );
     } else {
-        print_table(&mesh, &rows);
+        print_table(&mesh, &rows)?;
     }
     Ok(())
 }
 
 /// `rayscope` with no arguments: the help, then the BVH family on the bundled bunny.
 pub fn default_view(cmd: &mut clap::Command) -> Result<(), String> {
-    cmd.print_help().map_err(|e| e.to_string())?;
-    println!("\nStatistics of the bundled Stanford bunny (`rayscope stats bunny --accel all`):\n");
+    emit(&format!(
+        "{}\nStatistics of the bundled Stanford bunny (`rayscope stats bunny --accel all`):\n\n",
+        cmd.render_help()
+    ))?;
     let args = StatsArgs {
         mesh: "bunny".into(),
         accel: AccelArgs {
@@ -61,7 +65,7 @@ fn collect(mesh: &Mesh, args: &AccelArgs) -> Result<Vec<Value>, String> {
     accel_names(&args.accel)
         .iter()
         .map(|name| {
-            let (accel, build_ms) = build(mesh, name, args, &pool)?;
+            let (accel, _) = build(mesh, name, args, &pool)?;
             let s = accel.stats();
             let work = pool.install(|| probe_counters(accel.as_ref(), &probe));
             let n = probe.len().max(1) as f64;
@@ -78,7 +82,7 @@ fn collect(mesh: &Mesh, args: &AccelArgs) -> Result<Vec<Value>, String> {
                 "primitive_references": s.primitive_references,
                 "sah_cost": s.sah_cost,
                 "memory_bytes": s.memory_bytes,
-                "build_ms": build_ms,
+                "build_ms": s.build_ms,
                 "leaf_size_histogram": s.leaf_size_histogram,
                 "probe": {
                     "workload": format!("primary {PROBE_SIZE}x{PROBE_SIZE}"),
@@ -99,14 +103,17 @@ fn probe_counters(accel: &dyn Accel, rays: &[rayscope_core::geometry::Ray]) -> Q
     total
 }
 
-fn print_table(mesh: &Mesh, rows: &[Value]) {
-    println!(
+fn print_table(mesh: &Mesh, rows: &[Value]) -> Result<(), String> {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
         "{}: {} triangles ({} dropped as degenerate or non-finite)\n",
         mesh.name,
         mesh.faces.len(),
         mesh.dropped()
     );
-    println!(
+    let _ = writeln!(
+        s,
         "{:<14} {:>8} {:>8} {:>6} {:>10} {:>11} {:>10} {:>11} {:>11}",
         "accel",
         "nodes",
@@ -119,7 +126,8 @@ fn print_table(mesh: &Mesh, rows: &[Value]) {
         "prims/ray"
     );
     for r in rows {
-        println!(
+        let _ = writeln!(
+            s,
             "{:<14} {:>8} {:>8} {:>6} {:>10.2} {:>11.1} {:>10.2} {:>11.2} {:>11.2}",
             r["accel"].as_str().unwrap_or("?"),
             r["nodes"].as_u64().unwrap_or(0),
@@ -132,7 +140,9 @@ fn print_table(mesh: &Mesh, rows: &[Value]) {
             r["probe"]["prims_per_ray"].as_f64().unwrap_or(0.0),
         );
     }
-    println!(
+    let _ = writeln!(
+        s,
         "\n(nodes/ray and prims/ray: closest hit on the standard view at {PROBE_SIZE}x{PROBE_SIZE})"
     );
+    emit(&s)
 }

@@ -45,7 +45,10 @@ pub(super) fn split(
     node: &NodeBounds,
     scratch: &mut Scratch,
 ) -> Option<Split> {
-    let bins = params.bins;
+    // A node of n primitives fills at most n buckets: below B primitives, n buckets (at least 4)
+    // keep nearly all the resolution while the per-bucket work, which dominates near the leaves,
+    // shrinks with the node.
+    let bins = params.bins.min(refs.len().max(4));
     let extent = node.centers.extent();
     let lo = node.centers.lo;
     // Scale so that the largest centre lands in the last bucket, not one past it.
@@ -58,7 +61,11 @@ pub(super) fn split(
     let bucket_of = |c: Vec3A| bucket_index((c - lo) * scale, last);
 
     // Fill the buckets of the axes tried, in one pass over the references.
-    let axes: &[usize] = if params.all_axes { &[0, 1, 2] } else { &[node.centers.largest_axis()] };
+    let axes: &[usize] = if params.all_axes {
+        &[0, 1, 2]
+    } else {
+        &[node.centers.largest_axis()]
+    };
     let buckets = &mut scratch.buckets[..3 * bins];
     for &axis in axes {
         buckets[axis * bins..(axis + 1) * bins].fill(EMPTY);
