@@ -1,9 +1,10 @@
-//! Property tests: on random soups, rays and points, every builder's BVH answers what brute
-//! force answers, with both triangle tests.
+//! Property tests: on random soups, rays and points, every builder's BVH (both layouts, both
+//! triangle tests) and the uniform grid answer what brute force answers.
 
 use proptest::prelude::*;
 use rayscope_core::accel::brute::BruteForce;
 use rayscope_core::accel::bvh::{BuildParams, Builder, BvhAccel};
+use rayscope_core::accel::grid::{Grid, GridParams};
 use rayscope_core::geometry::WatertightTriangle;
 use rayscope_core::mesh::scenes;
 use rayscope_core::workload;
@@ -30,6 +31,8 @@ proptest! {
         bins in 2usize..40,
         max_leaf in 1usize..12,
         c_trav in 0.0f32..4.0,
+        density in 0.05f32..8.0,
+        res in [1u32..24, 1u32..24, 1u32..24],
     ) {
         let mesh = scenes::soup(n, size, seed);
         let (tris, ids) = mesh.triangles();
@@ -45,6 +48,13 @@ proptest! {
         prop_assert_eq!(check_rays(&brute, &wide, &all, &rays, Test::Mt), Ok(()));
         let points = workload::random_points(&bounds, 60, seed ^ 2);
         prop_assert_eq!(check_points(&brute, &bvh, &all, &points, scale_of(&bounds)), Ok(()));
+
+        // The uniform grid, at the density drawn and at an explicit resolution.
+        for params in [GridParams { density, resolution: None }, GridParams { density, resolution: Some(res) }] {
+            let grid = Grid::build(&tris, &ids, &params);
+            prop_assert_eq!(check_rays(&brute, &grid, &all, &rays, Test::Mt), Ok(()), "grid {:?}", params);
+            prop_assert_eq!(check_points(&brute, &grid, &all, &points, scale_of(&bounds)), Ok(()), "grid {:?}", params);
+        }
 
         let wt: Vec<_> = tris.iter().copied().map(WatertightTriangle).collect();
         let bvh_wt = BvhAccel::build(&wt, &ids, &params);

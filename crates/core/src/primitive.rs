@@ -6,7 +6,9 @@
 
 use glam::{Vec2, Vec3};
 
-use crate::geometry::{Aabb, Ray, Sphere, Triangle, WatertightRay, WatertightTriangle};
+use crate::geometry::{
+    Aabb, Ray, Sphere, Triangle, WatertightRay, WatertightTriangle, triangle_box_overlap,
+};
 
 /// A primitive a structure can hold.
 pub trait Primitive: Copy + Send + Sync + 'static {
@@ -22,6 +24,12 @@ pub trait Primitive: Copy + Send + Sync + 'static {
     fn intersect(&self, data: &Self::RayData, ray: &Ray, t_max: f32) -> Option<(f32, Vec2)>;
     /// Point of the primitive closest to `p`.
     fn closest_point(&self, p: Vec3) -> Vec3;
+    /// True when the primitive may share a point with the box: exact for triangles, so that
+    /// spatial subdivisions reference a triangle only in the cells it really crosses.
+    fn overlaps(&self, b: &Aabb) -> bool {
+        let own = self.bounds();
+        own.min.cmple(b.max).all() && own.max.cmpge(b.min).all()
+    }
 }
 
 impl Primitive for Triangle {
@@ -38,6 +46,9 @@ impl Primitive for Triangle {
     }
     fn closest_point(&self, p: Vec3) -> Vec3 {
         Triangle::closest_point(self, p)
+    }
+    fn overlaps(&self, b: &Aabb) -> bool {
+        triangle_box_overlap(self, b)
     }
 }
 
@@ -57,6 +68,9 @@ impl Primitive for WatertightTriangle {
     fn closest_point(&self, p: Vec3) -> Vec3 {
         self.0.closest_point(p)
     }
+    fn overlaps(&self, b: &Aabb) -> bool {
+        triangle_box_overlap(&self.0, b)
+    }
 }
 
 impl Primitive for Sphere {
@@ -70,5 +84,8 @@ impl Primitive for Sphere {
     }
     fn closest_point(&self, p: Vec3) -> Vec3 {
         Sphere::closest_point(self, p)
+    }
+    fn overlaps(&self, b: &Aabb) -> bool {
+        b.distance_squared(self.center) <= self.radius * self.radius
     }
 }

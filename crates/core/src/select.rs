@@ -1,12 +1,13 @@
 //! Build any structure by its `--accel` name, so the CLI, viewer and tests share one table.
 
 use crate::accel::bvh::{BuildParams, Builder, BvhAccel};
+use crate::accel::grid::{Grid, GridParams};
 use crate::accel::{Accel, brute::BruteForce};
 use crate::geometry::{Triangle, WatertightTriangle};
 use crate::mesh::Mesh;
 
 /// Every `--accel` name that builds a real structure, in table order.
-pub const ACCEL_NAMES: &[&str] = &["bvh-sah", "bvh-sweep", "bvh-median", "bvh-midpoint"];
+pub const ACCEL_NAMES: &[&str] = &["bvh-sah", "bvh-sweep", "bvh-median", "bvh-midpoint", "grid"];
 
 /// Which triangle test the structure uses.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -25,6 +26,8 @@ pub struct BuildOptions {
     pub bvh: BuildParams,
     /// Triangle test.
     pub triangle_test: TriangleTest,
+    /// Uniform grid settings.
+    pub grid: GridParams,
     /// Traverse BVHs on the four-wide layout ([`crate::accel::bvh::Bvh4`]).
     pub wide: bool,
 }
@@ -37,6 +40,14 @@ pub fn build(mesh: &Mesh, name: &str, options: &BuildOptions) -> Result<Box<dyn 
         return Ok(match options.triangle_test {
             TriangleTest::MollerTrumbore => Box::new(BruteForce::new(tris, ids)),
             TriangleTest::Watertight => Box::new(BruteForce::new(watertight(&tris), ids)),
+        });
+    }
+    if name == "grid" {
+        return Ok(match options.triangle_test {
+            TriangleTest::MollerTrumbore => Box::new(Grid::build(&tris, &ids, &options.grid)),
+            TriangleTest::Watertight => {
+                Box::new(Grid::build(&watertight(&tris), &ids, &options.grid))
+            }
         });
     }
     let builder = Builder::from_label(name).ok_or_else(|| {

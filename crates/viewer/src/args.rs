@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use rayscope_core::accel::bvh::BuildParams;
+use rayscope_core::accel::grid::{GridParams, MAX_CELLS};
 use rayscope_core::select::{BuildOptions, TriangleTest};
 
 /// Build, traverse and inspect ray-tracing acceleration structures.
@@ -29,7 +30,7 @@ pub enum Command {
 /// Structure choice and build parameters, shared by every subcommand.
 #[derive(Args, Debug, Clone)]
 pub struct AccelArgs {
-    /// Structure: bvh-sah, bvh-sweep, bvh-median, bvh-midpoint, brute (or `all` where a table is printed).
+    /// Structure: bvh-sah, bvh-sweep, bvh-median, bvh-midpoint, grid, brute (or `all`: every one but brute).
     #[arg(long, default_value = "bvh-sah")]
     pub accel: String,
     /// Buckets per axis of the binned SAH builder.
@@ -50,6 +51,12 @@ pub struct AccelArgs {
     /// Use the watertight triangle test (Woop et al. 2013) instead of Möller–Trumbore.
     #[arg(long)]
     pub watertight: bool,
+    /// Uniform grid: cells per primitive (λ; about λ·N cells shaped to the box).
+    #[arg(long, default_value_t = 2.0)]
+    pub grid_density: f32,
+    /// Uniform grid: explicit cells per axis, `X,Y,Z` (overrides --grid-density).
+    #[arg(long, value_parser = parse_resolution)]
+    pub grid_res: Option<[u32; 3]>,
     /// Memory layout BVH rays traverse: the binary tree, or its four-wide collapse.
     #[arg(long, value_enum, default_value = "bvh2")]
     pub layout: Layout,
@@ -86,9 +93,20 @@ impl AccelArgs {
         } else {
             TriangleTest::MollerTrumbore
         };
+        if !(self.grid_density > 0.0 && self.grid_density <= 64.0) {
+            return Err(format!(
+                "--grid-density must be in (0, 64], got {}",
+                self.grid_density
+            ));
+        }
+        let grid = GridParams {
+            density: self.grid_density,
+            resolution: self.grid_res,
+        };
         Ok(BuildOptions {
             bvh,
             triangle_test,
+            grid,
             wide: self.layout == Layout::Bvh4,
         })
     }
@@ -103,6 +121,24 @@ impl AccelArgs {
             .num_threads(n)
             .build()
             .map_err(|e| e.to_string())
+    }
+}
+
+/// Parse `X,Y,Z` cells per axis.
+fn parse_resolution(s: &str) -> Result<[u32; 3], String> {
+    let parts: Vec<u32> = s
+        .split(',')
+        .map(|p| p.trim().parse::<u32>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| format!("{s}: {e}"))?;
+    match parts[..] {
+        [x, y, z] if x > 0 && y > 0 && z > 0 && (x as u64 * y as u64 * z as u64) <= MAX_CELLS => {
+            Ok([x, y, z])
+        }
+        [_, _, _] => Err(format!(
+            "{s}: each count must be at least 1 and the product at most {MAX_CELLS}"
+        )),
+        _ => Err(format!("{s}: expected three counts, X,Y,Z")),
     }
 }
 

@@ -6,6 +6,7 @@
 
 pub mod brute;
 pub mod bvh;
+pub mod grid;
 mod query;
 mod stats;
 

@@ -4,12 +4,14 @@
 //! lying in a box face), so the tests in each file pin those cases by name.
 
 mod aabb;
+mod overlap;
 mod plane;
 mod ray;
 mod sphere;
 mod triangle;
 
 pub use aabb::Aabb;
+pub use overlap::triangle_box_overlap;
 pub use plane::Plane;
 pub use ray::Ray;
 pub use sphere::Sphere;

@@ -200,6 +200,8 @@ fn measure(accel: &dyn Accel, inputs: &Inputs, args: &BenchArgs) -> Map<String, 
                 "nodes_per_ray": work.nodes_visited as f64 / n,
                 "boxes_per_ray": work.boxes_tested as f64 / n,
                 "prims_per_ray": work.prims_tested as f64 / n,
+                "cells_per_ray": work.cells_walked as f64 / n,
+                "duplicates_skipped_per_ray": work.duplicates_skipped as f64 / n,
                 "hits": hits,
             }),
         );
@@ -217,6 +219,7 @@ fn measure(accel: &dyn Accel, inputs: &Inputs, args: &BenchArgs) -> Map<String, 
                 "mqueries_per_s": n / seconds / 1e6,
                 "nodes_per_query": work.nodes_visited as f64 / n,
                 "prims_per_query": work.prims_tested as f64 / n,
+                "cells_per_query": work.cells_walked as f64 / n,
             }),
         );
     }
@@ -235,50 +238,61 @@ fn print_table(results: &[Value]) -> Result<(), String> {
     for r in results {
         let _ = writeln!(
             s,
-            "{} ({} triangles), {}, {} threads: build {:.2} ms, {:.1} KiB, SAH cost {:.2}",
+            "{} ({} triangles), {}, {} threads: build {:.2} ms, {:.1} KiB, SAH cost {}",
             r["mesh"].as_str().unwrap_or("?"),
             r["triangles"],
             r["accel"].as_str().unwrap_or("?"),
             r["threads"],
             r["build_ms"].as_f64().unwrap_or(0.0),
             r["memory_bytes"].as_f64().unwrap_or(0.0) / 1024.0,
-            r["sah_cost"].as_f64().unwrap_or(f64::NAN),
+            r["sah_cost"]
+                .as_f64()
+                .map_or("-".to_string(), |c| format!("{c:.2}")),
         );
         let _ = writeln!(
             s,
-            "  {:<9} {:>9} {:>12} {:>12} {:>10} {:>10} {:>9}",
-            "workload", "rays", "Mrays/s", "any Mrays/s", "nodes/ray", "prims/ray", "hits"
+            "  {:<9} {:>9} {:>12} {:>12} {:>10} {:>10} {:>10} {:>9}",
+            "workload",
+            "rays",
+            "Mrays/s",
+            "any Mrays/s",
+            "nodes/ray",
+            "cells/ray",
+            "prims/ray",
+            "hits"
         );
         let Some(w) = r["workloads"].as_object() else {
             continue;
         };
         let ordered = ["primary", "diffuse", "random", "points"].map(|n| (n, w.get(n)));
         for (name, v) in ordered.into_iter().filter_map(|(n, v)| v.map(|v| (n, v))) {
-            if name == "points" {
-                let _ = writeln!(
-                    s,
-                    "  {:<9} {:>9} {:>12.2} {:>12} {:>10.2} {:>10.2} {:>9}",
-                    name,
-                    v["queries"].as_u64().unwrap_or(0),
-                    v["mqueries_per_s"].as_f64().unwrap_or(0.0),
-                    "-",
-                    v["nodes_per_query"].as_f64().unwrap_or(0.0),
-                    v["prims_per_query"].as_f64().unwrap_or(0.0),
-                    "-"
+            let f = |key: &str| v[key].as_f64().unwrap_or(0.0);
+            let count = |key: &str| v[key].as_u64().unwrap_or(0);
+            let _ = if name == "points" {
+                let (n, rate) = (count("queries"), f("mqueries_per_s"));
+                let (nodes, cells, prims) = (
+                    f("nodes_per_query"),
+                    f("cells_per_query"),
+                    f("prims_per_query"),
                 );
+                writeln!(
+                    s,
+                    "  {name:<9} {n:>9} {rate:>12.2} {:>12} {nodes:>10.2} {cells:>10.2} {prims:>10.2} {:>9}",
+                    "-", "-"
+                )
             } else {
-                let _ = writeln!(
-                    s,
-                    "  {:<9} {:>9} {:>12.2} {:>12.2} {:>10.2} {:>10.2} {:>9}",
-                    name,
-                    v["rays"].as_u64().unwrap_or(0),
-                    v["mrays_per_s"].as_f64().unwrap_or(0.0),
-                    v["any_hit_mrays_per_s"].as_f64().unwrap_or(0.0),
-                    v["nodes_per_ray"].as_f64().unwrap_or(0.0),
-                    v["prims_per_ray"].as_f64().unwrap_or(0.0),
-                    v["hits"].as_u64().unwrap_or(0)
+                let (n, rate, any) = (count("rays"), f("mrays_per_s"), f("any_hit_mrays_per_s"));
+                let (nodes, cells, prims, hits) = (
+                    f("nodes_per_ray"),
+                    f("cells_per_ray"),
+                    f("prims_per_ray"),
+                    count("hits"),
                 );
-            }
+                writeln!(
+                    s,
+                    "  {name:<9} {n:>9} {rate:>12.2} {any:>12.2} {nodes:>10.2} {cells:>10.2} {prims:>10.2} {hits:>9}"
+                )
+            };
         }
         let _ = writeln!(
             s,

@@ -50,6 +50,8 @@ pub fn default_view(cmd: &mut clap::Command) -> Result<(), String> {
             c_isect: 1.0,
             max_leaf: 8,
             watertight: false,
+            grid_density: 2.0,
+            grid_res: None,
             layout: crate::args::Layout::Bvh2,
             threads: None,
         },
@@ -89,6 +91,8 @@ fn collect(mesh: &Mesh, args: &AccelArgs) -> Result<Vec<Value>, String> {
                     "nodes_per_ray": work.nodes_visited as f64 / n,
                     "boxes_per_ray": work.boxes_tested as f64 / n,
                     "prims_per_ray": work.prims_tested as f64 / n,
+                    "cells_per_ray": work.cells_walked as f64 / n,
+                    "duplicates_skipped_per_ray": work.duplicates_skipped as f64 / n,
                 },
             }))
         })
@@ -114,7 +118,7 @@ fn print_table(mesh: &Mesh, rows: &[Value]) -> Result<(), String> {
     );
     let _ = writeln!(
         s,
-        "{:<14} {:>8} {:>8} {:>6} {:>10} {:>11} {:>10} {:>11} {:>11}",
+        "{:<14} {:>8} {:>8} {:>6} {:>10} {:>11} {:>10} {:>11} {:>11} {:>11}",
         "accel",
         "nodes",
         "leaves",
@@ -123,26 +127,30 @@ fn print_table(mesh: &Mesh, rows: &[Value]) -> Result<(), String> {
         "memory KiB",
         "build ms",
         "nodes/ray",
+        "cells/ray",
         "prims/ray"
     );
     for r in rows {
         let _ = writeln!(
             s,
-            "{:<14} {:>8} {:>8} {:>6} {:>10.2} {:>11.1} {:>10.2} {:>11.2} {:>11.2}",
+            "{:<14} {:>8} {:>8} {:>6} {:>10} {:>11.1} {:>10.2} {:>11.2} {:>11.2} {:>11.2}",
             r["accel"].as_str().unwrap_or("?"),
             r["nodes"].as_u64().unwrap_or(0),
             r["leaves"].as_u64().unwrap_or(0),
             r["depth"].as_u64().unwrap_or(0),
-            r["sah_cost"].as_f64().unwrap_or(f64::NAN),
+            r["sah_cost"]
+                .as_f64()
+                .map_or("-".to_string(), |c| format!("{c:.2}")),
             r["memory_bytes"].as_f64().unwrap_or(0.0) / 1024.0,
             r["build_ms"].as_f64().unwrap_or(0.0),
             r["probe"]["nodes_per_ray"].as_f64().unwrap_or(0.0),
+            r["probe"]["cells_per_ray"].as_f64().unwrap_or(0.0),
             r["probe"]["prims_per_ray"].as_f64().unwrap_or(0.0),
         );
     }
     let _ = writeln!(
         s,
-        "\n(nodes/ray and prims/ray: closest hit on the standard view at {PROBE_SIZE}x{PROBE_SIZE})"
+        "\n(nodes, cells and primitive tests per ray: closest hit on the standard view at {PROBE_SIZE}x{PROBE_SIZE}; nodes and leaves of a grid are cells and non-empty cells)"
     );
     emit(&s)
 }

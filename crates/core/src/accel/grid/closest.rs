@@ -1,0 +1,94 @@
+//! Closest point on the grid's primitives: search shells of cells around the point's cell,
+//! nearest shell first, until no cell outside the searched block can be closer than the best
+//! point found.
+
+use glam::{UVec3, Vec3};
+
+use super::Grid;
+use super::traverse::Mailbox;
+use crate::Primitive;
+use crate::accel::{Counter, PointHit};
+use crate::geometry::Aabb;
+
+impl<P: Primitive> Grid<P> {
+    pub(super) fn closest<C: Counter>(&self, p: Vec3, c: &mut C) -> Option<PointHit> {
+        if self.cell_count() == 0 || !p.is_finite() {
+            return None;
+        }
+        let start = self.cell_of(p);
+        let last = self.res - 1;
+        let mut best_d2 = f32::INFINITY;
+        let mut best: Option<(u32, Vec3)> = None;
+        let mut mailbox = Mailbox::new();
+        for k in 0.. {
+            // The block of cells within Chebyshev distance k of the start, and the previous one.
+            let lo = start.saturating_sub(UVec3::splat(k));
+            let hi = (start + k).min(last);
+            let inner = (k > 0).then(|| {
+                (
+                    start.saturating_sub(UVec3::splat(k - 1)),
+                    (start + k - 1).min(last),
+                )
+            });
+            for z in lo.z..=hi.z {
+                for y in lo.y..=hi.y {
+                    for x in lo.x..=hi.x {
+                        let cell = UVec3::new(x, y, z);
+                        if inner.is_some_and(|(a, b)| cell.cmpge(a).all() && cell.cmple(b).all()) {
+                            continue;
+                        }
+                        c.boxes(1);
+                        if self.cell_box(cell).distance_squared(p) >= best_d2 {
+                            continue;
+                        }
+                        c.cell();
+                        for &i in self.cell_primitives(cell) {
+                            if mailbox.seen(i) {
+                                c.duplicate();
+                                continue;
+                            }
+                            c.prim();
+                            let q = self.prims[i as usize].closest_point(p);
+                            let d2 = q.distance_squared(p);
+                            if d2 < best_d2 {
+                                best_d2 = d2;
+                                best = Some((i, q));
+                            }
+                        }
+                    }
+                }
+            }
+            if lo == UVec3::ZERO && hi == last {
+                break;
+            }
+            if best_d2 <= self.outside_distance_squared(p, lo, hi) {
+                break;
+            }
+        }
+        best.map(|(i, point)| PointHit {
+            point,
+            distance: point.distance(p),
+            prim: self.ids[i as usize],
+        })
+    }
+
+    /// Squared distance from `p` to the nearest grid cell outside the block `lo..=hi`: the
+    /// nearest of the (up to six) slabs of the grid beyond the block's faces.
+    fn outside_distance_squared(&self, p: Vec3, lo: UVec3, hi: UVec3) -> f32 {
+        let block = Aabb::new(self.cell_box(lo).min, self.cell_box(hi).max);
+        let mut nearest = f32::INFINITY;
+        for a in 0..3 {
+            if lo[a] > 0 {
+                let mut slab = self.bounds;
+                slab.max[a] = block.min[a];
+                nearest = nearest.min(slab.distance_squared(p));
+            }
+            if hi[a] < self.res[a] - 1 {
+                let mut slab = self.bounds;
+                slab.min[a] = block.max[a];
+                nearest = nearest.min(slab.distance_squared(p));
+            }
+        }
+        nearest
+    }
+}
