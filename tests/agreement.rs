@@ -1,10 +1,11 @@
 //! Property tests: on random soups, rays and points, every builder's BVH (both layouts, both
-//! triangle tests) and the uniform grid answer what brute force answers.
+//! triangle tests), the uniform grid and the octree answer what brute force answers.
 
 use proptest::prelude::*;
 use rayscope_core::accel::brute::BruteForce;
 use rayscope_core::accel::bvh::{BuildParams, Builder, BvhAccel};
 use rayscope_core::accel::grid::{Grid, GridParams};
+use rayscope_core::accel::octree::{Octree, OctreeParams};
 use rayscope_core::geometry::WatertightTriangle;
 use rayscope_core::mesh::scenes;
 use rayscope_core::workload;
@@ -33,6 +34,7 @@ proptest! {
         c_trav in 0.0f32..4.0,
         density in 0.05f32..8.0,
         res in [1u32..24, 1u32..24, 1u32..24],
+        depth in 0usize..12,
     ) {
         let mesh = scenes::soup(n, size, seed);
         let (tris, ids) = mesh.triangles();
@@ -55,6 +57,11 @@ proptest! {
             prop_assert_eq!(check_rays(&brute, &grid, &all, &rays, Test::Mt), Ok(()), "grid {:?}", params);
             prop_assert_eq!(check_points(&brute, &grid, &all, &points, scale_of(&bounds)), Ok(()), "grid {:?}", params);
         }
+
+        // The octree, at the leaf size and depth drawn.
+        let octree = Octree::build(&tris, &ids, &OctreeParams { leaf_size: max_leaf, max_depth: Some(depth) });
+        prop_assert_eq!(check_rays(&brute, &octree, &all, &rays, Test::Mt), Ok(()), "octree");
+        prop_assert_eq!(check_points(&brute, &octree, &all, &points, scale_of(&bounds)), Ok(()), "octree");
 
         let wt: Vec<_> = tris.iter().copied().map(WatertightTriangle).collect();
         let bvh_wt = BvhAccel::build(&wt, &ids, &params);

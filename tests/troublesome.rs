@@ -6,6 +6,7 @@ use glam::Vec3;
 use rayscope_core::accel::brute::BruteForce;
 use rayscope_core::accel::bvh::{BuildParams, Builder, BvhAccel};
 use rayscope_core::accel::grid::{Grid, GridParams};
+use rayscope_core::accel::octree::{Octree, OctreeParams};
 use rayscope_core::geometry::{Aabb, Ray, Triangle};
 use rayscope_core::mesh::{Mesh, scenes};
 use rayscope_core::workload;
@@ -66,7 +67,7 @@ fn every_builder_survives_every_troublesome_scene() {
 }
 
 #[test]
-fn the_grid_survives_every_troublesome_scene_at_every_resolution() {
+fn the_grid_and_octree_survive_every_troublesome_scene_at_every_resolution() {
     for mesh in scenes() {
         let (tris, ids) = mesh.triangles();
         let all = mesh.all_triangles();
@@ -92,6 +93,32 @@ fn the_grid_survives_every_troublesome_scene_at_every_resolution() {
                 ..Default::default()
             },
         ];
+        for params in [
+            OctreeParams::default(),
+            OctreeParams {
+                leaf_size: 1,
+                max_depth: Some(16),
+            },
+            OctreeParams {
+                leaf_size: 1,
+                max_depth: Some(0),
+            },
+        ] {
+            let octree = Octree::build(&tris, &ids, &params);
+            let what = format!("{} octree {:?}", mesh.name, params);
+            assert_eq!(
+                check_rays(&brute, &octree, &all, &rays, Test::Mt),
+                Ok(()),
+                "{what}"
+            );
+            if !bounds.is_empty() {
+                assert_eq!(
+                    check_points(&brute, &octree, &all, &points, scale_of(&bounds)),
+                    Ok(()),
+                    "{what}"
+                );
+            }
+        }
         for params in settings {
             let grid = Grid::build(&tris, &ids, &params);
             let what = format!("{} grid {:?} ({:?})", mesh.name, params, grid.resolution());
@@ -270,6 +297,9 @@ fn empty_and_single_triangle_structures() {
     assert_eq!(empty.any_hit(&ray), None);
     assert_eq!(empty.closest_point(Vec3::ZERO), None);
     let empty_grid = Grid::<Triangle>::build(&[], &[], &GridParams::default());
+    let empty_octree = Octree::<Triangle>::build(&[], &[], &OctreeParams::default());
+    assert_eq!(empty_octree.closest_hit(&ray), None);
+    assert_eq!(empty_octree.closest_point(Vec3::ZERO), None);
     assert_eq!(empty_grid.closest_hit(&ray), None);
     assert_eq!(empty_grid.closest_point(Vec3::ZERO), None);
     let one = scenes::single_triangle();

@@ -2,12 +2,20 @@
 
 use crate::accel::bvh::{BuildParams, Builder, BvhAccel};
 use crate::accel::grid::{Grid, GridParams};
+use crate::accel::octree::{Octree, OctreeParams};
 use crate::accel::{Accel, brute::BruteForce};
 use crate::geometry::{Triangle, WatertightTriangle};
 use crate::mesh::Mesh;
 
 /// Every `--accel` name that builds a real structure, in table order.
-pub const ACCEL_NAMES: &[&str] = &["bvh-sah", "bvh-sweep", "bvh-median", "bvh-midpoint", "grid"];
+pub const ACCEL_NAMES: &[&str] = &[
+    "bvh-sah",
+    "bvh-sweep",
+    "bvh-median",
+    "bvh-midpoint",
+    "grid",
+    "octree",
+];
 
 /// Which triangle test the structure uses.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -28,6 +36,8 @@ pub struct BuildOptions {
     pub triangle_test: TriangleTest,
     /// Uniform grid settings.
     pub grid: GridParams,
+    /// Octree settings.
+    pub octree: OctreeParams,
     /// Traverse BVHs on the four-wide layout ([`crate::accel::bvh::Bvh4`]).
     pub wide: bool,
 }
@@ -47,6 +57,14 @@ pub fn build(mesh: &Mesh, name: &str, options: &BuildOptions) -> Result<Box<dyn 
             TriangleTest::MollerTrumbore => Box::new(Grid::build(&tris, &ids, &options.grid)),
             TriangleTest::Watertight => {
                 Box::new(Grid::build(&watertight(&tris), &ids, &options.grid))
+            }
+        });
+    }
+    if name == "octree" {
+        return Ok(match options.triangle_test {
+            TriangleTest::MollerTrumbore => Box::new(Octree::build(&tris, &ids, &options.octree)),
+            TriangleTest::Watertight => {
+                Box::new(Octree::build(&watertight(&tris), &ids, &options.octree))
             }
         });
     }

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use rayscope_core::accel::bvh::BuildParams;
 use rayscope_core::accel::grid::{GridParams, MAX_CELLS};
+use rayscope_core::accel::octree::OctreeParams;
 use rayscope_core::select::{BuildOptions, TriangleTest};
 
 /// Build, traverse and inspect ray-tracing acceleration structures.
@@ -30,7 +31,7 @@ pub enum Command {
 /// Structure choice and build parameters, shared by every subcommand.
 #[derive(Args, Debug, Clone)]
 pub struct AccelArgs {
-    /// Structure: bvh-sah, bvh-sweep, bvh-median, bvh-midpoint, grid, brute (or `all`: every one but brute).
+    /// Structure: bvh-sah, bvh-sweep, bvh-median, bvh-midpoint, grid, octree, brute (or `all`: every one but brute).
     #[arg(long, default_value = "bvh-sah")]
     pub accel: String,
     /// Buckets per axis of the binned SAH builder.
@@ -57,6 +58,12 @@ pub struct AccelArgs {
     /// Uniform grid: explicit cells per axis, `X,Y,Z` (overrides --grid-density).
     #[arg(long, value_parser = parse_resolution)]
     pub grid_res: Option<[u32; 3]>,
+    /// Octree: largest leaf that is not split further.
+    #[arg(long, default_value_t = 8)]
+    pub octree_leaf: usize,
+    /// Octree: deepest level (default 8 + 1.3·log2 N, at most 16).
+    #[arg(long, value_parser = clap::value_parser!(u8).range(0..=16))]
+    pub octree_depth: Option<u8>,
     /// Memory layout BVH rays traverse: the binary tree, or its four-wide collapse.
     #[arg(long, value_enum, default_value = "bvh2")]
     pub layout: Layout,
@@ -103,10 +110,15 @@ impl AccelArgs {
             density: self.grid_density,
             resolution: self.grid_res,
         };
+        let octree = OctreeParams {
+            leaf_size: self.octree_leaf.max(1),
+            max_depth: self.octree_depth.map(usize::from),
+        };
         Ok(BuildOptions {
             bvh,
             triangle_test,
             grid,
+            octree,
             wide: self.layout == Layout::Bvh4,
         })
     }

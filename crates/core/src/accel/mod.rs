@@ -7,6 +7,8 @@
 pub mod brute;
 pub mod bvh;
 pub mod grid;
+mod mailbox;
+pub mod octree;
 mod query;
 mod stats;
 

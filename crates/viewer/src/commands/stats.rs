@@ -52,6 +52,8 @@ pub fn default_view(cmd: &mut clap::Command) -> Result<(), String> {
             watertight: false,
             grid_density: 2.0,
             grid_res: None,
+            octree_leaf: 8,
+            octree_depth: None,
             layout: crate::args::Layout::Bvh2,
             threads: None,
         },

@@ -5,8 +5,8 @@
 use glam::{UVec3, Vec3};
 
 use super::Grid;
-use super::traverse::Mailbox;
 use crate::Primitive;
+use crate::accel::mailbox::Mailbox;
 use crate::accel::{Counter, PointHit};
 use crate::geometry::Aabb;
 

@@ -1,35 +1,15 @@
 //! Ray queries on the grid: walk the cells front to back; a hit found in a cell ends the walk
 //! once it lies within that cell (t ≤ the cell's exit), because every cell before it has been
 //! searched. Hits beyond the current cell are kept, not discarded, so a triangle tested once
-//! need not be tested again: a small per-query mailbox skips repeats.
+//! need not be tested again: the mailbox skips repeats.
 
 use glam::{Vec2, Vec3};
 
 use super::Grid;
 use crate::Primitive;
+use crate::accel::mailbox::Mailbox;
 use crate::accel::{AccelStats, Counter, Hit, PointHit, Traversal};
 use crate::geometry::Ray;
-
-/// Direct-mapped cache of the primitives a query has tested (Amanatides & Woo's mailbox,
-/// bounded). A miss only costs a repeated test, never a wrong answer.
-pub(super) struct Mailbox([u32; 16]);
-
-impl Mailbox {
-    pub fn new() -> Self {
-        Self([u32::MAX; 16])
-    }
-
-    /// True if `prim` was seen (and remembers it otherwise).
-    #[inline(always)]
-    pub fn seen(&mut self, prim: u32) -> bool {
-        let slot = &mut self.0[prim as usize & 15];
-        if *slot == prim {
-            return true;
-        }
-        *slot = prim;
-        false
-    }
-}
 
 impl<P: Primitive> Grid<P> {
     fn trace<C: Counter, const ANY: bool>(&self, ray: &Ray, c: &mut C) -> Option<Hit> {

@@ -1,0 +1,96 @@
+//! Adaptive octree: a node splits at its centre into eight children while it holds more than a
+//! leaf's worth of primitives and is above the depth limit; each primitive goes to every child
+//! it really overlaps (triangle–box test). Rays visit children in the order they enter them
+//! (child-entry sorting; the ordering of Revelles, Ureña & Lastra, "An Efficient Parametric
+//! Algorithm for Octree Traversal", WSCG 2000, obtained by sorting entry distances), so the first
+//! leaf whose hit lies inside it ends the search.
+//!
+//! Layout (here), build (`build.rs`) and queries (`traverse.rs`) live apart.
+
+mod build;
+mod traverse;
+
+use std::time::Duration;
+
+use bytemuck::{Pod, Zeroable};
+use glam::Vec3;
+
+use crate::geometry::Aabb;
+
+/// Octree settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OctreeParams {
+    /// A node with at most this many primitives stays a leaf.
+    pub leaf_size: usize,
+    /// Deepest level; `None` for `8 + 1.3·log2(N)` (the rule of thumb of Havran's thesis for
+    /// spatial subdivisions), capped at 16.
+    pub max_depth: Option<usize>,
+}
+
+impl Default for OctreeParams {
+    fn default() -> Self {
+        Self {
+            leaf_size: 8,
+            max_depth: None,
+        }
+    }
+}
+
+/// One node: 32 bytes. Children of an inner node are eight consecutive nodes from `index`, in
+/// octant order (bit 0: upper x half, bit 1: upper y, bit 2: upper z); a leaf holds
+/// `refs[index .. index + count]`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct OctNode {
+    /// Box minimum.
+    pub min: [f32; 3],
+    /// First child or first primitive reference.
+    pub index: u32,
+    /// Box maximum.
+    pub max: [f32; 3],
+    /// Primitive count of a leaf; [`OctNode::INNER`] for inner nodes.
+    pub count: u32,
+}
+
+impl OctNode {
+    /// `count` of inner nodes.
+    pub const INNER: u32 = u32::MAX;
+
+    /// True for leaves (empty ones included).
+    pub fn is_leaf(&self) -> bool {
+        self.count != Self::INNER
+    }
+
+    /// The node's box.
+    pub fn bounds(&self) -> Aabb {
+        Aabb::new(Vec3::from_array(self.min), Vec3::from_array(self.max))
+    }
+}
+
+/// A built octree over primitives `P`.
+#[derive(Clone, Debug)]
+pub struct Octree<P> {
+    nodes: Vec<OctNode>,
+    /// Leaf contents: indices into `prims` (a primitive appears once per leaf it overlaps).
+    refs: Vec<u32>,
+    prims: Vec<P>,
+    ids: Vec<u32>,
+    depth: usize,
+    build_time: Duration,
+}
+
+impl<P> Octree<P> {
+    /// Nodes, root first.
+    pub fn nodes(&self) -> &[OctNode] {
+        &self.nodes
+    }
+
+    /// The primitive indices (into the build input) of a leaf.
+    pub fn leaf_primitives(&self, node: &OctNode) -> &[u32] {
+        if node.is_leaf() {
+            &self.refs[node.index as usize..(node.index + node.count) as usize]
+        } else {
+            &[]
+        }
+    }
+}
