@@ -1,10 +1,11 @@
 //! Property tests: on random soups, rays and points, every builder's BVH (both layouts, both
-//! triangle tests), the uniform grid and the octree answer what brute force answers.
+//! triangle tests), both k-d trees, the uniform grid and the octree answer what brute force answers.
 
 use proptest::prelude::*;
 use rayscope_core::accel::brute::BruteForce;
 use rayscope_core::accel::bvh::{BuildParams, Builder, BvhAccel};
 use rayscope_core::accel::grid::{Grid, GridParams};
+use rayscope_core::accel::kdtree::{KdParams, KdSplit, KdTree};
 use rayscope_core::accel::octree::{Octree, OctreeParams};
 use rayscope_core::geometry::WatertightTriangle;
 use rayscope_core::mesh::scenes;
@@ -56,6 +57,13 @@ proptest! {
             let grid = Grid::build(&tris, &ids, &params);
             prop_assert_eq!(check_rays(&brute, &grid, &all, &rays, Test::Mt), Ok(()), "grid {:?}", params);
             prop_assert_eq!(check_points(&brute, &grid, &all, &points, scale_of(&bounds)), Ok(()), "grid {:?}", params);
+        }
+
+        // Both k-d trees, at the depth drawn and the default.
+        for (split, max_depth) in [(KdSplit::Sah, None), (KdSplit::Sah, Some(depth)), (KdSplit::Median, Some(depth))] {
+            let kd = KdTree::build(&tris, &ids, &KdParams { split, max_depth, c_trav, ..KdParams::default() });
+            prop_assert_eq!(check_rays(&brute, &kd, &all, &rays, Test::Mt), Ok(()), "kd {:?} {:?}", split, max_depth);
+            prop_assert_eq!(check_points(&brute, &kd, &all, &points, scale_of(&bounds)), Ok(()), "kd {:?}", split);
         }
 
         // The octree, at the leaf size and depth drawn.

@@ -13,9 +13,7 @@ use rayscope_core::workload;
 use rayscope_tests::{Test, check_rays};
 
 fn model(name: &str) -> Mesh {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../assets/models")
-        .join(name);
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/models").join(name);
     Mesh::load(&path).unwrap()
 }
 
@@ -23,43 +21,13 @@ fn model(name: &str) -> Mesh {
 fn parallel_build_equals_serial_build() {
     let mesh = scenes::soup(60_000, 0.02, 21);
     let (tris, ids) = mesh.triangles();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(4)
-        .build()
-        .unwrap();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(4).build().unwrap();
     for builder in Builder::ALL {
-        let serial = BvhAccel::build(
-            &tris,
-            &ids,
-            &BuildParams {
-                builder,
-                parallel: false,
-                ..Default::default()
-            },
-        );
-        let parallel = pool.install(|| {
-            BvhAccel::build(
-                &tris,
-                &ids,
-                &BuildParams {
-                    builder,
-                    parallel: true,
-                    ..Default::default()
-                },
-            )
-        });
-        assert_eq!(
-            serial.bvh().nodes,
-            parallel.bvh().nodes,
-            "{}",
-            builder.label()
-        );
-        assert_eq!(
-            serial.bvh().prim_order,
-            parallel.bvh().prim_order,
-            "{}",
-            builder.label()
-        );
+        let serial = BvhAccel::build(&tris, &ids, &BuildParams { builder, parallel: false, ..Default::default() });
+        let parallel = pool
+            .install(|| BvhAccel::build(&tris, &ids, &BuildParams { builder, parallel: true, ..Default::default() }));
+        assert_eq!(serial.bvh().nodes, parallel.bvh().nodes, "{}", builder.label());
+        assert_eq!(serial.bvh().prim_order, parallel.bvh().prim_order, "{}", builder.label());
     }
 }
 
@@ -69,17 +37,8 @@ fn refit_after_motion_matches_brute_force() {
     let (tris, ids) = mesh.triangles();
     let mut bvh = BvhAccel::build(&tris, &ids, &BuildParams::default());
     // Move every vertex along a swirl; same topology.
-    let warp = |p: Vec3| {
-        Vec3::new(
-            p.x + 0.3 * (4.0 * p.y).sin(),
-            p.y * 1.5,
-            p.z - 0.2 * (3.0 * p.x).cos(),
-        )
-    };
-    let moved: Vec<Triangle> = tris
-        .iter()
-        .map(|t| Triangle::new(warp(t.v0), warp(t.v1), warp(t.v2)))
-        .collect();
+    let warp = |p: Vec3| Vec3::new(p.x + 0.3 * (4.0 * p.y).sin(), p.y * 1.5, p.z - 0.2 * (3.0 * p.x).cos());
+    let moved: Vec<Triangle> = tris.iter().map(|t| Triangle::new(warp(t.v0), warp(t.v1), warp(t.v2))).collect();
     bvh.refit(&moved);
     assert_eq!(bvh.validate(), Ok(()));
     let moved_mesh = Mesh::from_triangles("moved", &moved);
@@ -95,40 +54,18 @@ fn depth_guard_keeps_adversarial_trees_traversable() {
     let tris: Vec<Triangle> = (0..400)
         .map(|i| {
             let x = 1.08f32.powi(i);
-            Triangle::new(
-                Vec3::new(x, 0.0, 0.0),
-                Vec3::new(x, 1.0, 0.0),
-                Vec3::new(x, 0.0, 1.0),
-            )
+            Triangle::new(Vec3::new(x, 0.0, 0.0), Vec3::new(x, 1.0, 0.0), Vec3::new(x, 0.0, 1.0))
         })
         .collect();
     let ids: Vec<u32> = (0..tris.len() as u32).collect();
     for builder in Builder::ALL {
-        let bvh = BvhAccel::build(
-            &tris,
-            &ids,
-            &BuildParams {
-                builder,
-                max_leaf_size: 1,
-                ..Default::default()
-            },
-        );
+        let bvh = BvhAccel::build(&tris, &ids, &BuildParams { builder, max_leaf_size: 1, ..Default::default() });
         assert_eq!(bvh.validate(), Ok(()), "{}", builder.label());
         let rays: Vec<_> = (0..400)
-            .map(|i| {
-                rayscope_core::geometry::Ray::new(
-                    Vec3::new(-1.0, 0.1, 0.1 + i as f32 * 1e-3),
-                    Vec3::X,
-                )
-            })
+            .map(|i| rayscope_core::geometry::Ray::new(Vec3::new(-1.0, 0.1, 0.1 + i as f32 * 1e-3), Vec3::X))
             .collect();
         let brute = BruteForce::new(tris.clone(), ids.clone());
-        assert_eq!(
-            check_rays(&brute, &bvh, &tris, &rays, Test::Mt),
-            Ok(()),
-            "{}",
-            builder.label()
-        );
+        assert_eq!(check_rays(&brute, &bvh, &tris, &rays, Test::Mt), Ok(()), "{}", builder.label());
     }
 }
 
@@ -141,12 +78,7 @@ fn statistics_are_consistent() {
         let s = bvh.stats();
         assert_eq!(s.nodes, 2 * s.leaves - 1);
         assert_eq!(s.leaf_size_histogram.iter().sum::<usize>(), s.leaves);
-        let refs: usize = s
-            .leaf_size_histogram
-            .iter()
-            .enumerate()
-            .map(|(k, n)| k * n)
-            .sum();
+        let refs: usize = s.leaf_size_histogram.iter().enumerate().map(|(k, n)| k * n).sum();
         assert_eq!(refs, tris.len());
         assert!(s.depth >= (s.leaves as f64).log2().ceil() as usize);
         assert!(s.leaf_size_histogram.len() <= 9);
@@ -157,22 +89,11 @@ fn statistics_are_consistent() {
 fn binned_sah_is_within_two_percent_of_the_sweep_and_beats_the_medians_on_the_bunny() {
     let mesh = model("bunny.ply");
     let (tris, ids) = mesh.triangles();
-    let cost = |b| {
-        BvhAccel::build(&tris, &ids, &BuildParams::with_builder(b))
-            .bvh()
-            .sah_cost()
-    };
-    let (binned, sweep, median, midpoint) = (
-        cost(Builder::BinnedSah),
-        cost(Builder::SweepSah),
-        cost(Builder::ObjectMedian),
-        cost(Builder::SpatialMedian),
-    );
+    let cost = |b| BvhAccel::build(&tris, &ids, &BuildParams::with_builder(b)).bvh().sah_cost();
+    let (binned, sweep, median, midpoint) =
+        (cost(Builder::BinnedSah), cost(Builder::SweepSah), cost(Builder::ObjectMedian), cost(Builder::SpatialMedian));
     assert!(binned <= 1.02 * sweep, "binned {binned} vs sweep {sweep}");
-    assert!(
-        binned < median && binned < midpoint,
-        "binned {binned}, median {median}, midpoint {midpoint}"
-    );
+    assert!(binned < median && binned < midpoint, "binned {binned}, median {median}, midpoint {midpoint}");
 }
 
 #[test]
@@ -207,20 +128,11 @@ fn wide_layout_holds_every_leaf_once_and_visits_fewer_nodes() {
     let leaves = bvh.stats().leaves;
     let wide = bvh.clone().with_wide_layout();
     let layout = wide.wide().unwrap();
-    let leaf_slots: usize = layout
-        .nodes
-        .iter()
-        .map(|n| n.count.iter().filter(|&&c| c > 0).count())
-        .sum();
+    let leaf_slots: usize = layout.nodes.iter().map(|n| n.count.iter().filter(|&&c| c > 0).count()).sum();
     assert_eq!(leaf_slots, leaves);
     assert!(layout.nodes.len() < bvh.stats().nodes / 2);
     let rays = workload::primary_rays(&mesh.vertex_bounds(), 64, 64);
-    let nodes = |a: &dyn Accel| {
-        a.closest_hits_counted(&rays)
-            .iter()
-            .map(|(_, s)| s.nodes_visited as u64)
-            .sum::<u64>()
-    };
+    let nodes = |a: &dyn Accel| a.closest_hits_counted(&rays).iter().map(|(_, s)| s.nodes_visited as u64).sum::<u64>();
     assert!(nodes(&wide) < nodes(&bvh));
     assert_eq!(wide.stats().layout, "bvh4");
 }

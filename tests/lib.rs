@@ -34,9 +34,7 @@ fn close(a: f32, b: f32) -> bool {
 fn direct(tri: &Triangle, ray: &Ray, test: Test) -> Option<f32> {
     match test {
         Test::Mt => tri.intersect(ray, ray.t_max).map(|h| h.0),
-        Test::Watertight => tri
-            .intersect_watertight(&WatertightRay::new(ray), ray, ray.t_max)
-            .map(|h| h.0),
+        Test::Watertight => tri.intersect_watertight(&WatertightRay::new(ray), ray, ray.t_max).map(|h| h.0),
     }
 }
 
@@ -107,10 +105,7 @@ pub fn check_rays(
                 }
             }
             (e, g) => {
-                return Err(format!(
-                    "{}: hit masks differ: brute force {e:?}, candidate {g:?}",
-                    ctx()
-                ));
+                return Err(format!("{}: hit masks differ: brute force {e:?}, candidate {g:?}", ctx()));
             }
         }
         match (expected[i], any[i]) {
@@ -118,21 +113,12 @@ pub fn check_rays(
             (Some(_), Some(a)) => {
                 let t = direct(&all[a.prim as usize], ray, test);
                 if !(t.is_some_and(|t| close(t, a.t)) && a.t >= ray.t_min && a.t <= ray.t_max) {
-                    return Err(format!(
-                        "{}: any hit {a:?} is not a real hit (direct test {t:?})",
-                        ctx()
-                    ));
+                    return Err(format!("{}: any hit {a:?} is not a real hit (direct test {t:?})", ctx()));
                 }
             }
-            (Some(_), None)
-                if all
-                    .iter()
-                    .all(|t| direct(t, ray, test).is_none() || grazes(t, ray)) => {}
+            (Some(_), None) if all.iter().all(|t| direct(t, ray, test).is_none() || grazes(t, ray)) => {}
             (e, a) => {
-                return Err(format!(
-                    "{}: any-hit mask differs: brute force {e:?}, any hit {a:?}",
-                    ctx()
-                ));
+                return Err(format!("{}: any-hit mask differs: brute force {e:?}, any hit {a:?}", ctx()));
             }
         }
     }
@@ -157,21 +143,11 @@ pub fn check_points(
             (None, None) => {}
             (Some(e), Some(g)) => {
                 if (e.distance - g.distance).abs() > T_TOLERANCE * e.distance + slack {
-                    return Err(format!(
-                        "{}: distance {} but brute force {}",
-                        ctx(),
-                        g.distance,
-                        e.distance
-                    ));
+                    return Err(format!("{}: distance {} but brute force {}", ctx(), g.distance, e.distance));
                 }
                 let on = all[g.prim as usize].closest_point(q);
                 if on.distance(g.point) > T_TOLERANCE * g.distance + slack {
-                    return Err(format!(
-                        "{}: point {:?} not on prim {}",
-                        ctx(),
-                        g.point,
-                        g.prim
-                    ));
+                    return Err(format!("{}: point {:?} not on prim {}", ctx(), g.point, g.prim));
                 }
             }
             _ => return Err(format!("{}: brute force {e:?}, candidate {g:?}", ctx())),
@@ -186,24 +162,14 @@ pub fn check_points(
 pub fn troublesome_rays(mesh: &Mesh) -> Vec<Ray> {
     let bounds = mesh.vertex_bounds();
     if bounds.is_empty() {
-        return vec![
-            Ray::new(Vec3::ZERO, Vec3::X),
-            Ray::new(Vec3::ZERO, Vec3::new(-0.0, 1.0, -0.0)),
-        ];
+        return vec![Ray::new(Vec3::ZERO, Vec3::X), Ray::new(Vec3::ZERO, Vec3::new(-0.0, 1.0, -0.0))];
     }
     let tris = mesh.all_triangles();
     let step = (tris.len() / 40).max(1);
     let mut origins = vec![bounds.centroid(), bounds.min, bounds.max];
     for t in tris.iter().step_by(step) {
         let b = t.bounds();
-        origins.extend([
-            t.centroid(),
-            b.centroid(),
-            b.min,
-            b.max,
-            t.v0,
-            0.5 * (t.v1 + t.v2),
-        ]);
+        origins.extend([t.centroid(), b.centroid(), b.min, b.max, t.v0, 0.5 * (t.v1 + t.v2)]);
     }
     let mut rays = Vec::new();
     let outside = 2.0 * bounds.extent().max_element().max(1e-30);

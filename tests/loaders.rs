@@ -7,9 +7,7 @@ use glam::Vec3;
 use rayscope_core::mesh::Mesh;
 
 fn model(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../assets/models")
-        .join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/models").join(name)
 }
 
 fn scratch(name: &str, bytes: &[u8]) -> PathBuf {
@@ -21,24 +19,16 @@ fn scratch(name: &str, bytes: &[u8]) -> PathBuf {
 }
 
 fn load_err(path: &Path) -> String {
-    let e = Mesh::load(path)
-        .expect_err("malformed file must not load")
-        .to_string();
-    assert!(
-        e.contains(path.file_name().unwrap().to_str().unwrap()),
-        "error does not name the file: {e}"
-    );
+    let e = Mesh::load(path).expect_err("malformed file must not load").to_string();
+    assert!(e.contains(path.file_name().unwrap().to_str().unwrap()), "error does not name the file: {e}");
     e
 }
 
 #[test]
 fn shipped_models_load_with_their_documented_counts() {
-    for (file, tris, verts) in [
-        ("teapot.ply", 992, 792),
-        ("teapot.glb", 992, 792),
-        ("bunny.ply", 3674, 1839),
-        ("bunny.glb", 3674, 1839),
-    ] {
+    for (file, tris, verts) in
+        [("teapot.ply", 992, 792), ("teapot.glb", 992, 792), ("bunny.ply", 3674, 1839), ("bunny.glb", 3674, 1839)]
+    {
         let m = Mesh::load(model(file)).unwrap();
         assert_eq!(m.faces.len(), tris, "{file}");
         assert_eq!(m.positions.len(), verts, "{file}");
@@ -46,17 +36,10 @@ fn shipped_models_load_with_their_documented_counts() {
     }
     // The PLY and glTF copies hold the same triangles in the same order.
     for name in ["teapot", "bunny"] {
-        let a = Mesh::load(model(&format!("{name}.ply")))
-            .unwrap()
-            .all_triangles();
-        let b = Mesh::load(model(&format!("{name}.glb")))
-            .unwrap()
-            .all_triangles();
+        let a = Mesh::load(model(&format!("{name}.ply"))).unwrap().all_triangles();
+        let b = Mesh::load(model(&format!("{name}.glb"))).unwrap().all_triangles();
         for (x, y) in a.iter().zip(&b) {
-            assert!(
-                (x.v0 - y.v0).length() + (x.v1 - y.v1).length() + (x.v2 - y.v2).length() < 1e-4,
-                "{name}"
-            );
+            assert!((x.v0 - y.v0).length() + (x.v1 - y.v1).length() + (x.v2 - y.v2).length() < 1e-4, "{name}");
         }
     }
 }
@@ -71,29 +54,17 @@ fn ply_polygons_are_fan_triangulated() {
 }
 
 fn binary_ply(big_endian: bool) -> Vec<u8> {
-    let format = if big_endian {
-        "binary_big_endian"
-    } else {
-        "binary_little_endian"
-    };
+    let format = if big_endian { "binary_big_endian" } else { "binary_little_endian" };
     let mut b = format!(
         "ply\nformat {format} 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n\
          element face 1\nproperty list uchar uint vertex_indices\nend_header\n"
     )
     .into_bytes();
     let f = |v: f32| {
-        if big_endian {
-            v.to_be_bytes()
-        } else {
-            v.to_le_bytes()
-        }
+        if big_endian { v.to_be_bytes() } else { v.to_le_bytes() }
     };
     let u = |v: u32| {
-        if big_endian {
-            v.to_be_bytes()
-        } else {
-            v.to_le_bytes()
-        }
+        if big_endian { v.to_be_bytes() } else { v.to_le_bytes() }
     };
     for v in [0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 3.0, 0.0] {
         b.extend(f(v));
@@ -109,14 +80,7 @@ fn binary_ply(big_endian: bool) -> Vec<u8> {
 fn binary_ply_in_both_endiannesses() {
     for big in [false, true] {
         let m = Mesh::load(scratch(&format!("tri-{big}.ply"), &binary_ply(big))).unwrap();
-        assert_eq!(
-            m.positions,
-            vec![
-                Vec3::ZERO,
-                Vec3::new(2.0, 0.0, 0.0),
-                Vec3::new(0.0, 3.0, 0.0)
-            ]
-        );
+        assert_eq!(m.positions, vec![Vec3::ZERO, Vec3::new(2.0, 0.0, 0.0), Vec3::new(0.0, 3.0, 0.0)]);
         assert_eq!(m.faces, vec![[0, 1, 2]]);
     }
 }
@@ -130,29 +94,16 @@ fn malformed_ply_files_are_errors_that_name_the_file() {
     let bad_index = ASCII_QUAD.replace("4 0 1 2 3", "4 0 1 2 99");
     let e = load_err(&scratch("bad-index.ply", bad_index.as_bytes()));
     assert!(e.contains("99"), "{e}");
-    load_err(&scratch(
-        "garbage.ply",
-        b"\x00\xff not a ply file at all \x13\x37",
-    ));
+    load_err(&scratch("garbage.ply", b"\x00\xff not a ply file at all \x13\x37"));
     load_err(&scratch("empty.ply", b""));
-    load_err(&scratch(
-        "no-vertices.ply",
-        b"ply\nformat ascii 1.0\nend_header\n",
-    ));
+    load_err(&scratch("no-vertices.ply", b"ply\nformat ascii 1.0\nend_header\n"));
 }
 
 #[test]
 fn obj_loads_and_rejects_bad_indices() {
-    let m = Mesh::load(scratch(
-        "quad.obj",
-        b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n",
-    ))
-    .unwrap();
+    let m = Mesh::load(scratch("quad.obj", b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n")).unwrap();
     assert_eq!(m.faces.len(), 2);
-    load_err(&scratch(
-        "bad-index.obj",
-        b"v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 7\n",
-    ));
+    load_err(&scratch("bad-index.obj", b"v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 7\n"));
     load_err(&scratch("garbage.obj", b"v 0 0 zero\nf a b c\n"));
 }
 
@@ -165,15 +116,8 @@ fn gltf_doc(mode: u32, indices: &[u16], translation: [f32; 3]) -> String {
     for &i in indices {
         buf.extend(i.to_le_bytes());
     }
-    let uri = format!(
-        "data:application/octet-stream;base64,{}",
-        base64::encode(&buf)
-    );
-    let index_part = if indices.is_empty() {
-        String::new()
-    } else {
-        ", \"indices\": 1".into()
-    };
+    let uri = format!("data:application/octet-stream;base64,{}", base64::encode(&buf));
+    let index_part = if indices.is_empty() { String::new() } else { ", \"indices\": 1".into() };
     format!(
         r#"{{"asset": {{"version": "2.0"}}, "scene": 0, "scenes": [{{"nodes": [0]}}],
         "nodes": [{{"mesh": 0, "translation": [{}, {}, {}]}}],
@@ -194,30 +138,14 @@ fn gltf_doc(mode: u32, indices: &[u16], translation: [f32; 3]) -> String {
 
 #[test]
 fn gltf_node_transforms_apply_and_bad_files_are_errors() {
-    let m = Mesh::load(scratch(
-        "moved.gltf",
-        gltf_doc(4, &[0, 1, 2], [5.0, 0.0, 0.0]).as_bytes(),
-    ))
-    .unwrap();
+    let m = Mesh::load(scratch("moved.gltf", gltf_doc(4, &[0, 1, 2], [5.0, 0.0, 0.0]).as_bytes())).unwrap();
     assert_eq!(m.faces.len(), 1);
     assert_eq!(m.positions[1], Vec3::new(6.0, 0.0, 0.0));
-    let e = load_err(&scratch(
-        "lines.gltf",
-        gltf_doc(1, &[0, 1], [0.0; 3]).as_bytes(),
-    ));
+    let e = load_err(&scratch("lines.gltf", gltf_doc(1, &[0, 1], [0.0; 3]).as_bytes()));
     assert!(e.contains("not triangles"), "{e}");
-    let e = load_err(&scratch(
-        "bad-index.gltf",
-        gltf_doc(4, &[0, 1, 9], [0.0; 3]).as_bytes(),
-    ));
-    assert!(
-        e.contains("vertex index 9") && e.contains("mesh 'm'"),
-        "{e}"
-    );
-    load_err(&scratch(
-        "garbage.glb",
-        b"glTF\x02\x00\x00\x00\x05\x00\x00\x00garbage",
-    ));
+    let e = load_err(&scratch("bad-index.gltf", gltf_doc(4, &[0, 1, 9], [0.0; 3]).as_bytes()));
+    assert!(e.contains("vertex index 9") && e.contains("mesh 'm'"), "{e}");
+    load_err(&scratch("garbage.glb", b"glTF\x02\x00\x00\x00\x05\x00\x00\x00garbage"));
     load_err(&scratch("garbage.gltf", b"{ not json"));
     let glb = std::fs::read(model("teapot.glb")).unwrap();
     load_err(&scratch("truncated.glb", &glb[..glb.len() / 2]));
@@ -226,8 +154,6 @@ fn gltf_node_transforms_apply_and_bad_files_are_errors() {
 #[test]
 fn unknown_extensions_and_missing_files_are_errors() {
     load_err(&scratch("mesh.stl", b"solid"));
-    let e = Mesh::load("/definitely/not/here.ply")
-        .unwrap_err()
-        .to_string();
+    let e = Mesh::load("/definitely/not/here.ply").unwrap_err().to_string();
     assert!(e.contains("not/here.ply"));
 }

@@ -10,20 +10,13 @@ use rayscope_core::workload;
 #[test]
 fn rays_from_inside_a_closed_sphere_all_hit() {
     let mesh = scenes::sphere(48, 64, 1.0, 0.2, 11);
-    let options = BuildOptions {
-        triangle_test: TriangleTest::Watertight,
-        ..Default::default()
-    };
+    let options = BuildOptions { triangle_test: TriangleTest::Watertight, ..Default::default() };
     let mut rays: Vec<Ray> = Vec::new();
     let inner = rayscope_core::geometry::Aabb::new(Vec3::splat(-0.3), Vec3::splat(0.3));
     // Random origins and directions inside.
     rays.extend(workload::random_rays(&inner, 20_000, 12));
     // Aimed exactly at every vertex and edge midpoint from a few inside points.
-    for o in [
-        Vec3::ZERO,
-        Vec3::new(0.1, -0.2, 0.05),
-        Vec3::new(-0.25, 0.1, 0.2),
-    ] {
+    for o in [Vec3::ZERO, Vec3::new(0.1, -0.2, 0.05), Vec3::new(-0.25, 0.1, 0.2)] {
         for &p in &mesh.positions {
             rays.push(Ray::new(o, p - o));
         }
@@ -32,19 +25,10 @@ fn rays_from_inside_a_closed_sphere_all_hit() {
             rays.push(Ray::new(o, 0.5 * (a + b) - o));
         }
     }
-    for (name, wide) in select::ACCEL_NAMES
-        .iter()
-        .chain(&["brute"])
-        .flat_map(|n| [(n, false), (n, true)])
-    {
+    for (name, wide) in select::ACCEL_NAMES.iter().chain(&["brute"]).flat_map(|n| [(n, false), (n, true)]) {
         let accel = select::build(&mesh, name, &BuildOptions { wide, ..options }).unwrap();
-        let misses: Vec<usize> = accel
-            .closest_hits(&rays)
-            .iter()
-            .enumerate()
-            .filter(|(_, h)| h.is_none())
-            .map(|(i, _)| i)
-            .collect();
+        let misses: Vec<usize> =
+            accel.closest_hits(&rays).iter().enumerate().filter(|(_, h)| h.is_none()).map(|(i, _)| i).collect();
         assert!(
             misses.is_empty(),
             "{name}: {} of {} rays escaped, first {:?}",

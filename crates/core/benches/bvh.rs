@@ -12,8 +12,7 @@ use rayscope_core::mesh::Mesh;
 use rayscope_core::workload;
 
 fn bunny() -> Mesh {
-    Mesh::load(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/models/bunny.ply"))
-        .expect("bundled bunny")
+    Mesh::load(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/models/bunny.ply")).expect("bundled bunny")
 }
 
 fn build(c: &mut Criterion) {
@@ -22,11 +21,7 @@ fn build(c: &mut Criterion) {
     let mut group = c.benchmark_group("build/bunny");
     group.throughput(Throughput::Elements(tris.len() as u64));
     for builder in Builder::ALL {
-        let params = BuildParams {
-            builder,
-            parallel: false,
-            ..BuildParams::default()
-        };
+        let params = BuildParams { builder, parallel: false, ..BuildParams::default() };
         group.bench_function(BenchmarkId::from_parameter(builder.label()), |b| {
             b.iter(|| BvhAccel::build(black_box(&tris), &ids, &params))
         });
@@ -43,11 +38,7 @@ fn closest_hit(c: &mut Criterion) {
     for builder in Builder::ALL {
         let bvh = BvhAccel::build(&tris, &ids, &BuildParams::with_builder(builder));
         group.bench_function(BenchmarkId::from_parameter(builder.label()), |b| {
-            b.iter(|| {
-                rays.iter()
-                    .filter(|r| bvh.closest_hit(black_box(r)).is_some())
-                    .count()
-            })
+            b.iter(|| rays.iter().filter(|r| bvh.closest_hit(black_box(r)).is_some()).count())
         });
     }
     group.finish();

@@ -7,7 +7,7 @@
 use glam::{Vec2, Vec3};
 
 use crate::geometry::{
-    Aabb, Ray, Sphere, Triangle, WatertightRay, WatertightTriangle, triangle_box_overlap,
+    Aabb, Ray, Sphere, Triangle, WatertightRay, WatertightTriangle, clip_triangle_bounds, triangle_box_overlap,
 };
 
 /// A primitive a structure can hold.
@@ -30,6 +30,13 @@ pub trait Primitive: Copy + Send + Sync + 'static {
         let own = self.bounds();
         own.min.cmple(b.max).all() && own.max.cmpge(b.min).all()
     }
+    /// Bounds of the part of the primitive inside `b` (empty if none): the "perfect split"
+    /// boxes of k-d tree construction. Defaults to the box intersection.
+    fn clipped_bounds(&self, b: &Aabb) -> Aabb {
+        let own = self.bounds();
+        let clipped = Aabb::new(own.min.max(b.min), own.max.min(b.max));
+        if clipped.is_empty() { Aabb::EMPTY } else { clipped }
+    }
 }
 
 impl Primitive for Triangle {
@@ -49,6 +56,9 @@ impl Primitive for Triangle {
     }
     fn overlaps(&self, b: &Aabb) -> bool {
         triangle_box_overlap(self, b)
+    }
+    fn clipped_bounds(&self, b: &Aabb) -> Aabb {
+        clip_triangle_bounds(self, b)
     }
 }
 
@@ -70,6 +80,9 @@ impl Primitive for WatertightTriangle {
     }
     fn overlaps(&self, b: &Aabb) -> bool {
         triangle_box_overlap(&self.0, b)
+    }
+    fn clipped_bounds(&self, b: &Aabb) -> Aabb {
+        clip_triangle_bounds(&self.0, b)
     }
 }
 

@@ -2,20 +2,15 @@
 
 use crate::accel::bvh::{BuildParams, Builder, BvhAccel};
 use crate::accel::grid::{Grid, GridParams};
+use crate::accel::kdtree::{KdParams, KdSplit, KdTree};
 use crate::accel::octree::{Octree, OctreeParams};
 use crate::accel::{Accel, brute::BruteForce};
 use crate::geometry::{Triangle, WatertightTriangle};
 use crate::mesh::Mesh;
 
 /// Every `--accel` name that builds a real structure, in table order.
-pub const ACCEL_NAMES: &[&str] = &[
-    "bvh-sah",
-    "bvh-sweep",
-    "bvh-median",
-    "bvh-midpoint",
-    "grid",
-    "octree",
-];
+pub const ACCEL_NAMES: &[&str] =
+    &["bvh-sah", "bvh-sweep", "bvh-median", "bvh-midpoint", "kd-sah", "kd-median", "grid", "octree"];
 
 /// Which triangle test the structure uses.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -38,6 +33,8 @@ pub struct BuildOptions {
     pub grid: GridParams,
     /// Octree settings.
     pub octree: OctreeParams,
+    /// k-d tree settings (the split field is overridden by the name).
+    pub kd: KdParams,
     /// Traverse BVHs on the four-wide layout ([`crate::accel::bvh::Bvh4`]).
     pub wide: bool,
 }
@@ -55,43 +52,37 @@ pub fn build(mesh: &Mesh, name: &str, options: &BuildOptions) -> Result<Box<dyn 
     if name == "grid" {
         return Ok(match options.triangle_test {
             TriangleTest::MollerTrumbore => Box::new(Grid::build(&tris, &ids, &options.grid)),
-            TriangleTest::Watertight => {
-                Box::new(Grid::build(&watertight(&tris), &ids, &options.grid))
-            }
+            TriangleTest::Watertight => Box::new(Grid::build(&watertight(&tris), &ids, &options.grid)),
+        });
+    }
+    if let Some(split) = match name {
+        "kd-sah" => Some(KdSplit::Sah),
+        "kd-median" => Some(KdSplit::Median),
+        _ => None,
+    } {
+        let params = KdParams { split, ..options.kd };
+        return Ok(match options.triangle_test {
+            TriangleTest::MollerTrumbore => Box::new(KdTree::build(&tris, &ids, &params)),
+            TriangleTest::Watertight => Box::new(KdTree::build(&watertight(&tris), &ids, &params)),
         });
     }
     if name == "octree" {
         return Ok(match options.triangle_test {
             TriangleTest::MollerTrumbore => Box::new(Octree::build(&tris, &ids, &options.octree)),
-            TriangleTest::Watertight => {
-                Box::new(Octree::build(&watertight(&tris), &ids, &options.octree))
-            }
+            TriangleTest::Watertight => Box::new(Octree::build(&watertight(&tris), &ids, &options.octree)),
         });
     }
-    let builder = Builder::from_label(name).ok_or_else(|| {
-        format!(
-            "unknown structure '{name}' (expected one of: {}, brute)",
-            ACCEL_NAMES.join(", ")
-        )
-    })?;
-    let params = BuildParams {
-        builder,
-        ..options.bvh
-    };
+    let builder = Builder::from_label(name)
+        .ok_or_else(|| format!("unknown structure '{name}' (expected one of: {}, brute)", ACCEL_NAMES.join(", ")))?;
+    let params = BuildParams { builder, ..options.bvh };
     Ok(match options.triangle_test {
         TriangleTest::MollerTrumbore => finish(BvhAccel::build(&tris, &ids, &params), options),
-        TriangleTest::Watertight => {
-            finish(BvhAccel::build(&watertight(&tris), &ids, &params), options)
-        }
+        TriangleTest::Watertight => finish(BvhAccel::build(&watertight(&tris), &ids, &params), options),
     })
 }
 
 fn finish<P: crate::Primitive>(bvh: BvhAccel<P>, options: &BuildOptions) -> Box<dyn Accel> {
-    Box::new(if options.wide {
-        bvh.with_wide_layout()
-    } else {
-        bvh
-    })
+    Box::new(if options.wide { bvh.with_wide_layout() } else { bvh })
 }
 
 fn watertight(tris: &[Triangle]) -> Vec<WatertightTriangle> {

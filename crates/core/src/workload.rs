@@ -42,13 +42,7 @@ impl Camera {
         let forward = (target - eye).normalize();
         let right = forward.cross(up).normalize();
         let up = right.cross(forward);
-        Self {
-            eye,
-            forward,
-            right,
-            up,
-            tan_half_fov: (vfov_degrees.to_radians() / 2.0).tan(),
-        }
+        Self { eye, forward, right, up, tan_half_fov: (vfov_degrees.to_radians() / 2.0).tan() }
     }
 
     /// The standard view of `workload.md` for a mesh with this vertex box.
@@ -72,9 +66,7 @@ impl Camera {
 
     /// All rays of a `width × height` image, ray index `j · width + i`.
     pub fn rays(&self, width: u32, height: u32) -> Vec<Ray> {
-        (0..height)
-            .flat_map(|j| (0..width).map(move |i| self.ray(i, j, width, height)))
-            .collect()
+        (0..height).flat_map(|j| (0..width).map(move |i| self.ray(i, j, width, height))).collect()
     }
 }
 
@@ -107,10 +99,7 @@ pub fn diffuse_rays(
                 n = -n;
             }
             let origin = p + 1e-4 * diag * n;
-            Ray::new(
-                origin.as_vec3(),
-                cosine_about(n, rng.random(), rng.random()).as_vec3(),
-            )
+            Ray::new(origin.as_vec3(), cosine_about(n, rng.random(), rng.random()).as_vec3())
         })
         .collect()
 }
@@ -146,10 +135,7 @@ pub fn random_rays(bounds: &Aabb, n: usize, seed: u64) -> Vec<Ray> {
             let z: f64 = 2.0 * rng.random::<f64>() - 1.0;
             let phi = std::f64::consts::TAU * rng.random::<f64>();
             let r = (1.0 - z * z).max(0.0).sqrt();
-            Ray::new(
-                o.as_vec3(),
-                DVec3::new(r * phi.cos(), r * phi.sin(), z).as_vec3(),
-            )
+            Ray::new(o.as_vec3(), DVec3::new(r * phi.cos(), r * phi.sin(), z).as_vec3())
         })
         .collect()
 }
@@ -158,9 +144,7 @@ pub fn random_rays(bounds: &Aabb, n: usize, seed: u64) -> Vec<Ray> {
 pub fn random_points(bounds: &Aabb, n: usize, seed: u64) -> Vec<Vec3> {
     let (lo, size) = scaled_box(bounds, 1.2);
     let mut rng = Pcg64Mcg::seed_from_u64(seed);
-    (0..n)
-        .map(|_| (lo + size * DVec3::new(rng.random(), rng.random(), rng.random())).as_vec3())
-        .collect()
+    (0..n).map(|_| (lo + size * DVec3::new(rng.random(), rng.random(), rng.random())).as_vec3()).collect()
 }
 
 fn read_f32_records(path: &Path, floats: usize, what: &str) -> Result<Vec<f32>, String> {
@@ -173,77 +157,46 @@ fn read_f32_records(path: &Path, floats: usize, what: &str) -> Result<Vec<f32>, 
             bytes.len()
         ));
     }
-    Ok(bytes
-        .chunks_exact(4)
-        .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-        .collect())
+    Ok(bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect())
 }
 
 /// Read a `.rays` file (6 × f32 per ray).
 pub fn read_rays(path: &Path) -> Result<Vec<Ray>, String> {
     let f = read_f32_records(path, 6, "ray")?;
-    Ok(f.chunks_exact(6)
-        .map(|r| Ray::new(Vec3::new(r[0], r[1], r[2]), Vec3::new(r[3], r[4], r[5])))
-        .collect())
+    Ok(f.chunks_exact(6).map(|r| Ray::new(Vec3::new(r[0], r[1], r[2]), Vec3::new(r[3], r[4], r[5]))).collect())
 }
 
 /// Read a `.points` file (3 × f32 per point).
 pub fn read_points(path: &Path) -> Result<Vec<Vec3>, String> {
     let f = read_f32_records(path, 3, "point")?;
-    Ok(f.chunks_exact(3)
-        .map(|p| Vec3::new(p[0], p[1], p[2]))
-        .collect())
+    Ok(f.chunks_exact(3).map(|p| Vec3::new(p[0], p[1], p[2])).collect())
 }
 
 fn write_words(path: &Path, words: impl Iterator<Item = [u8; 4]>) -> Result<(), String> {
-    let file = std::fs::File::create(path)
-        .map_err(|e| format!("{}: cannot create: {e}", path.display()))?;
+    let file = std::fs::File::create(path).map_err(|e| format!("{}: cannot create: {e}", path.display()))?;
     let mut w = std::io::BufWriter::new(file);
     for word in words {
-        w.write_all(&word)
-            .map_err(|e| format!("{}: write failed: {e}", path.display()))?;
+        w.write_all(&word).map_err(|e| format!("{}: write failed: {e}", path.display()))?;
     }
-    w.flush()
-        .map_err(|e| format!("{}: write failed: {e}", path.display()))
+    w.flush().map_err(|e| format!("{}: write failed: {e}", path.display()))
 }
 
 /// Write a `.rays` file.
 pub fn write_rays(path: &Path, rays: &[Ray]) -> Result<(), String> {
-    let floats = rays.iter().flat_map(|r| {
-        r.origin
-            .to_array()
-            .into_iter()
-            .chain(r.direction.to_array())
-    });
+    let floats = rays.iter().flat_map(|r| r.origin.to_array().into_iter().chain(r.direction.to_array()));
     write_words(path, floats.map(f32::to_le_bytes))
 }
 
 /// Write a `.points` file.
 pub fn write_points(path: &Path, points: &[Vec3]) -> Result<(), String> {
-    write_words(
-        path,
-        points
-            .iter()
-            .flat_map(|p| p.to_array())
-            .map(f32::to_le_bytes),
-    )
+    write_words(path, points.iter().flat_map(|p| p.to_array()).map(f32::to_le_bytes))
 }
 
 /// Write hits: t (+inf on a miss), primitive (0xFFFFFFFF on a miss), u, v.
 pub fn write_hits(path: &Path, hits: &[Option<Hit>]) -> Result<(), String> {
     let words = hits.iter().flat_map(|h| match h {
-        Some(h) => [
-            h.t.to_le_bytes(),
-            h.prim.to_le_bytes(),
-            h.uv.x.to_le_bytes(),
-            h.uv.y.to_le_bytes(),
-        ],
-        None => [
-            f32::INFINITY.to_le_bytes(),
-            u32::MAX.to_le_bytes(),
-            0f32.to_le_bytes(),
-            0f32.to_le_bytes(),
-        ],
+        Some(h) => [h.t.to_le_bytes(), h.prim.to_le_bytes(), h.uv.x.to_le_bytes(), h.uv.y.to_le_bytes()],
+        None => [f32::INFINITY.to_le_bytes(), u32::MAX.to_le_bytes(), 0f32.to_le_bytes(), 0f32.to_le_bytes()],
     });
     write_words(path, words)
 }
@@ -251,16 +204,8 @@ pub fn write_hits(path: &Path, hits: &[Option<Hit>]) -> Result<(), String> {
 /// Write closest points: x, y, z, distance, primitive (NaN point and 0xFFFFFFFF for an empty mesh).
 pub fn write_closest(path: &Path, hits: &[Option<PointHit>]) -> Result<(), String> {
     let words = hits.iter().flat_map(|h| {
-        let (p, d, prim) = h.map_or((Vec3::NAN, f32::INFINITY, u32::MAX), |h| {
-            (h.point, h.distance, h.prim)
-        });
-        [
-            p.x.to_le_bytes(),
-            p.y.to_le_bytes(),
-            p.z.to_le_bytes(),
-            d.to_le_bytes(),
-            prim.to_le_bytes(),
-        ]
+        let (p, d, prim) = h.map_or((Vec3::NAN, f32::INFINITY, u32::MAX), |h| (h.point, h.distance, h.prim));
+        [p.x.to_le_bytes(), p.y.to_le_bytes(), p.z.to_le_bytes(), d.to_le_bytes(), prim.to_le_bytes()]
     });
     write_words(path, words)
 }
@@ -271,11 +216,7 @@ pub fn read_hits(path: &Path) -> Result<Vec<Option<Hit>>, String> {
     Ok(f.chunks_exact(4)
         .map(|h| {
             let prim = h[1].to_bits();
-            (prim != u32::MAX).then(|| Hit {
-                t: h[0],
-                prim,
-                uv: glam::Vec2::new(h[2], h[3]),
-            })
+            (prim != u32::MAX).then(|| Hit { t: h[0], prim, uv: glam::Vec2::new(h[2], h[3]) })
         })
         .collect())
 }
@@ -299,27 +240,14 @@ mod tests {
     fn random_sets_are_seeded_and_inside_their_boxes() {
         let b = Aabb::new(Vec3::ZERO, Vec3::ONE);
         assert_eq!(random_rays(&b, 10, 7), random_rays(&b, 10, 7));
-        assert!(
-            random_rays(&b, 1000, 7)
-                .iter()
-                .all(|r| (r.direction.length() - 1.0).abs() < 1e-5)
-        );
+        assert!(random_rays(&b, 1000, 7).iter().all(|r| (r.direction.length() - 1.0).abs() < 1e-5));
         let inside = Aabb::new(Vec3::splat(-0.1 - 1e-6), Vec3::splat(1.1 + 1e-6));
-        assert!(
-            random_points(&b, 1000, 3)
-                .iter()
-                .all(|p| inside.contains(*p))
-        );
+        assert!(random_points(&b, 1000, 3).iter().all(|p| inside.contains(*p)));
     }
 
     #[test]
     fn cosine_directions_face_the_normal() {
-        for n in [
-            DVec3::Z,
-            -DVec3::Z,
-            DVec3::X,
-            DVec3::new(1.0, 2.0, -3.0).normalize(),
-        ] {
+        for n in [DVec3::Z, -DVec3::Z, DVec3::X, DVec3::new(1.0, 2.0, -3.0).normalize()] {
             for k in 0..100 {
                 let d = cosine_about(n, (k as f64 + 0.5) / 100.0, (k * 37 % 100) as f64 / 100.0);
                 assert!(d.dot(n) >= 0.0 && (d.length() - 1.0).abs() < 1e-9);
@@ -334,14 +262,7 @@ mod tests {
         let rays = random_rays(&Aabb::new(Vec3::ZERO, Vec3::ONE), 5, 1);
         write_rays(&dir.join("a.rays"), &rays).unwrap();
         assert_eq!(read_rays(&dir.join("a.rays")).unwrap(), rays);
-        let hits = vec![
-            Some(Hit {
-                t: 1.5,
-                prim: 3,
-                uv: glam::Vec2::new(0.25, 0.5),
-            }),
-            None,
-        ];
+        let hits = vec![Some(Hit { t: 1.5, prim: 3, uv: glam::Vec2::new(0.25, 0.5) }), None];
         write_hits(&dir.join("h"), &hits).unwrap();
         assert_eq!(read_hits(&dir.join("h")).unwrap(), hits);
         std::fs::write(dir.join("bad.rays"), [0u8; 25]).unwrap();

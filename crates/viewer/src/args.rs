@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use rayscope_core::accel::bvh::BuildParams;
 use rayscope_core::accel::grid::{GridParams, MAX_CELLS};
+use rayscope_core::accel::kdtree::KdParams;
 use rayscope_core::accel::octree::OctreeParams;
 use rayscope_core::select::{BuildOptions, TriangleTest};
 
@@ -31,7 +32,7 @@ pub enum Command {
 /// Structure choice and build parameters, shared by every subcommand.
 #[derive(Args, Debug, Clone)]
 pub struct AccelArgs {
-    /// Structure: bvh-sah, bvh-sweep, bvh-median, bvh-midpoint, grid, octree, brute (or `all`: every one but brute).
+    /// Structure: bvh-sah, bvh-sweep, bvh-median, bvh-midpoint, kd-sah, kd-median, grid, octree, brute (or `all`: every one but brute).
     #[arg(long, default_value = "bvh-sah")]
     pub accel: String,
     /// Buckets per axis of the binned SAH builder.
@@ -58,6 +59,15 @@ pub struct AccelArgs {
     /// Uniform grid: explicit cells per axis, `X,Y,Z` (overrides --grid-density).
     #[arg(long, value_parser = parse_resolution)]
     pub grid_res: Option<[u32; 3]>,
+    /// k-d tree: SAH cost of a traversal step.
+    #[arg(long, default_value_t = 1.0)]
+    pub kd_c_trav: f32,
+    /// k-d tree: SAH cost of a primitive test.
+    #[arg(long, default_value_t = 1.5)]
+    pub kd_c_isect: f32,
+    /// k-d tree: deepest level (default 8 + 1.3·log2 N, at most 48).
+    #[arg(long, value_parser = clap::value_parser!(u8).range(0..=48))]
+    pub kd_depth: Option<u8>,
     /// Octree: largest leaf that is not split further.
     #[arg(long, default_value_t = 8)]
     pub octree_leaf: usize,
@@ -76,10 +86,7 @@ impl AccelArgs {
     /// The build options these arguments describe, checked.
     pub fn options(&self) -> Result<BuildOptions, String> {
         if !(2..=256).contains(&self.bins) {
-            return Err(format!(
-                "--bins must be between 2 and 256, got {}",
-                self.bins
-            ));
+            return Err(format!("--bins must be between 2 and 256, got {}", self.bins));
         }
         if self.max_leaf == 0 {
             return Err("--max-leaf must be at least 1".into());
@@ -95,32 +102,22 @@ impl AccelArgs {
             all_axes: !self.longest_axis_only,
             ..BuildParams::default()
         };
-        let triangle_test = if self.watertight {
-            TriangleTest::Watertight
-        } else {
-            TriangleTest::MollerTrumbore
-        };
+        let triangle_test = if self.watertight { TriangleTest::Watertight } else { TriangleTest::MollerTrumbore };
         if !(self.grid_density > 0.0 && self.grid_density <= 64.0) {
-            return Err(format!(
-                "--grid-density must be in (0, 64], got {}",
-                self.grid_density
-            ));
+            return Err(format!("--grid-density must be in (0, 64], got {}", self.grid_density));
         }
-        let grid = GridParams {
-            density: self.grid_density,
-            resolution: self.grid_res,
+        let grid = GridParams { density: self.grid_density, resolution: self.grid_res };
+        let octree = OctreeParams { leaf_size: self.octree_leaf.max(1), max_depth: self.octree_depth.map(usize::from) };
+        if !(self.kd_c_trav >= 0.0 && self.kd_c_isect > 0.0) {
+            return Err("--kd-c-trav must be >= 0 and --kd-c-isect > 0".into());
+        }
+        let kd = KdParams {
+            c_trav: self.kd_c_trav,
+            c_isect: self.kd_c_isect,
+            max_depth: self.kd_depth.map(usize::from),
+            ..KdParams::default()
         };
-        let octree = OctreeParams {
-            leaf_size: self.octree_leaf.max(1),
-            max_depth: self.octree_depth.map(usize::from),
-        };
-        Ok(BuildOptions {
-            bvh,
-            triangle_test,
-            grid,
-            octree,
-            wide: self.layout == Layout::Bvh4,
-        })
+        Ok(BuildOptions { bvh, triangle_test, grid, octree, kd, wide: self.layout == Layout::Bvh4 })
     }
 
     /// The rayon pool of `--threads` (the global pool's size when not given).
@@ -129,27 +126,17 @@ impl AccelArgs {
         if n == 0 {
             return Err("--threads must be at least 1".into());
         }
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .map_err(|e| e.to_string())
+        rayon::ThreadPoolBuilder::new().num_threads(n).build().map_err(|e| e.to_string())
     }
 }
 
 /// Parse `X,Y,Z` cells per axis.
 fn parse_resolution(s: &str) -> Result<[u32; 3], String> {
-    let parts: Vec<u32> = s
-        .split(',')
-        .map(|p| p.trim().parse::<u32>())
-        .collect::<Result<_, _>>()
-        .map_err(|e| format!("{s}: {e}"))?;
+    let parts: Vec<u32> =
+        s.split(',').map(|p| p.trim().parse::<u32>()).collect::<Result<_, _>>().map_err(|e| format!("{s}: {e}"))?;
     match parts[..] {
-        [x, y, z] if x > 0 && y > 0 && z > 0 && (x as u64 * y as u64 * z as u64) <= MAX_CELLS => {
-            Ok([x, y, z])
-        }
-        [_, _, _] => Err(format!(
-            "{s}: each count must be at least 1 and the product at most {MAX_CELLS}"
-        )),
+        [x, y, z] if x > 0 && y > 0 && z > 0 && (x as u64 * y as u64 * z as u64) <= MAX_CELLS => Ok([x, y, z]),
+        [_, _, _] => Err(format!("{s}: each count must be at least 1 and the product at most {MAX_CELLS}")),
         _ => Err(format!("{s}: expected three counts, X,Y,Z")),
     }
 }

@@ -9,34 +9,22 @@ use rayscope_core::mesh::Mesh;
 use rayscope_core::workload;
 
 fn rayscope(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rayscope"))
-        .args(args)
-        .output()
-        .expect("run rayscope")
+    Command::new(env!("CARGO_BIN_EXE_rayscope")).args(args).output().expect("run rayscope")
 }
 
 fn ok(args: &[&str]) -> String {
     let out = rayscope(args);
-    assert!(
-        out.status.success(),
-        "rayscope {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(out.status.success(), "rayscope {args:?} failed: {}", String::from_utf8_lossy(&out.stderr));
     String::from_utf8(out.stdout).unwrap()
 }
 
 fn model(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../assets/models")
-        .join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/models").join(name)
 }
 
 fn scratch() -> PathBuf {
-    let dir = std::env::temp_dir().join(format!(
-        "rayscope-cli-{}-{:?}",
-        std::process::id(),
-        std::thread::current().id()
-    ));
+    let dir =
+        std::env::temp_dir().join(format!("rayscope-cli-{}-{:?}", std::process::id(), std::thread::current().id()));
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
@@ -53,31 +41,11 @@ fn no_arguments_prints_help_and_the_bunny_stats() {
 
 #[test]
 fn stats_json_shows_sah_close_to_sweep_and_below_the_medians() {
-    let out = ok(&[
-        "stats",
-        model("bunny.ply").to_str().unwrap(),
-        "--accel",
-        "all",
-        "--json",
-    ]);
+    let out = ok(&["stats", model("bunny.ply").to_str().unwrap(), "--accel", "all", "--json"]);
     let rows: serde_json::Value = serde_json::from_str(&out).unwrap();
     let cost = |name: &str| {
-        let row = rows
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|r| r["accel"] == name)
-            .unwrap();
-        for field in [
-            "mesh",
-            "triangles",
-            "nodes",
-            "leaves",
-            "depth",
-            "sah_cost",
-            "memory_bytes",
-            "build_ms",
-        ] {
+        let row = rows.as_array().unwrap().iter().find(|r| r["accel"] == name).unwrap();
+        for field in ["mesh", "triangles", "nodes", "leaves", "depth", "sah_cost", "memory_bytes", "build_ms"] {
             assert!(!row[field].is_null(), "{name} lacks {field}");
         }
         row["sah_cost"].as_f64().unwrap()
@@ -94,18 +62,13 @@ fn read_hits(path: &Path) -> Vec<Option<rayscope_core::accel::Hit>> {
     workload::read_hits(path).unwrap()
 }
 
-/// `rayscope trace` on every ray of the standard workloads, for every BVH builder, against a
-/// brute-force reference computed here.
+/// `rayscope trace` on every ray of the standard workloads, for every structure (and the wide
+/// BVH layout), against a brute-force reference computed here.
 fn trace_agrees_with_brute_force(file: &str) {
     let dir = scratch().join(file);
     let mesh_path = model(file);
     let mesh_arg = mesh_path.to_str().unwrap();
-    ok(&[
-        "bench",
-        mesh_arg,
-        "--write-workloads",
-        dir.to_str().unwrap(),
-    ]);
+    ok(&["bench", mesh_arg, "--write-workloads", dir.to_str().unwrap()]);
     let mesh = Mesh::load(&mesh_path).unwrap();
     let (tris, ids) = mesh.triangles();
     let all = mesh.all_triangles();
@@ -124,18 +87,21 @@ fn trace_agrees_with_brute_force(file: &str) {
             }
         );
         let reference = brute.closest_hits(&rays);
-        for accel in ["bvh-sah", "bvh-sweep", "bvh-median", "bvh-midpoint"] {
-            let out = dir.join(format!("{set}-{accel}.hits"));
-            ok(&[
-                "trace",
-                mesh_arg,
-                "--accel",
-                accel,
-                "--rays",
-                rays_path.to_str().unwrap(),
-                "--out",
-                out.to_str().unwrap(),
-            ]);
+        let runs = [
+            ("bvh-sah", "bvh2"),
+            ("bvh-sweep", "bvh2"),
+            ("bvh-median", "bvh2"),
+            ("bvh-midpoint", "bvh2"),
+            ("bvh-sah", "bvh4"),
+            ("kd-sah", "bvh2"),
+            ("kd-median", "bvh2"),
+            ("grid", "bvh2"),
+            ("octree", "bvh2"),
+        ];
+        for (accel, layout) in runs {
+            let out = dir.join(format!("{set}-{accel}-{layout}.hits"));
+            let (rays_arg, out_arg) = (rays_path.to_str().unwrap(), out.to_str().unwrap());
+            ok(&["trace", mesh_arg, "--accel", accel, "--layout", layout, "--rays", rays_arg, "--out", out_arg]);
             let hits = read_hits(&out);
             assert_eq!(hits.len(), rays.len());
             for (i, (e, g)) in reference.iter().zip(&hits).enumerate() {
@@ -147,9 +113,7 @@ fn trace_agrees_with_brute_force(file: &str) {
                     }
                     (Some(e), Some(g)) => {
                         // A tie: the reported primitive must really be hit at the same distance.
-                        let t = all[g.prim as usize]
-                            .intersect(ray, f32::INFINITY)
-                            .map(|h| h.0);
+                        let t = all[g.prim as usize].intersect(ray, f32::INFINITY).map(|h| h.0);
                         assert!(
                             t.is_some_and(|t| (t - e.t).abs() <= 1e-5 * e.t.abs()),
                             "{file} {set} {accel} ray {i}: {e:?} vs {g:?}"
@@ -161,21 +125,11 @@ fn trace_agrees_with_brute_force(file: &str) {
         }
         // Any hit: the same mask, and each reported hit real.
         let out = dir.join(format!("{set}-any.hits"));
-        ok(&[
-            "trace",
-            mesh_arg,
-            "--any-hit",
-            "--rays",
-            rays_path.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+        ok(&["trace", mesh_arg, "--any-hit", "--rays", rays_path.to_str().unwrap(), "--out", out.to_str().unwrap()]);
         for (i, (e, a)) in reference.iter().zip(read_hits(&out)).enumerate() {
             assert_eq!(e.is_some(), a.is_some(), "{file} {set} any-hit ray {i}");
             if let Some(a) = a {
-                let t = all[a.prim as usize]
-                    .intersect(&rays[i], f32::INFINITY)
-                    .map(|h| h.0);
+                let t = all[a.prim as usize].intersect(&rays[i], f32::INFINITY).map(|h| h.0);
                 assert_eq!(t, Some(a.t), "{file} {set} any-hit ray {i}");
             }
         }
@@ -194,62 +148,43 @@ fn trace_agrees_with_brute_force_on_the_bunny_workloads() {
 }
 
 #[test]
-fn closest_agrees_with_brute_force() {
+fn closest_agrees_with_brute_force_for_every_structure() {
     let dir = scratch();
     let mesh = Mesh::load(model("bunny.glb")).unwrap();
     let points = workload::random_points(&mesh.vertex_bounds(), 20_000, 5);
-    let (pts, out) = (dir.join("q.points"), dir.join("q.closest"));
+    let pts = dir.join("q.points");
     workload::write_points(&pts, &points).unwrap();
-    ok(&[
-        "closest",
-        model("bunny.glb").to_str().unwrap(),
-        "--points",
-        pts.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    let bytes = std::fs::read(&out).unwrap();
-    assert_eq!(bytes.len(), points.len() * 20);
     let (tris, ids) = mesh.triangles();
     let reference = BruteForce::new(tris, ids).closest_points(&points);
-    for (i, (rec, e)) in bytes.chunks_exact(20).zip(reference).enumerate() {
-        let f = |k: usize| f32::from_le_bytes(rec[4 * k..4 * k + 4].try_into().unwrap());
-        let e = e.unwrap();
-        assert!(
-            (f(3) - e.distance).abs() <= 1e-5 * e.distance + 1e-7,
-            "point {i}: {} vs {}",
-            f(3),
-            e.distance
-        );
+    let mesh_arg = model("bunny.glb");
+    for accel in ["bvh-sah", "bvh-sweep", "bvh-median", "bvh-midpoint", "kd-sah", "kd-median", "grid", "octree"] {
+        let out = dir.join(format!("{accel}.closest"));
+        let args = ["closest", mesh_arg.to_str().unwrap(), "--accel", accel, "--points", pts.to_str().unwrap()];
+        ok(&[&args[..], &["--out", out.to_str().unwrap()]].concat());
+        let bytes = std::fs::read(&out).unwrap();
+        assert_eq!(bytes.len(), points.len() * 20);
+        for (i, (rec, e)) in bytes.chunks_exact(20).zip(&reference).enumerate() {
+            let f = |k: usize| f32::from_le_bytes(rec[4 * k..4 * k + 4].try_into().unwrap());
+            let e = e.unwrap();
+            assert!(
+                (f(3) - e.distance).abs() <= 1e-5 * e.distance + 1e-7,
+                "{accel} point {i}: {} vs {}",
+                f(3),
+                e.distance
+            );
+        }
     }
 }
 
 #[test]
 fn bench_json_has_the_standard_fields() {
-    let out = ok(&[
-        "bench", "teapot", "--json", "--runs", "1", "--size", "64", "--count", "2000",
-    ]);
+    let out = ok(&["bench", "teapot", "--json", "--runs", "1", "--size", "64", "--count", "2000"]);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    for field in [
-        "mesh",
-        "triangles",
-        "accel",
-        "threads",
-        "device",
-        "build_ms",
-        "memory_bytes",
-        "workloads",
-    ] {
+    for field in ["mesh", "triangles", "accel", "threads", "device", "build_ms", "memory_bytes", "workloads"] {
         assert!(!v[field].is_null(), "missing {field}");
     }
     for w in ["primary", "diffuse", "random"] {
-        for field in [
-            "rays",
-            "mrays_per_s",
-            "nodes_per_ray",
-            "prims_per_ray",
-            "hits",
-        ] {
+        for field in ["rays", "mrays_per_s", "nodes_per_ray", "prims_per_ray", "hits"] {
             assert!(v["workloads"][w][field].is_number(), "{w}.{field}");
         }
     }
@@ -263,12 +198,7 @@ fn errors_are_one_line_and_a_nonzero_exit() {
     std::fs::write(dir.join("bad.rays"), [0u8; 7]).unwrap();
     let cases: Vec<Vec<String>> = vec![
         vec!["stats".into(), "/no/such/mesh.ply".into()],
-        vec![
-            "stats".into(),
-            "teapot".into(),
-            "--accel".into(),
-            "kd-magic".into(),
-        ],
+        vec!["stats".into(), "teapot".into(), "--accel".into(), "kd-magic".into()],
         vec![
             "trace".into(),
             "teapot".into(),

@@ -53,8 +53,7 @@ impl<P: Primitive> Traversal for BruteForce<P> {
         let data = P::prepare(ray);
         self.prims.iter().zip(&self.ids).find_map(|(p, &id)| {
             c.prim();
-            p.intersect(&data, ray, ray.t_max)
-                .map(|(t, uv)| Hit { t, prim: id, uv })
+            p.intersect(&data, ray, ray.t_max).map(|(t, uv)| Hit { t, prim: id, uv })
         })
     }
 
@@ -65,11 +64,7 @@ impl<P: Primitive> Traversal for BruteForce<P> {
             let point = p.closest_point(q);
             let distance = point.distance(q);
             if best.is_none_or(|b| distance < b.distance) {
-                best = Some(PointHit {
-                    point,
-                    distance,
-                    prim: id,
-                });
+                best = Some(PointHit { point, distance, prim: id });
             }
         }
         best

@@ -7,6 +7,7 @@
 pub mod brute;
 pub mod bvh;
 pub mod grid;
+pub mod kdtree;
 mod mailbox;
 pub mod octree;
 mod query;

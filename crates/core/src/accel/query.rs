@@ -147,25 +147,15 @@ pub trait Accel: Send + Sync {
 
     /// [`Self::closest_hit`] for every ray, in parallel.
     fn closest_hits(&self, rays: &[Ray]) -> Vec<Option<Hit>> {
-        rays.par_iter()
-            .with_min_len(64)
-            .map(|r| self.closest_hit(r))
-            .collect()
+        rays.par_iter().with_min_len(64).map(|r| self.closest_hit(r)).collect()
     }
     /// [`Self::any_hit`] for every ray, in parallel.
     fn any_hits(&self, rays: &[Ray]) -> Vec<Option<Hit>> {
-        rays.par_iter()
-            .with_min_len(64)
-            .map(|r| self.any_hit(r))
-            .collect()
+        rays.par_iter().with_min_len(64).map(|r| self.any_hit(r)).collect()
     }
     /// [`Self::closest_point`] for every point, in parallel.
     fn closest_points(&self, points: &[Vec3]) -> Vec<Option<PointHit>> {
-        points
-            .par_iter()
-            .with_min_len(64)
-            .map(|&p| self.closest_point(p))
-            .collect()
+        points.par_iter().with_min_len(64).map(|&p| self.closest_point(p)).collect()
     }
     /// [`Self::closest_hit_counted`] for every ray, in parallel, with each ray's own counts.
     fn closest_hits_counted(&self, rays: &[Ray]) -> Vec<(Option<Hit>, QueryStats)> {

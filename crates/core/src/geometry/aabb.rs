@@ -20,10 +20,7 @@ impl Default for Aabb {
 
 impl Aabb {
     /// The box that contains nothing.
-    pub const EMPTY: Self = Self {
-        min: Vec3::INFINITY,
-        max: Vec3::NEG_INFINITY,
-    };
+    pub const EMPTY: Self = Self { min: Vec3::INFINITY, max: Vec3::NEG_INFINITY };
 
     /// The box with these corners.
     pub fn new(min: Vec3, max: Vec3) -> Self {
@@ -43,19 +40,13 @@ impl Aabb {
     /// This box grown to hold `p`.
     #[inline]
     pub fn grow(self, p: Vec3) -> Self {
-        Self {
-            min: self.min.min(p),
-            max: self.max.max(p),
-        }
+        Self { min: self.min.min(p), max: self.max.max(p) }
     }
 
     /// The smallest box holding both.
     #[inline]
     pub fn union(self, other: Self) -> Self {
-        Self {
-            min: self.min.min(other.min),
-            max: self.max.max(other.max),
-        }
+        Self { min: self.min.min(other.min), max: self.max.max(other.max) }
     }
 
     /// `max - min` (negative for the empty box).
@@ -175,23 +166,11 @@ mod tests {
 
     #[test]
     fn axis_parallel_rays_with_signed_zeros() {
-        for dir in [
-            Vec3::new(1.0, 0.0, -0.0),
-            Vec3::new(1.0, -0.0, 0.0),
-            Vec3::new(-1.0, -0.0, -0.0),
-        ] {
+        for dir in [Vec3::new(1.0, 0.0, -0.0), Vec3::new(1.0, -0.0, 0.0), Vec3::new(-1.0, -0.0, -0.0)] {
             let origin = Vec3::new(0.5 - 2.0 * dir.x, 0.5, 0.5);
-            assert!(
-                unit().slab(&Ray::new(origin, dir), f32::INFINITY).is_some(),
-                "{dir:?}"
-            );
+            assert!(unit().slab(&Ray::new(origin, dir), f32::INFINITY).is_some(), "{dir:?}");
             let outside = Vec3::new(origin.x, 1.5, 0.5);
-            assert!(
-                unit()
-                    .slab(&Ray::new(outside, dir), f32::INFINITY)
-                    .is_none(),
-                "{dir:?}"
-            );
+            assert!(unit().slab(&Ray::new(outside, dir), f32::INFINITY).is_none(), "{dir:?}");
         }
     }
 

@@ -11,7 +11,7 @@ mod sphere;
 mod triangle;
 
 pub use aabb::Aabb;
-pub use overlap::triangle_box_overlap;
+pub use overlap::{clip_triangle_bounds, triangle_box_overlap};
 pub use plane::Plane;
 pub use ray::Ray;
 pub use sphere::Sphere;
@@ -21,5 +21,4 @@ pub use triangle::{Triangle, WatertightRay, WatertightTriangle};
 /// `γ(n) = n·ε / (1 - n·ε)`, as in pbrt-v4 (Pharr, Jakob & Humphreys, *Physically Based
 /// Rendering*, 4th ed., §6.8.1). Rounding can otherwise make a ray that grazes a box edge miss
 /// the box of a triangle it really hits.
-pub const SLAB_EXIT_WIDEN: f32 =
-    1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
+pub const SLAB_EXIT_WIDEN: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);

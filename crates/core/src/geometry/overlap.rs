@@ -40,6 +40,39 @@ pub fn triangle_box_overlap(tri: &Triangle, b: &Aabb) -> bool {
     distance.abs() <= radius
 }
 
+/// Bounds of the part of `tri` inside `b`: the triangle clipped against the six planes of the
+/// box (Sutherland & Hodgman, "Reentrant Polygon Clipping", CACM 1974), then bounded and
+/// intersected with `b` to absorb rounding. Empty when the triangle misses the box.
+pub fn clip_triangle_bounds(tri: &Triangle, b: &Aabb) -> Aabb {
+    let mut poly: Vec<Vec3> = vec![tri.v0, tri.v1, tri.v2];
+    let mut next = Vec::with_capacity(9);
+    for axis in 0..3 {
+        for (plane, keep_above) in [(b.min[axis], true), (b.max[axis], false)] {
+            next.clear();
+            let inside = |p: &Vec3| if keep_above { p[axis] >= plane } else { p[axis] <= plane };
+            for i in 0..poly.len() {
+                let (p, q) = (poly[i], poly[(i + 1) % poly.len()]);
+                if inside(&p) {
+                    next.push(p);
+                }
+                if inside(&p) != inside(&q) {
+                    let t = (plane - p[axis]) / (q[axis] - p[axis]);
+                    let mut x = p + (q - p) * t;
+                    x[axis] = plane;
+                    next.push(x);
+                }
+            }
+            std::mem::swap(&mut poly, &mut next);
+            if poly.is_empty() {
+                return Aabb::EMPTY;
+            }
+        }
+    }
+    let clipped = Aabb::from_points(poly.iter().copied());
+    let clipped = Aabb::new(clipped.min.max(b.min), clipped.max.min(b.max));
+    if clipped.is_empty() { Aabb::EMPTY } else { clipped }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -50,56 +83,39 @@ mod tests {
 
     #[test]
     fn inside_crossing_and_touching_overlap() {
-        let inside = Triangle::new(
-            Vec3::splat(0.2),
-            Vec3::new(0.8, 0.2, 0.2),
-            Vec3::new(0.2, 0.8, 0.5),
-        );
+        let inside = Triangle::new(Vec3::splat(0.2), Vec3::new(0.8, 0.2, 0.2), Vec3::new(0.2, 0.8, 0.5));
         assert!(triangle_box_overlap(&inside, &unit()));
-        let big = Triangle::new(
-            Vec3::new(-10.0, -10.0, 0.5),
-            Vec3::new(10.0, -10.0, 0.5),
-            Vec3::new(0.0, 10.0, 0.5),
-        );
-        assert!(
-            triangle_box_overlap(&big, &unit()),
-            "box inside a huge triangle's span"
-        );
-        let touching = Triangle::new(
-            Vec3::new(1.0, 0.0, 0.0),
-            Vec3::new(2.0, 0.0, 0.0),
-            Vec3::new(1.0, 1.0, 0.0),
-        );
+        let big = Triangle::new(Vec3::new(-10.0, -10.0, 0.5), Vec3::new(10.0, -10.0, 0.5), Vec3::new(0.0, 10.0, 0.5));
+        assert!(triangle_box_overlap(&big, &unit()), "box inside a huge triangle's span");
+        let touching = Triangle::new(Vec3::new(1.0, 0.0, 0.0), Vec3::new(2.0, 0.0, 0.0), Vec3::new(1.0, 1.0, 0.0));
         assert!(triangle_box_overlap(&touching, &unit()));
     }
 
     #[test]
     fn separated_by_each_kind_of_axis() {
         // A face axis.
-        let beside = Triangle::new(
-            Vec3::new(2.0, 0.0, 0.0),
-            Vec3::new(3.0, 0.0, 0.0),
-            Vec3::new(2.0, 1.0, 0.0),
-        );
+        let beside = Triangle::new(Vec3::new(2.0, 0.0, 0.0), Vec3::new(3.0, 0.0, 0.0), Vec3::new(2.0, 1.0, 0.0));
         assert!(!triangle_box_overlap(&beside, &unit()));
         // The triangle's plane: a tilted plane passing a box corner, bounds overlapping.
-        let plane = Triangle::new(
-            Vec3::new(1.2, 1.2, 3.0),
-            Vec3::new(3.0, 1.2, 1.2),
-            Vec3::new(1.2, 3.0, 1.2),
-        );
-        assert!(triangle_box_overlap(
-            &Triangle::new(Vec3::ZERO, Vec3::X, Vec3::Y),
-            &unit()
-        ));
+        let plane = Triangle::new(Vec3::new(1.2, 1.2, 3.0), Vec3::new(3.0, 1.2, 1.2), Vec3::new(1.2, 3.0, 1.2));
+        assert!(triangle_box_overlap(&Triangle::new(Vec3::ZERO, Vec3::X, Vec3::Y), &unit()));
         assert!(!triangle_box_overlap(&plane, &unit()));
         // A sliver passing the corner diagonally (bounds overlap on every axis).
-        let sliver = Triangle::new(
-            Vec3::new(2.6, -0.5, 0.5),
-            Vec3::new(-0.5, 2.6, 0.5),
-            Vec3::new(-0.5, 2.6, 0.6),
-        );
+        let sliver = Triangle::new(Vec3::new(2.6, -0.5, 0.5), Vec3::new(-0.5, 2.6, 0.5), Vec3::new(-0.5, 2.6, 0.6));
         assert!(!triangle_box_overlap(&sliver, &unit()));
+    }
+
+    #[test]
+    fn clipping_bounds_the_part_inside() {
+        let t = Triangle::new(Vec3::new(-1.0, 0.0, 0.5), Vec3::new(3.0, 0.0, 0.5), Vec3::new(-1.0, 4.0, 0.5));
+        let c = clip_triangle_bounds(&t, &unit());
+        assert_eq!(c, Aabb::new(Vec3::new(0.0, 0.0, 0.5), Vec3::new(1.0, 1.0, 0.5)));
+        // The box [1.6, 3]² lies beyond the hypotenuse x + y = 3: bounds overlap, the triangle does not.
+        let far = Aabb::new(Vec3::new(1.6, 1.6, 0.0), Vec3::new(3.0, 3.0, 1.0));
+        let c = clip_triangle_bounds(&t, &far);
+        assert!(c.is_empty(), "{c:?}");
+        let away = Aabb::new(Vec3::splat(5.0), Vec3::splat(6.0));
+        assert!(clip_triangle_bounds(&t, &away).is_empty());
     }
 
     #[test]
@@ -108,9 +124,7 @@ mod tests {
         // never deny such a case.
         let mut seed = 12345u64;
         let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             ((seed >> 40) as f32 / (1u64 << 24) as f32) * 3.0 - 1.0
         };
         for _ in 0..2000 {

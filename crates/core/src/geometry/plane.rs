@@ -14,10 +14,7 @@ pub struct Plane {
 impl Plane {
     /// The plane through `point` with this normal.
     pub fn from_point_normal(point: Vec3, normal: Vec3) -> Self {
-        Self {
-            normal,
-            offset: normal.dot(point),
-        }
+        Self { normal, offset: normal.dot(point) }
     }
 
     /// Distance along the ray to the plane, if it lies in `[ray.t_min, t_max]`; `None` for a ray
@@ -39,17 +36,8 @@ mod tests {
     #[test]
     fn plane_hit_and_parallel() {
         let p = Plane::from_point_normal(Vec3::new(0.0, 2.0, 0.0), Vec3::Y);
-        assert_eq!(
-            p.intersect(&Ray::new(Vec3::ZERO, Vec3::Y), f32::INFINITY),
-            Some(2.0)
-        );
-        assert_eq!(
-            p.intersect(&Ray::new(Vec3::ZERO, -Vec3::Y), f32::INFINITY),
-            None
-        );
-        assert_eq!(
-            p.intersect(&Ray::new(Vec3::ZERO, Vec3::X), f32::INFINITY),
-            None
-        );
+        assert_eq!(p.intersect(&Ray::new(Vec3::ZERO, Vec3::Y), f32::INFINITY), Some(2.0));
+        assert_eq!(p.intersect(&Ray::new(Vec3::ZERO, -Vec3::Y), f32::INFINITY), None);
+        assert_eq!(p.intersect(&Ray::new(Vec3::ZERO, Vec3::X), f32::INFINITY), None);
     }
 }

@@ -28,13 +28,7 @@ impl Ray {
 
     /// A ray over `t ∈ [t_min, t_max]`.
     pub fn with_range(origin: Vec3, direction: Vec3, t_min: f32, t_max: f32) -> Self {
-        Self {
-            origin,
-            direction,
-            inv_direction: direction.recip(),
-            t_min,
-            t_max,
-        }
+        Self { origin, direction, inv_direction: direction.recip(), t_min, t_max }
     }
 
     /// The point at distance `t`.

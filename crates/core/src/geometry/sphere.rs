@@ -19,10 +19,7 @@ impl Sphere {
 
     /// Bounding box.
     pub fn bounds(&self) -> Aabb {
-        Aabb::new(
-            self.center - Vec3::splat(self.radius),
-            self.center + Vec3::splat(self.radius),
-        )
+        Aabb::new(self.center - Vec3::splat(self.radius), self.center + Vec3::splat(self.radius))
     }
 
     /// Nearest root of `|o + t·d - c|² = r²` in `[ray.t_min, t_max]`.
@@ -81,26 +78,17 @@ mod tests {
     #[test]
     fn hits_from_outside_and_inside() {
         let s = Sphere::new(Vec3::ZERO, 1.0);
-        let (t, _) = s
-            .intersect(&Ray::new(Vec3::new(0.0, 0.0, -5.0), Vec3::Z), f32::INFINITY)
-            .unwrap();
+        let (t, _) = s.intersect(&Ray::new(Vec3::new(0.0, 0.0, -5.0), Vec3::Z), f32::INFINITY).unwrap();
         assert!((t - 4.0).abs() < 1e-5);
-        let (t, _) = s
-            .intersect(&Ray::new(Vec3::ZERO, Vec3::X), f32::INFINITY)
-            .unwrap();
+        let (t, _) = s.intersect(&Ray::new(Vec3::ZERO, Vec3::X), f32::INFINITY).unwrap();
         assert!((t - 1.0).abs() < 1e-6);
-        assert!(
-            s.intersect(&Ray::new(Vec3::new(0.0, 2.0, -5.0), Vec3::Z), f32::INFINITY)
-                .is_none()
-        );
+        assert!(s.intersect(&Ray::new(Vec3::new(0.0, 2.0, -5.0), Vec3::Z), f32::INFINITY).is_none());
     }
 
     #[test]
     fn distant_small_sphere_keeps_precision() {
         let s = Sphere::new(Vec3::new(0.0, 0.0, 1.0e4), 0.01);
-        let (t, _) = s
-            .intersect(&Ray::new(Vec3::ZERO, Vec3::Z), f32::INFINITY)
-            .unwrap();
+        let (t, _) = s.intersect(&Ray::new(Vec3::ZERO, Vec3::Z), f32::INFINITY).unwrap();
         assert!((t - (1.0e4 - 0.01)).abs() < 2e-3, "{t}");
     }
 }

@@ -22,10 +22,7 @@ impl Triangle {
 
     /// Bounding box of the corners (exact: no rounding).
     pub fn bounds(&self) -> Aabb {
-        Aabb::new(
-            self.v0.min(self.v1).min(self.v2),
-            self.v0.max(self.v1).max(self.v2),
-        )
+        Aabb::new(self.v0.min(self.v1).min(self.v2), self.v0.max(self.v1).max(self.v2))
     }
 
     /// Mean of the corners.
@@ -81,12 +78,7 @@ impl Triangle {
     /// between two triangles sharing an edge, and edges and vertices are hit exactly once up to
     /// the tie rule. Slower than [`Self::intersect`]; needs the per-ray [`WatertightRay`].
     #[inline]
-    pub fn intersect_watertight(
-        &self,
-        wr: &WatertightRay,
-        ray: &Ray,
-        t_max: f32,
-    ) -> Option<(f32, Vec2)> {
+    pub fn intersect_watertight(&self, wr: &WatertightRay, ray: &Ray, t_max: f32) -> Option<(f32, Vec2)> {
         let [kx, ky, kz] = wr.axes;
         let a = self.v0 - ray.origin;
         let b = self.v1 - ray.origin;
@@ -103,9 +95,7 @@ impl Triangle {
         let mut w = bx * ay - by * ax;
         // Edge functions that round to zero are recomputed in double precision (§3.3).
         if u == 0.0 || v == 0.0 || w == 0.0 {
-            let f = |px: f32, py: f32, qx: f32, qy: f32| {
-                (px as f64 * qy as f64 - py as f64 * qx as f64) as f32
-            };
+            let f = |px: f32, py: f32, qx: f32, qy: f32| (px as f64 * qy as f64 - py as f64 * qx as f64) as f32;
             u = f(cx, cy, bx, by);
             v = f(ax, ay, cx, cy);
             w = f(bx, by, ax, ay);
@@ -123,8 +113,7 @@ impl Triangle {
         let t_scaled = u * az + v * bz + w * cz;
         let inv_det = 1.0 / det;
         let t = t_scaled * inv_det;
-        (t >= ray.t_min && t <= t_max && t.is_finite())
-            .then(|| (t, Vec2::new(v * inv_det, w * inv_det)))
+        (t >= ray.t_min && t <= t_max && t.is_finite()).then(|| (t, Vec2::new(v * inv_det, w * inv_det)))
     }
 
     /// The point of the triangle closest to `p`, by Voronoi regions: Ericson, *Real-Time
@@ -190,9 +179,7 @@ impl Triangle {
         }
         if n.length_squared() > 0.0 {
             let q = p - n * ((p - a).dot(n) / n.length_squared());
-            let inside = [(a, b), (b, c), (c, a)]
-                .iter()
-                .all(|&(s, e)| (e - s).cross(q - s).dot(n) >= 0.0);
+            let inside = [(a, b), (b, c), (c, a)].iter().all(|&(s, e)| (e - s).cross(q - s).dot(n) >= 0.0);
             if inside && q.distance_squared(p) < best.distance_squared(p) {
                 best = q;
             }
@@ -229,10 +216,7 @@ impl WatertightRay {
             std::mem::swap(&mut kx, &mut ky);
         }
         let shear = Vec3::new(d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]);
-        Self {
-            axes: [kx, ky, kz],
-            shear,
-        }
+        Self { axes: [kx, ky, kz], shear }
     }
 }
 
@@ -253,9 +237,7 @@ mod tests {
     fn both_tests_agree_on_a_plain_hit() {
         let r = Ray::new(Vec3::new(0.25, 0.25, 1.0), -Vec3::Z);
         let (t, uv) = tri().intersect(&r, f32::INFINITY).unwrap();
-        let (tw, uvw) = tri()
-            .intersect_watertight(&WatertightRay::new(&r), &r, f32::INFINITY)
-            .unwrap();
+        let (tw, uvw) = tri().intersect_watertight(&WatertightRay::new(&r), &r, f32::INFINITY).unwrap();
         assert!((t - 1.0).abs() < 1e-6 && (tw - 1.0).abs() < 1e-6);
         assert!((uv - Vec2::splat(0.25)).length() < 1e-6);
         assert!((uvw - Vec2::splat(0.25)).length() < 1e-6);
@@ -269,11 +251,7 @@ mod tests {
         assert!(tri().intersect(&r, 0.5).is_none());
         let parallel = Ray::new(Vec3::new(-1.0, 0.25, 0.0), Vec3::X);
         assert!(tri().intersect(&parallel, f32::INFINITY).is_none());
-        assert!(
-            tri()
-                .intersect_watertight(&WatertightRay::new(&parallel), &parallel, f32::INFINITY)
-                .is_none()
-        );
+        assert!(tri().intersect_watertight(&WatertightRay::new(&parallel), &parallel, f32::INFINITY).is_none());
     }
 
     #[test]
@@ -285,10 +263,7 @@ mod tests {
             let s = k as f32 / 50.0;
             let r = Ray::new(Vec3::new(s, s, 1.0), Vec3::new(0.0, -0.0, -1.0));
             let wr = WatertightRay::new(&r);
-            let hits = [t1, t2]
-                .iter()
-                .filter(|t| t.intersect_watertight(&wr, &r, f32::INFINITY).is_some())
-                .count();
+            let hits = [t1, t2].iter().filter(|t| t.intersect_watertight(&wr, &r, f32::INFINITY).is_some()).count();
             assert!(hits >= 1, "ray at {s} slipped through the shared edge");
         }
     }
@@ -298,32 +273,18 @@ mod tests {
         let t = tri();
         assert_eq!(t.closest_point(Vec3::new(-1.0, -1.0, 0.0)), Vec3::ZERO);
         assert_eq!(t.closest_point(Vec3::new(2.0, -1.0, 0.0)), Vec3::X);
-        assert_eq!(
-            t.closest_point(Vec3::new(0.5, -1.0, 3.0)),
-            Vec3::new(0.5, 0.0, 0.0)
-        );
-        assert_eq!(
-            t.closest_point(Vec3::new(0.2, 0.3, 5.0)),
-            Vec3::new(0.2, 0.3, 0.0)
-        );
+        assert_eq!(t.closest_point(Vec3::new(0.5, -1.0, 3.0)), Vec3::new(0.5, 0.0, 0.0));
+        assert_eq!(t.closest_point(Vec3::new(0.2, 0.3, 5.0)), Vec3::new(0.2, 0.3, 0.0));
         let q = t.closest_point(Vec3::new(1.0, 1.0, 0.0));
         assert!((q - Vec3::new(0.5, 0.5, 0.0)).length() < 1e-6);
     }
 
     #[test]
     fn closest_point_matches_the_f64_reference() {
-        let t = Triangle::new(
-            Vec3::new(0.3, -1.0, 2.0),
-            Vec3::new(2.0, 0.5, -1.0),
-            Vec3::new(-1.0, 1.5, 0.5),
-        );
+        let t = Triangle::new(Vec3::new(0.3, -1.0, 2.0), Vec3::new(2.0, 0.5, -1.0), Vec3::new(-1.0, 1.5, 0.5));
         for i in 0..200 {
             let f = i as f32;
-            let p = Vec3::new(
-                (f * 0.37).sin() * 3.0,
-                (f * 0.71).cos() * 3.0,
-                (f * 0.13).sin() * 3.0,
-            );
+            let p = Vec3::new((f * 0.37).sin() * 3.0, (f * 0.71).cos() * 3.0, (f * 0.13).sin() * 3.0);
             let a = t.closest_point(p);
             let b = t.closest_point_f64(p.as_dvec3()).as_vec3();
             assert!((a - b).length() < 1e-4, "{p:?}: {a:?} vs {b:?}");

@@ -12,50 +12,31 @@ use super::{Mesh, MeshError, check_indices};
 pub(super) fn load(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
     // The gltf crate can panic on some malformed inputs (arithmetic on header lengths); a panic
     // here becomes an error naming the file, never a crash.
-    std::panic::catch_unwind(|| load_inner(path, bytes)).unwrap_or_else(|_| {
-        Err(MeshError::new(
-            path,
-            "malformed glTF (the parser failed on it)",
-        ))
-    })
+    std::panic::catch_unwind(|| load_inner(path, bytes))
+        .unwrap_or_else(|_| Err(MeshError::new(path, "malformed glTF (the parser failed on it)")))
 }
 
 fn load_inner(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
     let err = |m: String| MeshError::new(path, m);
-    let gltf::Gltf { document, blob } =
-        gltf::Gltf::from_slice(bytes).map_err(|e| err(format!("invalid glTF: {e}")))?;
-    let buffers = gltf::import_buffers(&document, path.parent(), blob)
-        .map_err(|e| err(format!("cannot load buffers: {e}")))?;
+    let gltf::Gltf { document, blob } = gltf::Gltf::from_slice(bytes).map_err(|e| err(format!("invalid glTF: {e}")))?;
+    let buffers =
+        gltf::import_buffers(&document, path.parent(), blob).map_err(|e| err(format!("cannot load buffers: {e}")))?;
 
     let mut positions = Vec::new();
     let mut faces = Vec::new();
     let mut add_mesh = |mesh: gltf::Mesh, transform: Mat4| -> Result<(), MeshError> {
-        let mesh_name = mesh.name().map_or_else(
-            || format!("mesh {}", mesh.index()),
-            |n| format!("mesh '{n}'"),
-        );
+        let mesh_name = mesh.name().map_or_else(|| format!("mesh {}", mesh.index()), |n| format!("mesh '{n}'"));
         for prim in mesh.primitives() {
             let what = format!("{mesh_name} primitive {}", prim.index());
-            add_primitive(
-                path,
-                &what,
-                &prim,
-                &buffers,
-                transform,
-                &mut positions,
-                &mut faces,
-            )?;
+            add_primitive(path, &what, &prim, &buffers, transform, &mut positions, &mut faces)?;
         }
         Ok(())
     };
 
-    let scene = document
-        .default_scene()
-        .or_else(|| document.scenes().next());
+    let scene = document.default_scene().or_else(|| document.scenes().next());
     match scene {
         Some(scene) => {
-            let mut stack: Vec<(gltf::Node, Mat4)> =
-                scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
+            let mut stack: Vec<(gltf::Node, Mat4)> = scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
             stack.reverse();
             while let Some((node, parent)) = stack.pop() {
                 let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
@@ -100,10 +81,7 @@ fn add_primitive(
     match prim.mode() {
         Mode::Triangles => {
             if !indices.len().is_multiple_of(3) {
-                return Err(err(format!(
-                    "{} indices is not a multiple of 3",
-                    indices.len()
-                )));
+                return Err(err(format!("{} indices is not a multiple of 3", indices.len())));
             }
             tris.extend(indices.chunks_exact(3).map(|c| [c[0], c[1], c[2]]));
         }
@@ -115,9 +93,7 @@ fn add_primitive(
         }
         Mode::TriangleFan => super::fan(&indices, &mut tris),
         other => {
-            return Err(err(format!(
-                "mode {other:?} is not triangles; only triangle primitives are supported"
-            )));
+            return Err(err(format!("mode {other:?} is not triangles; only triangle primitives are supported")));
         }
     }
     check_indices(path, what, &tris, count)?;

@@ -28,10 +28,7 @@ pub struct MeshError {
 impl MeshError {
     /// An error about `path`.
     pub fn new(path: &Path, message: impl Into<String>) -> Self {
-        Self {
-            path: path.display().to_string(),
-            message: message.into(),
-        }
+        Self { path: path.display().to_string(), message: message.into() }
     }
 }
 
@@ -49,18 +46,12 @@ pub enum Format {
 impl Format {
     /// The format a file name's extension says.
     pub fn from_path(path: &Path) -> Result<Self, MeshError> {
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase);
+        let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
         match ext.as_deref() {
             Some("gltf" | "glb") => Ok(Self::Gltf),
             Some("ply") => Ok(Self::Ply),
             Some("obj") => Ok(Self::Obj),
-            _ => Err(MeshError::new(
-                path,
-                "unknown mesh format (expected .gltf, .glb, .ply or .obj)",
-            )),
+            _ => Err(MeshError::new(path, "unknown mesh format (expected .gltf, .glb, .ply or .obj)")),
         }
     }
 }
@@ -86,12 +77,7 @@ impl Mesh {
     /// A mesh from positions and faces. Indices must be in range (loaders check and report
     /// them with the file name); degenerate and non-finite faces are found and counted here.
     pub fn new(name: impl Into<String>, positions: Vec<Vec3>, faces: Vec<[u32; 3]>) -> Self {
-        let mut mesh = Self {
-            name: name.into(),
-            positions,
-            faces,
-            ..Default::default()
-        };
+        let mut mesh = Self { name: name.into(), positions, faces, ..Default::default() };
         for (i, f) in mesh.faces.iter().enumerate() {
             let tri = mesh.triangle_of(*f);
             if !(tri.v0.is_finite() && tri.v1.is_finite() && tri.v2.is_finite()) {
@@ -108,9 +94,7 @@ impl Mesh {
     /// A mesh from a list of triangles (three fresh vertices each).
     pub fn from_triangles(name: impl Into<String>, tris: &[Triangle]) -> Self {
         let positions = tris.iter().flat_map(|t| [t.v0, t.v1, t.v2]).collect();
-        let faces = (0..tris.len() as u32)
-            .map(|i| [3 * i, 3 * i + 1, 3 * i + 2])
-            .collect();
+        let faces = (0..tris.len() as u32).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
         Self::new(name, positions, faces)
     }
 
@@ -118,8 +102,7 @@ impl Mesh {
     pub fn load(path: impl AsRef<Path>) -> Result<Self, MeshError> {
         let path = path.as_ref();
         let format = Format::from_path(path)?;
-        let bytes =
-            std::fs::read(path).map_err(|e| MeshError::new(path, format!("cannot read: {e}")))?;
+        let bytes = std::fs::read(path).map_err(|e| MeshError::new(path, format!("cannot read: {e}")))?;
         Self::load_bytes(path, &bytes, format)
     }
 
@@ -131,10 +114,7 @@ impl Mesh {
             Format::Ply => ply::load(path, bytes),
             Format::Obj => obj::load(path, bytes),
         }?;
-        mesh.name = path.file_name().map_or_else(
-            || path.display().to_string(),
-            |n| n.to_string_lossy().into_owned(),
-        );
+        mesh.name = path.file_name().map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned());
         Ok(mesh)
     }
 
@@ -145,11 +125,7 @@ impl Mesh {
 
     /// The usable triangles and their primitive indices (positions in [`Self::faces`]).
     pub fn triangles(&self) -> (Vec<Triangle>, Vec<u32>) {
-        let tris = self
-            .kept
-            .iter()
-            .map(|&i| self.triangle_of(self.faces[i as usize]))
-            .collect();
+        let tris = self.kept.iter().map(|&i| self.triangle_of(self.faces[i as usize])).collect();
         (tris, self.kept.clone())
     }
 
@@ -161,11 +137,7 @@ impl Mesh {
     /// Box of the finite vertices of all faces, dropped ones included: the box `workload.md`
     /// derives the standard camera and ray sets from.
     pub fn vertex_bounds(&self) -> Aabb {
-        let points = self
-            .faces
-            .iter()
-            .flatten()
-            .map(|&i| self.positions[i as usize]);
+        let points = self.faces.iter().flatten().map(|&i| self.positions[i as usize]);
         Aabb::from_points(points.filter(|p| p.is_finite()))
     }
 
@@ -177,19 +149,12 @@ impl Mesh {
 
 /// Check that every index of `faces` is below `vertex_count`; the error names `what` (a mesh or
 /// element) and the first bad face.
-pub(crate) fn check_indices(
-    path: &Path,
-    what: &str,
-    faces: &[[u32; 3]],
-    vertex_count: usize,
-) -> Result<(), MeshError> {
+pub(crate) fn check_indices(path: &Path, what: &str, faces: &[[u32; 3]], vertex_count: usize) -> Result<(), MeshError> {
     for (i, f) in faces.iter().enumerate() {
         if let Some(&bad) = f.iter().find(|&&v| v as usize >= vertex_count) {
             return Err(MeshError::new(
                 path,
-                format!(
-                    "{what}: face {i} uses vertex index {bad}, but there are only {vertex_count} vertices"
-                ),
+                format!("{what}: face {i} uses vertex index {bad}, but there are only {vertex_count} vertices"),
             ));
         }
     }
@@ -209,23 +174,14 @@ mod tests {
 
     #[test]
     fn degenerate_and_non_finite_faces_are_counted_not_kept() {
-        let positions = vec![
-            Vec3::ZERO,
-            Vec3::X,
-            Vec3::Y,
-            2.0 * Vec3::X,
-            Vec3::new(f32::NAN, 0.0, 0.0),
-        ];
+        let positions = vec![Vec3::ZERO, Vec3::X, Vec3::Y, 2.0 * Vec3::X, Vec3::new(f32::NAN, 0.0, 0.0)];
         let faces = vec![[0, 1, 2], [0, 1, 3], [0, 1, 4], [2, 1, 0]];
         let m = Mesh::new("t", positions, faces);
         assert_eq!(m.kept, vec![0, 3]);
         assert_eq!((m.dropped_degenerate, m.dropped_non_finite), (1, 1));
         let (tris, ids) = m.triangles();
         assert_eq!((tris.len(), ids), (2, vec![0, 3]));
-        assert_eq!(
-            m.vertex_bounds(),
-            Aabb::new(Vec3::ZERO, Vec3::new(2.0, 1.0, 0.0))
-        );
+        assert_eq!(m.vertex_bounds(), Aabb::new(Vec3::ZERO, Vec3::new(2.0, 1.0, 0.0)));
     }
 
     #[test]

@@ -7,11 +7,7 @@ use glam::Vec3;
 use super::{Mesh, MeshError, check_indices};
 
 pub(super) fn load(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
-    let options = tobj::LoadOptions {
-        triangulate: true,
-        single_index: false,
-        ..Default::default()
-    };
+    let options = tobj::LoadOptions { triangulate: true, single_index: false, ..Default::default() };
     let mut reader = bytes;
     // Materials are not needed; an empty material set keeps a missing .mtl from failing the load.
     let (models, _) = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
@@ -25,27 +21,11 @@ pub(super) fn load(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
     for model in models {
         let m = &model.mesh;
         if !m.positions.len().is_multiple_of(3) {
-            return Err(MeshError::new(
-                path,
-                format!("object '{}': truncated vertex list", model.name),
-            ));
+            return Err(MeshError::new(path, format!("object '{}': truncated vertex list", model.name)));
         }
-        let local: Vec<Vec3> = m
-            .positions
-            .chunks_exact(3)
-            .map(|p| Vec3::new(p[0], p[1], p[2]))
-            .collect();
-        let tris: Vec<[u32; 3]> = m
-            .indices
-            .chunks_exact(3)
-            .map(|c| [c[0], c[1], c[2]])
-            .collect();
-        check_indices(
-            path,
-            &format!("object '{}'", model.name),
-            &tris,
-            local.len(),
-        )?;
+        let local: Vec<Vec3> = m.positions.chunks_exact(3).map(|p| Vec3::new(p[0], p[1], p[2])).collect();
+        let tris: Vec<[u32; 3]> = m.indices.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+        check_indices(path, &format!("object '{}'", model.name), &tris, local.len())?;
         let base = positions.len() as u32;
         positions.extend(local);
         faces.extend(tris.into_iter().map(|f| f.map(|i| i + base)));

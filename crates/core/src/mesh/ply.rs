@@ -65,20 +65,14 @@ impl PropertyAccess for Skip {
 
 pub(super) fn load(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
     // Malformed input must become an error naming the file, even if the parser panics on it.
-    std::panic::catch_unwind(|| load_inner(path, bytes)).unwrap_or_else(|_| {
-        Err(MeshError::new(
-            path,
-            "malformed PLY (the parser failed on it)",
-        ))
-    })
+    std::panic::catch_unwind(|| load_inner(path, bytes))
+        .unwrap_or_else(|_| Err(MeshError::new(path, "malformed PLY (the parser failed on it)")))
 }
 
 fn load_inner(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
     let err = |m: String| MeshError::new(path, m);
     let mut reader = Reader::new(bytes);
-    let header = Parser::<Skip>::new()
-        .read_header(&mut reader)
-        .map_err(|e| err(format!("invalid PLY header: {e}")))?;
+    let header = Parser::<Skip>::new().read_header(&mut reader).map_err(|e| err(format!("invalid PLY header: {e}")))?;
 
     let mut vertices: Option<Vec<Vertex>> = None;
     let mut polygons: Option<Vec<Face>> = None;
@@ -87,22 +81,15 @@ fn load_inner(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
         match element.name.as_str() {
             "vertex" => {
                 vertices = Some(
-                    Parser::<Vertex>::new()
-                        .read_payload_for_element(&mut reader, element, &header)
-                        .map_err(what)?,
+                    Parser::<Vertex>::new().read_payload_for_element(&mut reader, element, &header).map_err(what)?,
                 )
             }
             "face" => {
-                polygons = Some(
-                    Parser::<Face>::new()
-                        .read_payload_for_element(&mut reader, element, &header)
-                        .map_err(what)?,
-                )
+                polygons =
+                    Some(Parser::<Face>::new().read_payload_for_element(&mut reader, element, &header).map_err(what)?)
             }
             _ => {
-                Parser::<Skip>::new()
-                    .read_payload_for_element(&mut reader, element, &header)
-                    .map_err(what)?;
+                Parser::<Skip>::new().read_payload_for_element(&mut reader, element, &header).map_err(what)?;
             }
         }
     }
@@ -111,15 +98,10 @@ fn load_inner(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
     let positions: Vec<Vec3> = vertices.iter().map(|v| Vec3::from_array(v.0)).collect();
     let mut faces = Vec::with_capacity(polygons.len());
     for (i, face) in polygons.iter().enumerate() {
-        let list = face
-            .0
-            .as_ref()
-            .ok_or_else(|| err(format!("face {i} has no vertex_indices list")))?;
+        let list = face.0.as_ref().ok_or_else(|| err(format!("face {i} has no vertex_indices list")))?;
         if let Some(bad) = list.iter().find(|&&v| v as usize >= positions.len()) {
             let n = positions.len();
-            return Err(err(format!(
-                "face {i} uses vertex index {bad}, but there are only {n} vertices"
-            )));
+            return Err(err(format!("face {i} uses vertex index {bad}, but there are only {n} vertices")));
         }
         fan(list, &mut faces);
     }

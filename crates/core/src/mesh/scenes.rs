@@ -42,11 +42,7 @@ pub fn sphere(stacks: u32, slices: u32, radius: f32, jitter: f32, seed: u64) -> 
         let theta = std::f32::consts::PI * i as f32 / stacks as f32;
         for j in 0..slices {
             let phi = std::f32::consts::TAU * j as f32 / slices as f32;
-            positions.push(jittered(Vec3::new(
-                theta.sin() * phi.cos(),
-                theta.cos(),
-                theta.sin() * phi.sin(),
-            )));
+            positions.push(jittered(Vec3::new(theta.sin() * phi.cos(), theta.cos(), theta.sin() * phi.sin())));
         }
     }
     positions.push(jittered(-Vec3::Y));
@@ -59,12 +55,7 @@ pub fn sphere(stacks: u32, slices: u32, radius: f32, jitter: f32, seed: u64) -> 
     }
     for i in 1..stacks - 1 {
         for j in 0..slices {
-            let (a, b, c, d) = (
-                ring(i, j),
-                ring(i, j + 1),
-                ring(i + 1, j),
-                ring(i + 1, j + 1),
-            );
+            let (a, b, c, d) = (ring(i, j), ring(i, j + 1), ring(i + 1, j), ring(i + 1, j + 1));
             faces.push([a, b, d]);
             faces.push([a, d, c]);
         }
@@ -92,14 +83,7 @@ fn cuboid(out: &mut Vec<Triangle>, lo: Vec3, hi: Vec3, rotate_y: f32) {
         p(b.x, b.y, b.z),
         p(a.x, b.y, b.z),
     ];
-    for [i, j, k, l] in [
-        [0, 1, 2, 3],
-        [5, 4, 7, 6],
-        [4, 0, 3, 7],
-        [1, 5, 6, 2],
-        [3, 2, 6, 7],
-        [4, 5, 1, 0],
-    ] {
+    for [i, j, k, l] in [[0, 1, 2, 3], [5, 4, 7, 6], [4, 0, 3, 7], [1, 5, 6, 2], [3, 2, 6, 7], [4, 5, 1, 0]] {
         quad(out, c[i], c[j], c[k], c[l]);
     }
 }
@@ -144,18 +128,8 @@ pub fn cornell_box() -> Mesh {
         Vec3::new(h.x, h.y, h.z),
         Vec3::new(h.x, l.y, h.z),
     );
-    cuboid(
-        &mut t,
-        Vec3::new(0.15, 0.0, 0.2),
-        Vec3::new(0.45, 0.6, 0.5),
-        0.3,
-    );
-    cuboid(
-        &mut t,
-        Vec3::new(0.55, 0.0, 0.5),
-        Vec3::new(0.85, 0.3, 0.8),
-        -0.3,
-    );
+    cuboid(&mut t, Vec3::new(0.15, 0.0, 0.2), Vec3::new(0.45, 0.6, 0.5), 0.3);
+    cuboid(&mut t, Vec3::new(0.55, 0.0, 0.5), Vec3::new(0.85, 0.3, 0.8), -0.3);
     Mesh::from_triangles("cornell-box", &t)
 }
 
@@ -178,9 +152,7 @@ pub fn all_centroids_equal(n: usize, seed: u64) -> Mesh {
 /// diagonal and has a random third corner inside.
 pub fn all_boxes_equal(n: usize, seed: u64) -> Mesh {
     let mut r = rng(seed);
-    let tris: Vec<Triangle> = (0..n)
-        .map(|_| Triangle::new(Vec3::ZERO, Vec3::ONE, unit_vec(&mut r)))
-        .collect();
+    let tris: Vec<Triangle> = (0..n).map(|_| Triangle::new(Vec3::ZERO, Vec3::ONE, unit_vec(&mut r))).collect();
     Mesh::from_triangles(format!("boxes-equal-{n}"), &tris)
 }
 
@@ -206,17 +178,9 @@ pub fn flat_grid(k: u32) -> Mesh {
 /// Most triangles packed in a tiny region of an otherwise large, sparse scene: the "teapot in a
 /// stadium" case that uniform subdivisions handle badly.
 pub fn dense_cluster(n: usize, seed: u64) -> Mesh {
-    let mut mesh_tris: Vec<Triangle> = soup(n / 10, 0.1, seed)
-        .all_triangles()
-        .iter()
-        .map(|t| scale(t, 100.0))
-        .collect();
-    mesh_tris.extend(
-        soup(n - n / 10, 0.002, seed + 1)
-            .all_triangles()
-            .iter()
-            .map(|t| scale(t, 0.5)),
-    );
+    let mut mesh_tris: Vec<Triangle> =
+        soup(n / 10, 0.1, seed).all_triangles().iter().map(|t| scale(t, 100.0)).collect();
+    mesh_tris.extend(soup(n - n / 10, 0.002, seed + 1).all_triangles().iter().map(|t| scale(t, 0.5)));
     Mesh::from_triangles(format!("dense-cluster-{n}"), &mesh_tris)
 }
 
@@ -226,11 +190,7 @@ fn scale(t: &Triangle, s: f32) -> Triangle {
 
 /// A random soup scaled by `s` (1e15 or 1e-15 test huge and tiny coordinates).
 pub fn scaled_soup(n: usize, s: f32, seed: u64) -> Mesh {
-    let tris: Vec<Triangle> = soup(n, 0.2, seed)
-        .all_triangles()
-        .iter()
-        .map(|t| scale(t, s))
-        .collect();
+    let tris: Vec<Triangle> = soup(n, 0.2, seed).all_triangles().iter().map(|t| scale(t, s)).collect();
     Mesh::from_triangles(format!("soup-{n}-x{s:e}"), &tris)
 }
 
@@ -251,11 +211,7 @@ mod tests {
     #[test]
     fn troublesome_scenes_are_what_they_claim() {
         let m = all_centroids_equal(50, 1);
-        assert!(
-            m.all_triangles()
-                .iter()
-                .all(|t| t.bounds().centroid() == Vec3::ZERO)
-        );
+        assert!(m.all_triangles().iter().all(|t| t.bounds().centroid() == Vec3::ZERO));
         assert_eq!(m.kept.len(), 50);
         let m = all_boxes_equal(50, 1);
         let b = m.all_triangles()[0].bounds();

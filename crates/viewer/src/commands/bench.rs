@@ -56,15 +56,8 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
         }));
     }
     if args.json {
-        let out = if results.len() == 1 {
-            results.remove(0)
-        } else {
-            Value::Array(results)
-        };
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?
-        );
+        let out = if results.len() == 1 { results.remove(0) } else { Value::Array(results) };
+        println!("{}", serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?);
     } else {
         print_table(&results)?;
     }
@@ -103,21 +96,11 @@ fn generate(mesh: &Mesh, accel: &dyn Accel, args: &BenchArgs) -> Inputs {
     };
     let diffuse = if wants(Workload::Diffuse) {
         let hits = accel.closest_hits(&primary);
-        workload::diffuse_rays(
-            &primary,
-            &hits,
-            &mesh.all_triangles(),
-            &bounds,
-            workload::DIFFUSE_SEED,
-        )
+        workload::diffuse_rays(&primary, &hits, &mesh.all_triangles(), &bounds, workload::DIFFUSE_SEED)
     } else {
         Vec::new()
     };
-    let primary = if wants(Workload::Primary) {
-        primary
-    } else {
-        Vec::new()
-    };
+    let primary = if wants(Workload::Primary) { primary } else { Vec::new() };
     let random = if wants(Workload::Random) {
         workload::random_rays(&bounds, args.count, workload::RANDOM_SEED)
     } else {
@@ -128,29 +111,16 @@ fn generate(mesh: &Mesh, accel: &dyn Accel, args: &BenchArgs) -> Inputs {
     } else {
         Vec::new()
     };
-    Inputs {
-        primary,
-        diffuse,
-        random,
-        points,
-    }
+    Inputs { primary, diffuse, random, points }
 }
 
 /// Write the rays and points, plus `triangles.f32` (every face as loaded, 9 × f32, so that the
 /// position of a face in the file is its primitive index) for tools that cannot read the mesh.
 fn write_workloads(dir: &std::path::Path, mesh: &Mesh, inputs: &Inputs) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let corners: Vec<glam::Vec3> = mesh
-        .all_triangles()
-        .iter()
-        .flat_map(|t| [t.v0, t.v1, t.v2])
-        .collect();
+    let corners: Vec<glam::Vec3> = mesh.all_triangles().iter().flat_map(|t| [t.v0, t.v1, t.v2]).collect();
     workload::write_points(&dir.join("triangles.f32"), &corners)?;
-    for (name, rays) in [
-        ("primary", &inputs.primary),
-        ("diffuse", &inputs.diffuse),
-        ("random", &inputs.random),
-    ] {
+    for (name, rays) in [("primary", &inputs.primary), ("diffuse", &inputs.diffuse), ("random", &inputs.random)] {
         if !rays.is_empty() {
             workload::write_rays(&dir.join(format!("{name}.rays")), rays)?;
         }
@@ -177,11 +147,7 @@ fn time<R>(runs: usize, mut f: impl FnMut() -> R) -> f64 {
 
 fn measure(accel: &dyn Accel, inputs: &Inputs, args: &BenchArgs) -> Map<String, Value> {
     let mut out = Map::new();
-    for (name, rays) in [
-        ("primary", &inputs.primary),
-        ("diffuse", &inputs.diffuse),
-        ("random", &inputs.random),
-    ] {
+    for (name, rays) in [("primary", &inputs.primary), ("diffuse", &inputs.diffuse), ("random", &inputs.random)] {
         if rays.is_empty() {
             continue;
         }
@@ -245,21 +211,12 @@ fn print_table(results: &[Value]) -> Result<(), String> {
             r["threads"],
             r["build_ms"].as_f64().unwrap_or(0.0),
             r["memory_bytes"].as_f64().unwrap_or(0.0) / 1024.0,
-            r["sah_cost"]
-                .as_f64()
-                .map_or("-".to_string(), |c| format!("{c:.2}")),
+            r["sah_cost"].as_f64().map_or("-".to_string(), |c| format!("{c:.2}")),
         );
         let _ = writeln!(
             s,
             "  {:<9} {:>9} {:>12} {:>12} {:>10} {:>10} {:>10} {:>9}",
-            "workload",
-            "rays",
-            "Mrays/s",
-            "any Mrays/s",
-            "nodes/ray",
-            "cells/ray",
-            "prims/ray",
-            "hits"
+            "workload", "rays", "Mrays/s", "any Mrays/s", "nodes/ray", "cells/ray", "prims/ray", "hits"
         );
         let Some(w) = r["workloads"].as_object() else {
             continue;
@@ -270,11 +227,7 @@ fn print_table(results: &[Value]) -> Result<(), String> {
             let count = |key: &str| v[key].as_u64().unwrap_or(0);
             let _ = if name == "points" {
                 let (n, rate) = (count("queries"), f("mqueries_per_s"));
-                let (nodes, cells, prims) = (
-                    f("nodes_per_query"),
-                    f("cells_per_query"),
-                    f("prims_per_query"),
-                );
+                let (nodes, cells, prims) = (f("nodes_per_query"), f("cells_per_query"), f("prims_per_query"));
                 writeln!(
                     s,
                     "  {name:<9} {n:>9} {rate:>12.2} {:>12} {nodes:>10.2} {cells:>10.2} {prims:>10.2} {:>9}",
@@ -282,12 +235,8 @@ fn print_table(results: &[Value]) -> Result<(), String> {
                 )
             } else {
                 let (n, rate, any) = (count("rays"), f("mrays_per_s"), f("any_hit_mrays_per_s"));
-                let (nodes, cells, prims, hits) = (
-                    f("nodes_per_ray"),
-                    f("cells_per_ray"),
-                    f("prims_per_ray"),
-                    count("hits"),
-                );
+                let (nodes, cells, prims, hits) =
+                    (f("nodes_per_ray"), f("cells_per_ray"), f("prims_per_ray"), count("hits"));
                 writeln!(
                     s,
                     "  {name:<9} {n:>9} {rate:>12.2} {any:>12.2} {nodes:>10.2} {cells:>10.2} {prims:>10.2} {hits:>9}"

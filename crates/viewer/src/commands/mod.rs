@@ -38,10 +38,7 @@ pub fn emit(text: &str) -> Result<(), String> {
 /// The structure names `--accel` expands to.
 pub fn accel_names(arg: &str) -> Vec<String> {
     if arg == "all" {
-        rayscope_core::select::ACCEL_NAMES
-            .iter()
-            .map(|s| s.to_string())
-            .collect()
+        rayscope_core::select::ACCEL_NAMES.iter().map(|s| s.to_string()).collect()
     } else {
         vec![arg.to_string()]
     }

@@ -19,15 +19,8 @@ pub fn run(args: &StatsArgs) -> Result<(), String> {
     let mesh = mesh_source::load(&args.mesh)?;
     let rows = collect(&mesh, &args.accel)?;
     if args.json {
-        let out = if rows.len() == 1 && args.accel.accel != "all" {
-            rows[0].clone()
-        } else {
-            Value::Array(rows)
-        };
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?
-        );
+        let out = if rows.len() == 1 && args.accel.accel != "all" { rows[0].clone() } else { Value::Array(rows) };
+        println!("{}", serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?);
     } else {
         print_table(&mesh, &rows)?;
     }
@@ -53,6 +46,9 @@ pub fn default_view(cmd: &mut clap::Command) -> Result<(), String> {
             grid_density: 2.0,
             grid_res: None,
             octree_leaf: 8,
+            kd_c_trav: 1.0,
+            kd_c_isect: 1.5,
+            kd_depth: None,
             octree_depth: None,
             layout: crate::args::Layout::Bvh2,
             threads: None,
@@ -140,9 +136,7 @@ fn print_table(mesh: &Mesh, rows: &[Value]) -> Result<(), String> {
             r["nodes"].as_u64().unwrap_or(0),
             r["leaves"].as_u64().unwrap_or(0),
             r["depth"].as_u64().unwrap_or(0),
-            r["sah_cost"]
-                .as_f64()
-                .map_or("-".to_string(), |c| format!("{c:.2}")),
+            r["sah_cost"].as_f64().map_or("-".to_string(), |c| format!("{c:.2}")),
             r["memory_bytes"].as_f64().unwrap_or(0.0) / 1024.0,
             r["build_ms"].as_f64().unwrap_or(0.0),
             r["probe"]["nodes_per_ray"].as_f64().unwrap_or(0.0),

@@ -12,13 +12,7 @@ pub fn run_trace(args: &TraceArgs) -> Result<(), String> {
     let rays = workload::read_rays(&args.rays)?;
     let pool = args.accel.pool()?;
     let (accel, _) = build(&mesh, &args.accel.accel, &args.accel, &pool)?;
-    let hits = pool.install(|| {
-        if args.any_hit {
-            accel.any_hits(&rays)
-        } else {
-            accel.closest_hits(&rays)
-        }
-    });
+    let hits = pool.install(|| if args.any_hit { accel.any_hits(&rays) } else { accel.closest_hits(&rays) });
     workload::write_hits(&args.out, &hits)
 }
 

@@ -29,12 +29,7 @@ impl<P: Primitive> BvhAccel<P> {
         let mut bvh = bvh;
         // The whole build, boxes to reordered primitives, is what statistics report.
         bvh.build_time = start.elapsed();
-        Self {
-            bvh,
-            prims,
-            ids,
-            wide: None,
-        }
+        Self { bvh, prims, ids, wide: None }
     }
 
     /// Traverse rays on the four-wide layout ([`Bvh4`]) collapsed from the tree: same answers,

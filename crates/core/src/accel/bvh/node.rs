@@ -27,22 +27,12 @@ impl BvhNode {
     /// A leaf over `count` primitives starting at `first`.
     pub fn leaf(bounds: Aabb, first: u32, count: u32) -> Self {
         debug_assert!(count > 0);
-        Self {
-            min: bounds.min.to_array(),
-            index: first,
-            max: bounds.max.to_array(),
-            count,
-        }
+        Self { min: bounds.min.to_array(), index: first, max: bounds.max.to_array(), count }
     }
 
     /// An interior node whose second child is `second`.
     pub fn interior(bounds: Aabb, second: u32) -> Self {
-        Self {
-            min: bounds.min.to_array(),
-            index: second,
-            max: bounds.max.to_array(),
-            count: 0,
-        }
+        Self { min: bounds.min.to_array(), index: second, max: bounds.max.to_array(), count: 0 }
     }
 
     /// True for leaves.

@@ -13,13 +13,9 @@ impl Bvh {
             let node = self.nodes[i];
             let bounds = if node.is_leaf() {
                 let first = node.index as usize;
-                prim_bounds[first..first + node.count as usize]
-                    .iter()
-                    .fold(Aabb::EMPTY, |b, &p| b.union(p))
+                prim_bounds[first..first + node.count as usize].iter().fold(Aabb::EMPTY, |b, &p| b.union(p))
             } else {
-                self.nodes[i + 1]
-                    .bounds()
-                    .union(self.nodes[node.index as usize].bounds())
+                self.nodes[i + 1].bounds().union(self.nodes[node.index as usize].bounds())
             };
             self.nodes[i].set_bounds(bounds);
         }
@@ -31,11 +27,7 @@ impl<P: Primitive> BvhAccel<P> {
     /// [`BvhAccel::build`]) and refit the boxes. The tree keeps its topology, so its quality
     /// degrades with large motions; rebuild then.
     pub fn refit(&mut self, moved: &[P]) {
-        assert_eq!(
-            moved.len(),
-            self.prims.len(),
-            "refit needs the same primitives"
-        );
+        assert_eq!(moved.len(), self.prims.len(), "refit needs the same primitives");
         for (slot, &src) in self.prims.iter_mut().zip(&self.bvh.prim_order) {
             *slot = moved[src as usize];
         }

@@ -50,11 +50,7 @@ impl Bvh {
             .iter()
             .map(|n| {
                 let area = n.bounds().surface_area() as f64 / root_area;
-                if n.is_leaf() {
-                    c_isect * n.count as f64 * area
-                } else {
-                    c_trav * area
-                }
+                if n.is_leaf() { c_isect * n.count as f64 * area } else { c_trav * area }
             })
             .sum()
     }

@@ -26,17 +26,8 @@ struct SlabRay {
 impl SlabRay {
     fn new(ray: &Ray) -> Self {
         let inv = Vec3A::from(ray.inv_direction);
-        let negative = BVec3A::new(
-            inv.x.is_sign_negative(),
-            inv.y.is_sign_negative(),
-            inv.z.is_sign_negative(),
-        );
-        Self {
-            origin: ray.origin.into(),
-            inv,
-            inv_far: inv * SLAB_EXIT_WIDEN,
-            negative,
-        }
+        let negative = BVec3A::new(inv.x.is_sign_negative(), inv.y.is_sign_negative(), inv.z.is_sign_negative());
+        Self { origin: ray.origin.into(), inv, inv_far: inv * SLAB_EXIT_WIDEN, negative }
     }
 
     /// Entry and exit distance of the ray in the node's box, clipped to `[t_min, t_max]`;
@@ -82,10 +73,7 @@ impl<P: Primitive> BvhAccel<P> {
             c.node();
             if node.is_leaf() {
                 let first = node.index as usize;
-                for (i, prim) in self.prims[first..first + node.count as usize]
-                    .iter()
-                    .enumerate()
-                {
+                for (i, prim) in self.prims[first..first + node.count as usize].iter().enumerate() {
                     c.prim();
                     if let Some((t, uv)) = prim.intersect(&data, ray, best_t) {
                         best_t = t;
@@ -102,11 +90,7 @@ impl<P: Primitive> BvhAccel<P> {
                 let (r0, r1) = slab.test(&nodes[right], t_min, best_t);
                 match (l0 <= l1, r0 <= r1) {
                     (true, true) => {
-                        let (near, far, far_t) = if l0 <= r0 {
-                            (left, right, r0)
-                        } else {
-                            (right, left, l0)
-                        };
+                        let (near, far, far_t) = if l0 <= r0 { (left, right, r0) } else { (right, left, l0) };
                         stack[sp] = (far as u32, far_t);
                         sp += 1;
                         current = near;
@@ -136,11 +120,7 @@ impl<P: Primitive> BvhAccel<P> {
                 }
             }
         }
-        best.map(|(i, uv)| Hit {
-            t: best_t,
-            prim: self.ids[i],
-            uv,
-        })
+        best.map(|(i, uv)| Hit { t: best_t, prim: self.ids[i], uv })
     }
 }
 
@@ -181,10 +161,7 @@ impl<P: Primitive> Traversal for BvhAccel<P> {
             c.node();
             if node.is_leaf() {
                 let first = node.index as usize;
-                for (i, prim) in self.prims[first..first + node.count as usize]
-                    .iter()
-                    .enumerate()
-                {
+                for (i, prim) in self.prims[first..first + node.count as usize].iter().enumerate() {
                     c.prim();
                     let q = prim.closest_point(p);
                     let d2 = q.distance_squared(p);
@@ -198,11 +175,7 @@ impl<P: Primitive> Traversal for BvhAccel<P> {
                 c.boxes(2);
                 let dl = nodes[left].bounds().distance_squared(p);
                 let dr = nodes[right].bounds().distance_squared(p);
-                let (near, near_d, far, far_d) = if dl <= dr {
-                    (left, dl, right, dr)
-                } else {
-                    (right, dr, left, dl)
-                };
+                let (near, near_d, far, far_d) = if dl <= dr { (left, dl, right, dr) } else { (right, dr, left, dl) };
                 if far_d < best_d2 {
                     stack[sp] = (far as u32, far_d);
                     sp += 1;
@@ -224,11 +197,7 @@ impl<P: Primitive> Traversal for BvhAccel<P> {
                 }
             }
         }
-        best.map(|(i, point)| PointHit {
-            point,
-            distance: point.distance(p),
-            prim: self.ids[i],
-        })
+        best.map(|(i, point)| PointHit { point, distance: point.distance(p), prim: self.ids[i] })
     }
 
     fn structure_stats(&self) -> AccelStats {

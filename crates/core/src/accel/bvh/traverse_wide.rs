@@ -61,12 +61,7 @@ struct Entry {
 impl<P: Primitive> BvhAccel<P> {
     /// The shared loop of closest and any hit on `wide`; `ANY` returns on the first hit.
     #[inline(always)]
-    pub(super) fn trace_wide<C: Counter, const ANY: bool>(
-        &self,
-        wide: &Bvh4,
-        ray: &Ray,
-        c: &mut C,
-    ) -> Option<Hit> {
+    pub(super) fn trace_wide<C: Counter, const ANY: bool>(&self, wide: &Bvh4, ray: &Ray, c: &mut C) -> Option<Hit> {
         let nodes = &wide.nodes[..];
         if nodes.is_empty() || !ray.is_valid() {
             return None;
@@ -80,19 +75,12 @@ impl<P: Primitive> BvhAccel<P> {
         // as tracing a ray that misses everything.
         let mut stack = [MaybeUninit::<Entry>::uninit(); 3 * MAX_DEPTH + 1];
         let mut sp = 0usize;
-        let mut current = Entry {
-            child: 0,
-            count: 0,
-            t: t_min,
-        };
+        let mut current = Entry { child: 0, count: 0, t: t_min };
         'walk: loop {
             c.node();
             if current.count > 0 {
                 let first = current.child as usize;
-                for (i, prim) in self.prims[first..first + current.count as usize]
-                    .iter()
-                    .enumerate()
-                {
+                for (i, prim) in self.prims[first..first + current.count as usize].iter().enumerate() {
                     c.prim();
                     if let Some((t, uv)) = prim.intersect(&data, ray, best_t) {
                         best_t = t;
@@ -115,11 +103,7 @@ impl<P: Primitive> BvhAccel<P> {
                     while mask != 0 {
                         let k = mask.trailing_zeros() as usize;
                         mask &= mask - 1;
-                        let e = Entry {
-                            child: node.child[k],
-                            count: node.count[k],
-                            t: enter[k],
-                        };
+                        let e = Entry { child: node.child[k], count: node.count[k], t: enter[k] };
                         let mut j = n;
                         while j > 0 && hits[j - 1].t > e.t {
                             hits[j] = hits[j - 1];
@@ -150,10 +134,6 @@ impl<P: Primitive> BvhAccel<P> {
                 }
             }
         }
-        best.map(|(i, uv)| Hit {
-            t: best_t,
-            prim: self.ids[i],
-            uv,
-        })
+        best.map(|(i, uv)| Hit { t: best_t, prim: self.ids[i], uv })
     }
 }

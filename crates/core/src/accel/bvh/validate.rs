@@ -9,11 +9,7 @@ impl<P: Primitive> BvhAccel<P> {
     pub fn validate(&self) -> Result<(), String> {
         let nodes = &self.bvh.nodes;
         if nodes.is_empty() {
-            return if self.prims.is_empty() {
-                Ok(())
-            } else {
-                Err("primitives but no nodes".into())
-            };
+            return if self.prims.is_empty() { Ok(()) } else { Err("primitives but no nodes".into()) };
         }
         let mut seen = vec![false; self.prims.len()];
         let mut stack = vec![(0usize, 0usize)];
@@ -26,10 +22,7 @@ impl<P: Primitive> BvhAccel<P> {
             if node.is_leaf() {
                 let range = node.index as usize..(node.index + node.count) as usize;
                 if range.end > self.prims.len() {
-                    return Err(format!(
-                        "leaf {i} references {range:?} of {}",
-                        self.prims.len()
-                    ));
+                    return Err(format!("leaf {i} references {range:?} of {}", self.prims.len()));
                 }
                 for k in range {
                     if std::mem::replace(&mut seen[k], true) {

@@ -83,12 +83,7 @@ impl Bvh4 {
                     .iter()
                     .enumerate()
                     .filter(|&(_, &c)| !src[c].is_leaf())
-                    .max_by(|a, b| {
-                        src[*a.1]
-                            .bounds()
-                            .surface_area()
-                            .total_cmp(&src[*b.1].bounds().surface_area())
-                    });
+                    .max_by(|a, b| src[*a.1].bounds().surface_area().total_cmp(&src[*b.1].bounds().surface_area()));
                 let Some((k, &c)) = open else { break };
                 children.splice(k..=k, [c + 1, src[c].index as usize]);
             }

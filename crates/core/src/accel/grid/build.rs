@@ -42,18 +42,10 @@ impl<P: Primitive> Grid<P> {
             Some(r) => UVec3::from_array(r).max(UVec3::ONE),
             None => resolution_for(&bounds, prims.len(), params.density),
         };
-        assert!(
-            res.as_u64vec3().element_product() <= MAX_CELLS,
-            "at most {MAX_CELLS} cells"
-        );
-        let extent = if bounds.is_empty() {
-            Vec3::ZERO
-        } else {
-            bounds.extent()
-        };
+        assert!(res.as_u64vec3().element_product() <= MAX_CELLS, "at most {MAX_CELLS} cells");
+        let extent = if bounds.is_empty() { Vec3::ZERO } else { bounds.extent() };
         let cell_size = extent / res.as_vec3();
-        let inv_cell_size =
-            Vec3::select(cell_size.cmpgt(Vec3::ZERO), cell_size.recip(), Vec3::ZERO);
+        let inv_cell_size = Vec3::select(cell_size.cmpgt(Vec3::ZERO), cell_size.recip(), Vec3::ZERO);
         let mut grid = Grid {
             bounds,
             res,
@@ -65,11 +57,7 @@ impl<P: Primitive> Grid<P> {
             ids: ids.to_vec(),
             build_time: Default::default(),
         };
-        let cells = if prims.is_empty() {
-            0
-        } else {
-            res.as_u64vec3().element_product() as usize
-        };
+        let cells = if prims.is_empty() { 0 } else { res.as_u64vec3().element_product() as usize };
 
         // (cell, primitive) pairs in primitive order, then a stable counting sort by cell.
         let pad = cell_size * 1e-6 + Vec3::splat(f32::MIN_POSITIVE);

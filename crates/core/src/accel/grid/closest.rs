@@ -24,12 +24,7 @@ impl<P: Primitive> Grid<P> {
             // The block of cells within Chebyshev distance k of the start, and the previous one.
             let lo = start.saturating_sub(UVec3::splat(k));
             let hi = (start + k).min(last);
-            let inner = (k > 0).then(|| {
-                (
-                    start.saturating_sub(UVec3::splat(k - 1)),
-                    (start + k - 1).min(last),
-                )
-            });
+            let inner = (k > 0).then(|| (start.saturating_sub(UVec3::splat(k - 1)), (start + k - 1).min(last)));
             for z in lo.z..=hi.z {
                 for y in lo.y..=hi.y {
                     for x in lo.x..=hi.x {
@@ -65,11 +60,7 @@ impl<P: Primitive> Grid<P> {
                 break;
             }
         }
-        best.map(|(i, point)| PointHit {
-            point,
-            distance: point.distance(p),
-            prim: self.ids[i as usize],
-        })
+        best.map(|(i, point)| PointHit { point, distance: point.distance(p), prim: self.ids[i as usize] })
     }
 
     /// Squared distance from `p` to the nearest grid cell outside the block `lo..=hi`: the

@@ -31,10 +31,7 @@ pub struct GridParams {
 
 impl Default for GridParams {
     fn default() -> Self {
-        Self {
-            density: 2.0,
-            resolution: None,
-        }
+        Self { density: 2.0, resolution: None }
     }
 }
 
@@ -81,11 +78,7 @@ impl<P> Grid<P> {
     /// Box of a cell.
     pub fn cell_box(&self, c: UVec3) -> Aabb {
         let lo = self.bounds.min + c.as_vec3() * self.cell_size;
-        let hi = if c.cmpeq(self.res - 1).all() {
-            self.bounds.max
-        } else {
-            lo + self.cell_size
-        };
+        let hi = if c.cmpeq(self.res - 1).all() { self.bounds.max } else { lo + self.cell_size };
         Aabb::new(lo, hi.min(self.bounds.max))
     }
 

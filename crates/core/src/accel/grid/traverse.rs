@@ -37,11 +37,7 @@ impl<P: Primitive> Grid<P> {
                 break;
             }
         }
-        best.map(|(i, uv)| Hit {
-            t: best_t,
-            prim: self.ids[i],
-            uv,
-        })
+        best.map(|(i, uv)| Hit { t: best_t, prim: self.ids[i], uv })
     }
 }
 
@@ -83,8 +79,7 @@ impl<P: Primitive> Traversal for Grid<P> {
             empty_leaves: empty,
             depth: 0,
             primitive_references: self.cell_prims.len(),
-            memory_bytes: 4 * (self.cell_start.len() + self.cell_prims.len())
-                + self.prims.len() * (size_of::<P>() + 4),
+            memory_bytes: 4 * (self.cell_start.len() + self.cell_prims.len()) + self.prims.len() * (size_of::<P>() + 4),
             sah_cost: None,
             leaf_size_histogram: histogram,
             build_ms: self.build_time.as_secs_f64() * 1e3,

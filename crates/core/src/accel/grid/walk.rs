@@ -51,14 +51,7 @@ impl<P> Grid<P> {
         };
         let cell = self.cell_of(ray.at(t0)).as_ivec3();
         let res = self.res.as_ivec3();
-        let mut walk = GridWalk {
-            cell,
-            res,
-            t: t0,
-            t_end: t1,
-            done: false,
-            ..none
-        };
+        let mut walk = GridWalk { cell, res, t: t0, t_end: t1, done: false, ..none };
         for a in 0..3 {
             let d = ray.direction[a];
             // One cell on this axis: the slab test already confines the ray, never step.
@@ -67,11 +60,8 @@ impl<P> Grid<P> {
             }
             let size = self.cell_size[a];
             let lo = self.bounds.min[a];
-            let (step, boundary) = if d > 0.0 {
-                (1, lo + (cell[a] + 1) as f32 * size)
-            } else {
-                (-1, lo + cell[a] as f32 * size)
-            };
+            let (step, boundary) =
+                if d > 0.0 { (1, lo + (cell[a] + 1) as f32 * size) } else { (-1, lo + cell[a] as f32 * size) };
             walk.step[a] = step;
             walk.t_next[a] = (boundary - ray.origin[a]) / d;
             walk.t_delta[a] = size / d.abs();
@@ -95,11 +85,7 @@ impl Iterator for GridWalk {
             2
         };
         let leave = self.t_next[axis];
-        let visit = CellVisit {
-            cell: self.cell.as_uvec3(),
-            t_enter: self.t,
-            t_exit: leave.min(self.t_end),
-        };
+        let visit = CellVisit { cell: self.cell.as_uvec3(), t_enter: self.t, t_exit: leave.min(self.t_end) };
         if leave > self.t_end {
             self.done = true;
         } else {

@@ -9,8 +9,7 @@ use crate::geometry::Aabb;
 /// The box of octant `k` of `b` (bit 0: upper x, bit 1: upper y, bit 2: upper z).
 pub(super) fn octant(b: &Aabb, k: usize) -> Aabb {
     let c = b.centroid();
-    let pick =
-        |bit: usize, lo: f32, mid: f32, hi: f32| if k & bit != 0 { (mid, hi) } else { (lo, mid) };
+    let pick = |bit: usize, lo: f32, mid: f32, hi: f32| if k & bit != 0 { (mid, hi) } else { (lo, mid) };
     let (x0, x1) = pick(1, b.min.x, c.x, b.max.x);
     let (y0, y1) = pick(2, b.min.y, c.y, b.max.y);
     let (z0, z1) = pick(4, b.min.z, c.z, b.max.z);
@@ -27,17 +26,15 @@ fn padded(b: &Aabb) -> Aabb {
 impl<P: Primitive> Octree<P> {
     /// Build over `prims`, reported with the ids `ids` (same length).
     ///
-    /// Besides the leaf size and depth limit, a node stays a leaf when splitting would leave
-    /// some child with all of its primitives (no separation: many triangles crossing one point,
-    /// or identical boxes), which keeps such inputs from multiplying references.
+    /// Besides the leaf size and depth limit, a node stays a leaf when splitting would leave two
+    /// or more children with all of its primitives (no separation: many triangles crossing one
+    /// point, or identical boxes), which keeps such inputs from multiplying references.
     pub fn build(prims: &[P], ids: &[u32], params: &OctreeParams) -> Self {
         assert_eq!(prims.len(), ids.len(), "one id per primitive");
         let start = Instant::now();
         let n = prims.len();
-        let max_depth = params
-            .max_depth
-            .unwrap_or_else(|| (8.0 + 1.3 * (n.max(1) as f64).log2()).round() as usize)
-            .min(16);
+        let max_depth =
+            params.max_depth.unwrap_or_else(|| (8.0 + 1.3 * (n.max(1) as f64).log2()).round() as usize).min(16);
         let mut tree = Octree {
             nodes: Vec::new(),
             refs: Vec::new(),
@@ -69,35 +66,26 @@ impl<P: Primitive> Octree<P> {
         let node = &mut self.nodes[at];
         node.min = bounds.min.to_array();
         node.max = bounds.max.to_array();
-        let children: Option<Vec<Vec<u32>>> =
-            (items.len() > leaf_size && depth < max_depth).then(|| {
-                (0..8)
-                    .map(|k| {
-                        let b = padded(&octant(&bounds, k));
-                        items
-                            .iter()
-                            .copied()
-                            .filter(|&i| self.prims[i as usize].overlaps(&b))
-                            .collect()
-                    })
-                    .collect()
-            });
+        let children: Option<Vec<Vec<u32>>> = (items.len() > leaf_size && depth < max_depth).then(|| {
+            (0..8)
+                .map(|k| {
+                    let b = padded(&octant(&bounds, k));
+                    items.iter().copied().filter(|&i| self.prims[i as usize].overlaps(&b)).collect()
+                })
+                .collect()
+        });
         match children {
-            Some(children) if children.iter().all(|c| c.len() < items.len()) => {
+            // Two children with every primitive means the split only duplicates (triangles
+            // crossing one point, identical boxes): stop. One such child is progress, since
+            // its box is an eighth of this one (a cluster inside one octant).
+            Some(children) if children.iter().filter(|c| c.len() == items.len()).count() < 2 => {
                 let first = self.nodes.len();
                 self.nodes.extend([OctNode::default(); 8]);
                 let node = &mut self.nodes[at];
                 node.index = first as u32;
                 node.count = OctNode::INNER;
                 for (k, child) in children.into_iter().enumerate() {
-                    self.build_node(
-                        first + k,
-                        octant(&bounds, k),
-                        child,
-                        depth + 1,
-                        leaf_size,
-                        max_depth,
-                    );
+                    self.build_node(first + k, octant(&bounds, k), child, depth + 1, leaf_size, max_depth);
                 }
             }
             _ => {

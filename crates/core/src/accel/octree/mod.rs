@@ -29,10 +29,7 @@ pub struct OctreeParams {
 
 impl Default for OctreeParams {
     fn default() -> Self {
-        Self {
-            leaf_size: 8,
-            max_depth: None,
-        }
+        Self { leaf_size: 8, max_depth: None }
     }
 }
 
@@ -87,10 +84,6 @@ impl<P> Octree<P> {
 
     /// The primitive indices (into the build input) of a leaf.
     pub fn leaf_primitives(&self, node: &OctNode) -> &[u32] {
-        if node.is_leaf() {
-            &self.refs[node.index as usize..(node.index + node.count) as usize]
-        } else {
-            &[]
-        }
+        if node.is_leaf() { &self.refs[node.index as usize..(node.index + node.count) as usize] } else { &[] }
     }
 }

@@ -50,11 +50,7 @@ impl<P: Primitive> Octree<P> {
                         best_t = t;
                         best = Some((p as usize, uv));
                         if ANY {
-                            return best.map(|(i, uv)| Hit {
-                                t,
-                                prim: self.ids[i],
-                                uv,
-                            });
+                            return best.map(|(i, uv)| Hit { t, prim: self.ids[i], uv });
                         }
                     }
                 }
@@ -79,11 +75,7 @@ impl<P: Primitive> Octree<P> {
             stack[sp..sp + n].copy_from_slice(&hits[..n]);
             sp += n;
         }
-        best.map(|(i, uv)| Hit {
-            t: best_t,
-            prim: self.ids[i],
-            uv,
-        })
+        best.map(|(i, uv)| Hit { t: best_t, prim: self.ids[i], uv })
     }
 }
 
@@ -153,11 +145,7 @@ impl<P: Primitive> Traversal for Octree<P> {
             stack[sp..sp + n].copy_from_slice(&near[..n]);
             sp += n;
         }
-        best.map(|(i, point)| PointHit {
-            point,
-            distance: point.distance(p),
-            prim: self.ids[i as usize],
-        })
+        best.map(|(i, point)| PointHit { point, distance: point.distance(p), prim: self.ids[i as usize] })
     }
 
     fn structure_stats(&self) -> AccelStats {

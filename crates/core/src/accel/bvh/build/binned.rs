@@ -18,10 +18,7 @@ struct Bucket {
     bounds: Bounds,
 }
 
-const EMPTY: Bucket = Bucket {
-    count: 0,
-    bounds: Bounds::EMPTY,
-};
+const EMPTY: Bucket = Bucket { count: 0, bounds: Bounds::EMPTY };
 
 /// Bucket storage reused across the nodes one thread builds, so a node clears only the
 /// `3 × bins` buckets it uses.
@@ -31,9 +28,7 @@ pub(super) struct Scratch {
 
 impl Scratch {
     pub fn new() -> Self {
-        Self {
-            buckets: vec![EMPTY; 3 * MAX_BINS],
-        }
+        Self { buckets: vec![EMPTY; 3 * MAX_BINS] }
     }
 }
 
@@ -52,20 +47,12 @@ pub(super) fn split(
     let extent = node.centers.extent();
     let lo = node.centers.lo;
     // Scale so that the largest centre lands in the last bucket, not one past it.
-    let scale = Vec3A::select(
-        extent.cmpgt(Vec3A::ZERO),
-        (bins as f32 * (1.0 - 1e-6)) / extent,
-        Vec3A::ZERO,
-    );
+    let scale = Vec3A::select(extent.cmpgt(Vec3A::ZERO), (bins as f32 * (1.0 - 1e-6)) / extent, Vec3A::ZERO);
     let last = Vec3A::splat((bins - 1) as f32);
     let bucket_of = |c: Vec3A| bucket_index((c - lo) * scale, last);
 
     // Fill the buckets of the axes tried, in one pass over the references.
-    let axes: &[usize] = if params.all_axes {
-        &[0, 1, 2]
-    } else {
-        &[node.centers.largest_axis()]
-    };
+    let axes: &[usize] = if params.all_axes { &[0, 1, 2] } else { &[node.centers.largest_axis()] };
     let buckets = &mut scratch.buckets[..3 * bins];
     for &axis in axes {
         buckets[axis * bins..(axis + 1) * bins].fill(EMPTY);

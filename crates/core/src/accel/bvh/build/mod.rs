@@ -35,12 +35,8 @@ pub enum Builder {
 
 impl Builder {
     /// Every builder, in the order tables list them.
-    pub const ALL: [Builder; 4] = [
-        Builder::BinnedSah,
-        Builder::SweepSah,
-        Builder::ObjectMedian,
-        Builder::SpatialMedian,
-    ];
+    pub const ALL: [Builder; 4] =
+        [Builder::BinnedSah, Builder::SweepSah, Builder::ObjectMedian, Builder::SpatialMedian];
 
     /// The `--accel` name.
     pub fn label(self) -> &'static str {
@@ -99,10 +95,7 @@ impl Default for BuildParams {
 impl BuildParams {
     /// Defaults with this builder.
     pub fn with_builder(builder: Builder) -> Self {
-        Self {
-            builder,
-            ..Self::default()
-        }
+        Self { builder, ..Self::default() }
     }
 }
 
@@ -126,30 +119,18 @@ pub(super) struct Split {
 impl Split {
     /// A cut at `mid` whose bounds are measured from the references.
     fn measured(refs: &[PrimRef], mid: usize) -> Self {
-        Self {
-            mid,
-            left: NodeBounds::of(&refs[..mid]),
-            right: NodeBounds::of(&refs[mid..]),
-        }
+        Self { mid, left: NodeBounds::of(&refs[..mid]), right: NodeBounds::of(&refs[mid..]) }
     }
 }
 
 /// Build a BVH over primitives given by their boxes (all finite).
 pub fn build(boxes: &[Aabb], params: &BuildParams) -> Bvh {
     assert!(boxes.len() < (1 << 31), "at most 2^31 - 1 primitives");
-    assert!(
-        (2..=MAX_BINS).contains(&params.bins),
-        "bins must be in 2..={MAX_BINS}"
-    );
+    assert!((2..=MAX_BINS).contains(&params.bins), "bins must be in 2..={MAX_BINS}");
     let start = Instant::now();
     let to_ref = |(i, b): (usize, &Aabb)| PrimRef::new(b, i as u32);
     let mut refs: Vec<PrimRef> = if params.parallel {
-        boxes
-            .par_iter()
-            .enumerate()
-            .with_min_len(4096)
-            .map(to_ref)
-            .collect()
+        boxes.par_iter().enumerate().with_min_len(4096).map(to_ref).collect()
     } else {
         boxes.iter().enumerate().map(to_ref).collect()
     };
@@ -160,34 +141,16 @@ pub fn build(boxes: &[Aabb], params: &BuildParams) -> Bvh {
         // out afterwards without changing the depth-first order.
         let mut slots = vec![BvhNode::default(); 2 * refs.len() - 1];
         let bounds = if params.parallel {
-            refs.par_chunks(4096)
-                .map(NodeBounds::of)
-                .reduce(|| NodeBounds::EMPTY, NodeBounds::union)
+            refs.par_chunks(4096).map(NodeBounds::of).reduce(|| NodeBounds::EMPTY, NodeBounds::union)
         } else {
             NodeBounds::of(&refs)
         };
-        let job = Job {
-            params,
-            first: 0,
-            node: 0,
-            depth: 0,
-        };
-        build_node(
-            &job,
-            &mut refs,
-            &mut slots,
-            bounds,
-            &mut binned::Scratch::new(),
-        );
+        let job = Job { params, first: 0, node: 0, depth: 0 };
+        build_node(&job, &mut refs, &mut slots, bounds, &mut binned::Scratch::new());
         nodes = compact(slots);
     }
     let prim_order = refs.iter().map(PrimRef::id).collect();
-    Bvh {
-        nodes,
-        prim_order,
-        params: *params,
-        build_time: start.elapsed(),
-    }
+    Bvh { nodes, prim_order, params: *params, build_time: start.elapsed() }
 }
 
 /// Where a subtree goes: its first primitive slot, its root's node index, its depth.
@@ -242,9 +205,7 @@ fn build_node(
     let area = bounds.boxes.area();
     let split_cost = if area > 0.0 {
         params.c_trav
-            + params.c_isect
-                * (split.left.boxes.area() * mid as f32
-                    + split.right.boxes.area() * (n - mid) as f32)
+            + params.c_isect * (split.left.boxes.area() * mid as f32 + split.right.boxes.area() * (n - mid) as f32)
                 / area
     } else {
         params.c_trav + leaf_cost // points only: splitting never pays
@@ -258,30 +219,12 @@ fn build_node(
     slots[0] = BvhNode::interior(bounds.boxes.to_aabb(), right_node as u32);
     let (left_refs, right_refs) = refs.split_at_mut(mid);
     let (left_slots, right_slots) = slots[1..].split_at_mut(2 * mid - 1);
-    let left_job = Job {
-        first: job.first,
-        node: job.node + 1,
-        depth: job.depth + 1,
-        ..*job
-    };
-    let right_job = Job {
-        first: job.first + mid,
-        node: right_node,
-        depth: job.depth + 1,
-        ..*job
-    };
+    let left_job = Job { first: job.first, node: job.node + 1, depth: job.depth + 1, ..*job };
+    let right_job = Job { first: job.first + mid, node: right_node, depth: job.depth + 1, ..*job };
     if params.parallel && n > PARALLEL_THRESHOLD {
         rayon::join(
             || build_node(&left_job, left_refs, left_slots, split.left, scratch),
-            || {
-                build_node(
-                    &right_job,
-                    right_refs,
-                    right_slots,
-                    split.right,
-                    &mut binned::Scratch::new(),
-                )
-            },
+            || build_node(&right_job, right_refs, right_slots, split.right, &mut binned::Scratch::new()),
         );
     } else {
         build_node(&left_job, left_refs, left_slots, split.left, scratch);
@@ -302,16 +245,7 @@ fn compact(slots: Vec<BvhNode>) -> Vec<BvhNode> {
     slots
         .iter()
         .filter(|n| used(n))
-        .map(|&n| {
-            if n.is_leaf() {
-                n
-            } else {
-                BvhNode {
-                    index: new_index[n.index as usize],
-                    ..n
-                }
-            }
-        })
+        .map(|&n| if n.is_leaf() { n } else { BvhNode { index: new_index[n.index as usize], ..n } })
         .collect()
 }
 
@@ -330,9 +264,5 @@ fn partition(refs: &mut [PrimRef], mut pred: impl FnMut(&PrimRef) -> bool) -> us
 /// Total order on references by centre along `axis`, ties broken by id, so that sorts and
 /// selections give the same tree on every run and thread count.
 fn by_center(axis: usize) -> impl Fn(&PrimRef, &PrimRef) -> std::cmp::Ordering {
-    move |a, b| {
-        a.center2()[axis]
-            .total_cmp(&b.center2()[axis])
-            .then(a.id().cmp(&b.id()))
-    }
+    move |a, b| a.center2()[axis].total_cmp(&b.center2()[axis]).then(a.id().cmp(&b.id()))
 }

@@ -14,10 +14,7 @@ pub(super) struct PrimRef {
 
 impl PrimRef {
     pub fn new(b: &Aabb, id: u32) -> Self {
-        Self {
-            lo: b.min.extend(f32::from_bits(id)),
-            hi: b.max.extend(0.0),
-        }
+        Self { lo: b.min.extend(f32::from_bits(id)), hi: b.max.extend(0.0) }
     }
 
     #[inline(always)]
@@ -52,10 +49,7 @@ pub(super) struct Bounds {
 }
 
 impl Bounds {
-    pub const EMPTY: Self = Self {
-        lo: Vec3A::INFINITY,
-        hi: Vec3A::NEG_INFINITY,
-    };
+    pub const EMPTY: Self = Self { lo: Vec3A::INFINITY, hi: Vec3A::NEG_INFINITY };
 
     #[inline(always)]
     pub fn grow_box(&mut self, p: &PrimRef) {
@@ -71,10 +65,7 @@ impl Bounds {
 
     #[inline(always)]
     pub fn union(self, o: Self) -> Self {
-        Self {
-            lo: self.lo.min(o.lo),
-            hi: self.hi.max(o.hi),
-        }
+        Self { lo: self.lo.min(o.lo), hi: self.hi.max(o.hi) }
     }
 
     #[inline(always)]
@@ -116,10 +107,7 @@ pub(super) struct NodeBounds {
 }
 
 impl NodeBounds {
-    pub const EMPTY: Self = Self {
-        boxes: Bounds::EMPTY,
-        centers: Bounds::EMPTY,
-    };
+    pub const EMPTY: Self = Self { boxes: Bounds::EMPTY, centers: Bounds::EMPTY };
 
     /// Grow by a reference whose doubled centre `c` is already known.
     #[inline(always)]
@@ -130,10 +118,7 @@ impl NodeBounds {
 
     /// Both boxes of both.
     pub fn union(self, o: Self) -> Self {
-        Self {
-            boxes: self.boxes.union(o.boxes),
-            centers: self.centers.union(o.centers),
-        }
+        Self { boxes: self.boxes.union(o.boxes), centers: self.centers.union(o.centers) }
     }
 
     /// Measured over `refs` in one pass.

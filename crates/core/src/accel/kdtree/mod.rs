@@ -1,0 +1,131 @@
+//! k-d tree: space cut by axis-aligned planes, one per inner node. Built by the SAH in
+//! O(N log N) with sorted split-candidate events and perfect splits (Wald & Havran, "On building
+//! fast kd-trees for ray tracing, and on doing that in O(N log N)", IEEE RT 2006), or, for
+//! teaching, at the spatial median. Rays walk the leaves front to back; the first leaf whose
+//! hit lies inside it ends the search.
+//!
+//! Layout (here: 8-byte nodes after pbrt's `KdAccelNode`), build (`build.rs`) and queries
+//! (`traverse.rs`) live apart.
+
+mod build;
+mod traverse;
+
+use std::time::Duration;
+
+use bytemuck::{Pod, Zeroable};
+
+use crate::geometry::Aabb;
+
+/// How the split plane is chosen.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum KdSplit {
+    /// The surface area heuristic over every candidate plane.
+    #[default]
+    Sah,
+    /// The middle of the node's longest axis (until leaves are small or the depth limit).
+    Median,
+}
+
+/// k-d tree settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KdParams {
+    /// How planes are chosen.
+    pub split: KdSplit,
+    /// SAH cost of a traversal step (K_T).
+    pub c_trav: f32,
+    /// SAH cost of a primitive test (K_I).
+    pub c_isect: f32,
+    /// Factor (< 1) on the cost of splits that cut off empty space.
+    pub empty_bonus: f32,
+    /// Deepest level; `None` for `8 + 1.3·log2(N)` (Havran), capped at 48.
+    pub max_depth: Option<usize>,
+    /// Median split: a node with at most this many primitives stays a leaf.
+    pub leaf_size: usize,
+}
+
+impl Default for KdParams {
+    fn default() -> Self {
+        Self { split: KdSplit::Sah, c_trav: 1.0, c_isect: 1.5, empty_bonus: 0.8, max_depth: None, leaf_size: 8 }
+    }
+}
+
+/// One node, 8 bytes. `flags & 3` is the split axis of an inner node, or 3 for a leaf;
+/// `flags >> 2` is the index of the child above the plane (the one below is the next node) or
+/// the leaf's primitive count; `data` holds the split position's bits or the leaf's first
+/// reference.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct KdNode {
+    /// Split position bits (inner) or first reference (leaf).
+    pub data: u32,
+    /// Axis or leaf tag, and above-child index or count.
+    pub flags: u32,
+}
+
+impl KdNode {
+    const LEAF: u32 = 3;
+
+    fn leaf(first: u32, count: u32) -> Self {
+        Self { data: first, flags: (count << 2) | Self::LEAF }
+    }
+
+    fn inner(axis: usize, split: f32, above: u32) -> Self {
+        Self { data: split.to_bits(), flags: (above << 2) | axis as u32 }
+    }
+
+    /// True for leaves.
+    pub fn is_leaf(&self) -> bool {
+        self.flags & 3 == Self::LEAF
+    }
+
+    /// Split axis of an inner node.
+    pub fn axis(&self) -> usize {
+        (self.flags & 3) as usize
+    }
+
+    /// Split position of an inner node.
+    pub fn split(&self) -> f32 {
+        f32::from_bits(self.data)
+    }
+
+    /// Index of the child above the plane.
+    pub fn above(&self) -> usize {
+        (self.flags >> 2) as usize
+    }
+
+    /// Primitive count of a leaf.
+    pub fn count(&self) -> usize {
+        (self.flags >> 2) as usize
+    }
+}
+
+/// A built k-d tree over primitives `P`.
+#[derive(Clone, Debug)]
+pub struct KdTree<P> {
+    bounds: Aabb,
+    nodes: Vec<KdNode>,
+    refs: Vec<u32>,
+    prims: Vec<P>,
+    ids: Vec<u32>,
+    split: KdSplit,
+    depth: usize,
+    sah_cost: f64,
+    build_time: Duration,
+}
+
+impl<P> KdTree<P> {
+    /// Nodes, root first, depth-first.
+    pub fn nodes(&self) -> &[KdNode] {
+        &self.nodes
+    }
+
+    /// The tree's box.
+    pub fn bounds(&self) -> Aabb {
+        self.bounds
+    }
+
+    /// Primitive indices (into the build input) of a leaf.
+    pub fn leaf_primitives(&self, node: &KdNode) -> &[u32] {
+        if node.is_leaf() { &self.refs[node.data as usize..node.data as usize + node.count()] } else { &[] }
+    }
+}

@@ -1,0 +1,196 @@
+//! Queries on the k-d tree.
+//!
+//! Rays: the classic front-to-back walk with a stack of (node, t_near, t_far) (Jansen 1986;
+//! pbrt's `KdTreeAggregate`). At an inner node the child on the origin's side of the plane is
+//! visited first over `[t_near, min(t_plane, t_far)]` and the other is pushed for
+//! `[t_plane, t_far]`. A hit found in a leaf ends the walk when it lies inside the leaf's
+//! interval (every earlier stretch of the ray was searched); hits beyond it are kept, so a
+//! primitive listed in several leaves is tested once (mailbox). Points: nearest-first by the
+//! distance to the child boxes, computed from the split planes on the way down.
+
+use glam::{Vec2, Vec3};
+
+use super::{KdNode, KdSplit, KdTree};
+use crate::Primitive;
+use crate::accel::mailbox::Mailbox;
+use crate::accel::{AccelStats, Counter, Hit, PointHit, Traversal};
+use crate::geometry::{Aabb, Ray};
+
+const STACK: usize = 64;
+
+impl<P: Primitive> KdTree<P> {
+    fn trace<C: Counter, const ANY: bool>(&self, ray: &Ray, c: &mut C) -> Option<Hit> {
+        if self.nodes.is_empty() || !ray.is_valid() {
+            return None;
+        }
+        c.boxes(1);
+        let (mut t_near, mut t_far) = self.bounds.slab(ray, ray.t_max)?;
+        let data = P::prepare(ray);
+        let mut best_t = ray.t_max;
+        let mut best: Option<(usize, Vec2)> = None;
+        let mut mailbox = Mailbox::new();
+        let mut stack = [(0u32, 0.0f32, 0.0f32); STACK];
+        let mut sp = 0;
+        let mut node: &KdNode = &self.nodes[0];
+        let mut index = 0usize;
+        loop {
+            c.node();
+            if !node.is_leaf() {
+                let axis = node.axis();
+                let (o, d) = (ray.origin[axis], ray.direction[axis]);
+                let split = node.split();
+                let below_first = o < split || (o == split && d <= 0.0);
+                let (first, second) = if below_first { (index + 1, node.above()) } else { (node.above(), index + 1) };
+                if d == 0.0 {
+                    // Parallel to the plane: only the origin's side is ever crossed.
+                    index = first;
+                } else {
+                    let t_plane = (split - o) / d;
+                    if t_plane == 0.0 && t_near <= 0.0 {
+                        // The ray starts in the plane: it moves into `first`, but primitives
+                        // lying in the plane may sit on the other side, touched at t = 0 only.
+                        stack[sp] = (first as u32, t_near, t_far);
+                        sp += 1;
+                        index = second;
+                        t_far = t_near;
+                    } else if t_plane > t_far || t_plane <= 0.0 {
+                        index = first;
+                    } else if t_plane < t_near {
+                        index = second;
+                    } else {
+                        stack[sp] = (second as u32, t_plane, t_far);
+                        sp += 1;
+                        index = first;
+                        t_far = t_plane;
+                    }
+                }
+                node = &self.nodes[index];
+                continue;
+            }
+            for &p in self.leaf_primitives(node) {
+                if mailbox.seen(p) {
+                    c.duplicate();
+                    continue;
+                }
+                c.prim();
+                if let Some((t, uv)) = self.prims[p as usize].intersect(&data, ray, best_t) {
+                    best_t = t;
+                    best = Some((p as usize, uv));
+                    if ANY {
+                        return best.map(|(i, uv)| Hit { t, prim: self.ids[i], uv });
+                    }
+                }
+            }
+            if best.is_some() && best_t <= t_far {
+                break;
+            }
+            // Next stretch of the ray.
+            loop {
+                if sp == 0 {
+                    return best.map(|(i, uv)| Hit { t: best_t, prim: self.ids[i], uv });
+                }
+                sp -= 1;
+                let (next, near, far) = stack[sp];
+                if near <= best_t {
+                    (index, t_near, t_far) = (next as usize, near, far);
+                    break;
+                }
+            }
+            node = &self.nodes[index];
+        }
+        best.map(|(i, uv)| Hit { t: best_t, prim: self.ids[i], uv })
+    }
+}
+
+impl<P: Primitive> Traversal for KdTree<P> {
+    fn label(&self) -> &str {
+        match self.split {
+            KdSplit::Sah => "kd-sah",
+            KdSplit::Median => "kd-median",
+        }
+    }
+
+    fn closest_hit_with<C: Counter>(&self, ray: &Ray, c: &mut C) -> Option<Hit> {
+        self.trace::<C, false>(ray, c)
+    }
+
+    fn any_hit_with<C: Counter>(&self, ray: &Ray, c: &mut C) -> Option<Hit> {
+        self.trace::<C, true>(ray, c)
+    }
+
+    fn closest_point_with<C: Counter>(&self, p: Vec3, c: &mut C) -> Option<PointHit> {
+        if self.nodes.is_empty() || !p.is_finite() {
+            return None;
+        }
+        let mut best_d2 = f32::INFINITY;
+        let mut best: Option<(u32, Vec3)> = None;
+        let mut mailbox = Mailbox::new();
+        let mut stack: Vec<(usize, Aabb, f32)> = vec![(0, self.bounds, self.bounds.distance_squared(p))];
+        while let Some((index, b, d2)) = stack.pop() {
+            if d2 >= best_d2 {
+                continue;
+            }
+            let node = &self.nodes[index];
+            c.node();
+            if node.is_leaf() {
+                for &i in self.leaf_primitives(node) {
+                    if mailbox.seen(i) {
+                        c.duplicate();
+                        continue;
+                    }
+                    c.prim();
+                    let q = self.prims[i as usize].closest_point(p);
+                    let d2 = q.distance_squared(p);
+                    if d2 < best_d2 {
+                        best_d2 = d2;
+                        best = Some((i, q));
+                    }
+                }
+                continue;
+            }
+            let (axis, split) = (node.axis(), node.split());
+            let (mut below, mut above) = (b, b);
+            below.max[axis] = split;
+            above.min[axis] = split;
+            c.boxes(2);
+            let (db, da) = (below.distance_squared(p), above.distance_squared(p));
+            // Push the farther first so the nearer is searched first.
+            let children = [(index + 1, below, db), (node.above(), above, da)];
+            let (near, far) = if db <= da { (children[0], children[1]) } else { (children[1], children[0]) };
+            if far.2 < best_d2 {
+                stack.push(far);
+            }
+            if near.2 < best_d2 {
+                stack.push(near);
+            }
+        }
+        best.map(|(i, point)| PointHit { point, distance: point.distance(p), prim: self.ids[i as usize] })
+    }
+
+    fn structure_stats(&self) -> AccelStats {
+        let mut s = AccelStats {
+            accel: self.label().into(),
+            layout: "kd".into(),
+            primitives: self.prims.len(),
+            nodes: self.nodes.len(),
+            depth: self.depth,
+            primitive_references: self.refs.len(),
+            memory_bytes: self.nodes.len() * size_of::<KdNode>()
+                + 4 * self.refs.len()
+                + self.prims.len() * (size_of::<P>() + 4),
+            sah_cost: Some(self.sah_cost),
+            build_ms: self.build_time.as_secs_f64() * 1e3,
+            ..Default::default()
+        };
+        for node in self.nodes.iter().filter(|n| n.is_leaf()) {
+            let count = node.count();
+            s.leaves += 1;
+            s.empty_leaves += (count == 0) as usize;
+            if s.leaf_size_histogram.len() <= count {
+                s.leaf_size_histogram.resize(count + 1, 0);
+            }
+            s.leaf_size_histogram[count] += 1;
+        }
+        s
+    }
+}
