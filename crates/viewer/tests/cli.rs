@@ -149,30 +149,32 @@ fn trace_agrees_with_brute_force_on_the_bunny_workloads() {
 
 #[test]
 fn closest_agrees_with_brute_force_for_every_structure() {
-    let dir = scratch();
-    let mesh = Mesh::load(model("bunny.glb")).unwrap();
-    let points = workload::random_points(&mesh.vertex_bounds(), 20_000, 5);
-    let pts = dir.join("q.points");
-    workload::write_points(&pts, &points).unwrap();
-    let (tris, ids) = mesh.triangles();
-    let reference = BruteForce::new(tris, ids).closest_points(&points);
-    let mesh_arg = model("bunny.glb");
-    for accel in ["bvh-sah", "bvh-sweep", "bvh-median", "bvh-midpoint", "kd-sah", "kd-median", "grid", "octree"] {
-        let out = dir.join(format!("{accel}.closest"));
-        let args = ["closest", mesh_arg.to_str().unwrap(), "--accel", accel, "--points", pts.to_str().unwrap()];
-        ok(&[&args[..], &["--out", out.to_str().unwrap()]].concat());
-        let bytes = std::fs::read(&out).unwrap();
-        assert_eq!(bytes.len(), points.len() * 20);
-        for (i, (rec, e)) in bytes.chunks_exact(20).zip(&reference).enumerate() {
-            let f = |k: usize| f32::from_le_bytes(rec[4 * k..4 * k + 4].try_into().unwrap());
-            let e = e.unwrap();
-            assert!(
-                (f(3) - e.distance).abs() <= 1e-5 * e.distance + 1e-7,
-                "{accel} point {i}: {} vs {}",
-                f(3),
-                e.distance
-            );
+    for file in ["teapot.ply", "bunny.glb"] {
+        // The standard `points` workload (1,000,000 queries), as `rayscope bench` writes it.
+        let dir = scratch().join(format!("closest-{file}"));
+        let mesh_path = model(file);
+        let mesh_arg = mesh_path.to_str().unwrap();
+        ok(&["bench", mesh_arg, "--workload", "points", "--write-workloads", dir.to_str().unwrap()]);
+        let pts = dir.join("points.points");
+        let points = workload::read_points(&pts).unwrap();
+        assert_eq!(points.len(), 1_000_000);
+        let mesh = Mesh::load(&mesh_path).unwrap();
+        let (tris, ids) = mesh.triangles();
+        let reference = BruteForce::new(tris, ids).closest_points(&points);
+        for accel in ["bvh-sah", "bvh-sweep", "bvh-median", "bvh-midpoint", "kd-sah", "kd-median", "grid", "octree"] {
+            let out = dir.join(format!("{accel}.closest"));
+            let args = ["closest", mesh_arg, "--accel", accel, "--points", pts.to_str().unwrap()];
+            ok(&[&args[..], &["--out", out.to_str().unwrap()]].concat());
+            let bytes = std::fs::read(&out).unwrap();
+            assert_eq!(bytes.len(), points.len() * 20);
+            for (i, (rec, e)) in bytes.chunks_exact(20).zip(&reference).enumerate() {
+                let f = |k: usize| f32::from_le_bytes(rec[4 * k..4 * k + 4].try_into().unwrap());
+                let e = e.unwrap();
+                let close = (f(3) - e.distance).abs() <= 1e-5 * e.distance + 1e-7;
+                assert!(close, "{file} {accel} point {i}: {} vs {}", f(3), e.distance);
+            }
         }
+        std::fs::remove_dir_all(&dir).ok();
     }
 }
 

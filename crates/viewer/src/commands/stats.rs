@@ -116,37 +116,50 @@ fn print_table(mesh: &Mesh, rows: &[Value]) -> Result<(), String> {
     );
     let _ = writeln!(
         s,
-        "{:<14} {:>8} {:>8} {:>6} {:>10} {:>11} {:>10} {:>11} {:>11} {:>11}",
+        "{:<13} {:>7} {:>7} {:>6} {:>5} {:>9} {:>8} {:>10} {:>9} {:>9} {:>9} {:>9} {:>9}",
         "accel",
         "nodes",
         "leaves",
+        "empty",
         "depth",
+        "refs/prim",
         "SAH cost",
         "memory KiB",
         "build ms",
         "nodes/ray",
         "cells/ray",
-        "prims/ray"
+        "prims/ray",
+        "dups/ray"
     );
     for r in rows {
+        let f = |v: &Value| v.as_f64().unwrap_or(0.0);
+        let u = |v: &Value| v.as_u64().unwrap_or(0);
+        let refs_per_prim = f(&r["primitive_references"]) / f(&r["triangles"]).max(1.0);
+        let sah = r["sah_cost"].as_f64().map_or("-".to_string(), |c| format!("{c:.2}"));
+        let p = &r["probe"];
         let _ = writeln!(
             s,
-            "{:<14} {:>8} {:>8} {:>6} {:>10} {:>11.1} {:>10.2} {:>11.2} {:>11.2} {:>11.2}",
+            "{:<13} {:>7} {:>7} {:>6} {:>5} {:>9.2} {:>8} {:>10.1} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2}",
             r["accel"].as_str().unwrap_or("?"),
-            r["nodes"].as_u64().unwrap_or(0),
-            r["leaves"].as_u64().unwrap_or(0),
-            r["depth"].as_u64().unwrap_or(0),
-            r["sah_cost"].as_f64().map_or("-".to_string(), |c| format!("{c:.2}")),
-            r["memory_bytes"].as_f64().unwrap_or(0.0) / 1024.0,
-            r["build_ms"].as_f64().unwrap_or(0.0),
-            r["probe"]["nodes_per_ray"].as_f64().unwrap_or(0.0),
-            r["probe"]["cells_per_ray"].as_f64().unwrap_or(0.0),
-            r["probe"]["prims_per_ray"].as_f64().unwrap_or(0.0),
+            u(&r["nodes"]),
+            u(&r["leaves"]),
+            u(&r["empty_leaves"]),
+            u(&r["depth"]),
+            refs_per_prim,
+            sah,
+            f(&r["memory_bytes"]) / 1024.0,
+            f(&r["build_ms"]),
+            f(&p["nodes_per_ray"]),
+            f(&p["cells_per_ray"]),
+            f(&p["prims_per_ray"]),
+            f(&p["duplicates_skipped_per_ray"]),
         );
     }
     let _ = writeln!(
         s,
-        "\n(nodes, cells and primitive tests per ray: closest hit on the standard view at {PROBE_SIZE}x{PROBE_SIZE}; nodes and leaves of a grid are cells and non-empty cells)"
+        "\nPer ray: closest hit on the standard view at {PROBE_SIZE}x{PROBE_SIZE}; dups = repeated primitive tests saved by mailboxing.
+A grid's nodes and leaves are its cells and non-empty cells. SAH costs use each structure's own constants
+(BVH: C_trav 1, C_isect 1; k-d tree: K_T 1, K_I 1.5), so compare them within a family."
     );
     emit(&s)
 }
