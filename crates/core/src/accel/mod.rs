@@ -6,9 +6,9 @@
 
 pub mod brute;
 pub mod bvh;
+mod candidates;
 pub mod grid;
 pub mod kdtree;
-mod mailbox;
 pub mod octree;
 mod query;
 mod stats;

@@ -29,3 +29,16 @@ pub struct AccelStats {
     /// Wall time of the build in milliseconds.
     pub build_ms: f64,
 }
+
+impl AccelStats {
+    /// Count a leaf (or cell) holding `count` primitives: leaves, empty leaves and the
+    /// leaf-size histogram.
+    pub fn add_leaf(&mut self, count: usize) {
+        self.leaves += 1;
+        self.empty_leaves += (count == 0) as usize;
+        if self.leaf_size_histogram.len() <= count {
+            self.leaf_size_histogram.resize(count + 1, 0);
+        }
+        self.leaf_size_histogram[count] += 1;
+    }
+}

@@ -19,13 +19,8 @@ impl Bvh {
             let node = &self.nodes[i];
             s.depth = s.depth.max(depth);
             if node.is_leaf() {
-                let count = node.count as usize;
-                s.leaves += 1;
-                s.primitive_references += count;
-                if s.leaf_size_histogram.len() <= count {
-                    s.leaf_size_histogram.resize(count + 1, 0);
-                }
-                s.leaf_size_histogram[count] += 1;
+                s.primitive_references += node.count as usize;
+                s.add_leaf(node.count as usize);
             } else {
                 stack.push((i + 1, depth + 1));
                 stack.push((node.index as usize, depth + 1));

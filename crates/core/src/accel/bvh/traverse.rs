@@ -47,6 +47,34 @@ impl SlabRay {
 }
 
 impl<P: Primitive> BvhAccel<P> {
+    /// Test the `count` primitives from `first` (a leaf), updating the best hit; true when
+    /// `ANY` and a hit was found, to end the query.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn test_leaf<C: Counter, const ANY: bool>(
+        &self,
+        first: u32,
+        count: u32,
+        data: &P::RayData,
+        ray: &Ray,
+        best_t: &mut f32,
+        best: &mut Option<(usize, Vec2)>,
+        c: &mut C,
+    ) -> bool {
+        let first = first as usize;
+        for (i, prim) in self.prims[first..first + count as usize].iter().enumerate() {
+            c.prim();
+            if let Some((t, uv)) = prim.intersect(data, ray, *best_t) {
+                *best_t = t;
+                *best = Some((first + i, uv));
+                if ANY {
+                    return true;
+                }
+            }
+        }
+        false
+    }
+
     /// Shared loop of closest and any hit; `ANY` returns on the first hit.
     #[inline(always)]
     fn trace<C: Counter, const ANY: bool>(&self, ray: &Ray, c: &mut C) -> Option<Hit> {
@@ -72,16 +100,8 @@ impl<P: Primitive> BvhAccel<P> {
             let node = &nodes[current];
             c.node();
             if node.is_leaf() {
-                let first = node.index as usize;
-                for (i, prim) in self.prims[first..first + node.count as usize].iter().enumerate() {
-                    c.prim();
-                    if let Some((t, uv)) = prim.intersect(&data, ray, best_t) {
-                        best_t = t;
-                        best = Some((first + i, uv));
-                        if ANY {
-                            break 'walk;
-                        }
-                    }
+                if self.test_leaf::<C, ANY>(node.index, node.count, &data, ray, &mut best_t, &mut best, c) {
+                    break 'walk;
                 }
             } else {
                 let (left, right) = (current + 1, node.index as usize);

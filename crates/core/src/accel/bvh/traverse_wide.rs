@@ -79,16 +79,8 @@ impl<P: Primitive> BvhAccel<P> {
         'walk: loop {
             c.node();
             if current.count > 0 {
-                let first = current.child as usize;
-                for (i, prim) in self.prims[first..first + current.count as usize].iter().enumerate() {
-                    c.prim();
-                    if let Some((t, uv)) = prim.intersect(&data, ray, best_t) {
-                        best_t = t;
-                        best = Some((first + i, uv));
-                        if ANY {
-                            break 'walk;
-                        }
-                    }
+                if self.test_leaf::<C, ANY>(current.child, current.count, &data, ray, &mut best_t, &mut best, c) {
+                    break 'walk;
                 }
             } else {
                 let node = &nodes[current.child as usize];

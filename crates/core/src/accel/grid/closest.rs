@@ -6,7 +6,7 @@ use glam::{UVec3, Vec3};
 
 use super::Grid;
 use crate::Primitive;
-use crate::accel::mailbox::Mailbox;
+use crate::accel::candidates::PointCandidates;
 use crate::accel::{Counter, PointHit};
 use crate::geometry::Aabb;
 
@@ -17,9 +17,7 @@ impl<P: Primitive> Grid<P> {
         }
         let start = self.cell_of(p);
         let last = self.res - 1;
-        let mut best_d2 = f32::INFINITY;
-        let mut best: Option<(u32, Vec3)> = None;
-        let mut mailbox = Mailbox::new();
+        let mut found = PointCandidates::new(&self.prims);
         for k in 0.. {
             // The block of cells within Chebyshev distance k of the start, and the previous one.
             let lo = start.saturating_sub(UVec3::splat(k));
@@ -33,34 +31,22 @@ impl<P: Primitive> Grid<P> {
                             continue;
                         }
                         c.boxes(1);
-                        if self.cell_box(cell).distance_squared(p) >= best_d2 {
+                        if self.cell_box(cell).distance_squared(p) >= found.best_d2 {
                             continue;
                         }
                         c.cell();
-                        for &i in self.cell_primitives(cell) {
-                            if mailbox.seen(i) {
-                                c.duplicate();
-                                continue;
-                            }
-                            c.prim();
-                            let q = self.prims[i as usize].closest_point(p);
-                            let d2 = q.distance_squared(p);
-                            if d2 < best_d2 {
-                                best_d2 = d2;
-                                best = Some((i, q));
-                            }
-                        }
+                        found.test(self.cell_primitives(cell), p, c);
                     }
                 }
             }
             if lo == UVec3::ZERO && hi == last {
                 break;
             }
-            if best_d2 <= self.outside_distance_squared(p, lo, hi) {
+            if found.best_d2 <= self.outside_distance_squared(p, lo, hi) {
                 break;
             }
         }
-        best.map(|(i, point)| PointHit { point, distance: point.distance(p), prim: self.ids[i as usize] })
+        found.into_hit(&self.ids, p)
     }
 
     /// Squared distance from `p` to the nearest grid cell outside the block `lo..=hi`: the

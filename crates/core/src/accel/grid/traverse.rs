@@ -3,41 +3,25 @@
 //! searched. Hits beyond the current cell are kept, not discarded, so a triangle tested once
 //! need not be tested again: the mailbox skips repeats.
 
-use glam::{Vec2, Vec3};
+use glam::Vec3;
 
 use super::Grid;
 use crate::Primitive;
-use crate::accel::mailbox::Mailbox;
+use crate::accel::candidates::RayCandidates;
 use crate::accel::{AccelStats, Counter, Hit, PointHit, Traversal};
 use crate::geometry::Ray;
 
 impl<P: Primitive> Grid<P> {
     fn trace<C: Counter, const ANY: bool>(&self, ray: &Ray, c: &mut C) -> Option<Hit> {
-        let data = P::prepare(ray);
-        let mut best_t = ray.t_max;
-        let mut best: Option<(usize, Vec2)> = None;
-        let mut mailbox = Mailbox::new();
+        let mut found = RayCandidates::new(&self.prims, ray);
         for visit in self.walk(ray, ray.t_max) {
             c.cell();
-            for &p in self.cell_primitives(visit.cell) {
-                if mailbox.seen(p) {
-                    c.duplicate();
-                    continue;
-                }
-                c.prim();
-                if let Some((t, uv)) = self.prims[p as usize].intersect(&data, ray, best_t) {
-                    best_t = t;
-                    best = Some((p as usize, uv));
-                    if ANY {
-                        break;
-                    }
-                }
-            }
-            if best.is_some() && (ANY || best_t <= visit.t_exit) {
+            found.test(self.cell_primitives(visit.cell), ray, ANY, c);
+            if found.found() && (ANY || found.best_t <= visit.t_exit) {
                 break;
             }
         }
-        best.map(|(i, uv)| Hit { t: best_t, prim: self.ids[i], uv })
+        found.into_hit(&self.ids)
     }
 }
 
@@ -59,30 +43,24 @@ impl<P: Primitive> Traversal for Grid<P> {
     }
 
     fn structure_stats(&self) -> AccelStats {
-        let mut histogram = Vec::new();
-        let mut empty = 0;
-        for w in self.cell_start.windows(2) {
-            let n = (w[1] - w[0]) as usize;
-            empty += (n == 0) as usize;
-            if histogram.len() <= n {
-                histogram.resize(n + 1, 0);
-            }
-            histogram[n] += 1;
-        }
         let cells = self.cell_count();
-        AccelStats {
+        let mut s = AccelStats {
             accel: "grid".into(),
             layout: format!("grid {}x{}x{}", self.res.x, self.res.y, self.res.z),
             primitives: self.prims.len(),
             nodes: cells,
-            leaves: cells - empty,
-            empty_leaves: empty,
             depth: 0,
             primitive_references: self.cell_prims.len(),
             memory_bytes: 4 * (self.cell_start.len() + self.cell_prims.len()) + self.prims.len() * (size_of::<P>() + 4),
             sah_cost: None,
-            leaf_size_histogram: histogram,
             build_ms: self.build_time.as_secs_f64() * 1e3,
+            ..Default::default()
+        };
+        for w in self.cell_start.windows(2) {
+            s.add_leaf((w[1] - w[0]) as usize);
         }
+        // Leaves of a grid are its non-empty cells.
+        s.leaves -= s.empty_leaves;
+        s
     }
 }

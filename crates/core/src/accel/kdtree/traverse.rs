@@ -8,11 +8,11 @@
 //! primitive listed in several leaves is tested once (mailbox). Points: nearest-first by the
 //! distance to the child boxes, computed from the split planes on the way down.
 
-use glam::{Vec2, Vec3};
+use glam::Vec3;
 
 use super::{KdNode, KdSplit, KdTree};
 use crate::Primitive;
-use crate::accel::mailbox::Mailbox;
+use crate::accel::candidates::{PointCandidates, RayCandidates};
 use crate::accel::{AccelStats, Counter, Hit, PointHit, Traversal};
 use crate::geometry::{Aabb, Ray};
 
@@ -25,10 +25,7 @@ impl<P: Primitive> KdTree<P> {
         }
         c.boxes(1);
         let (mut t_near, mut t_far) = self.bounds.slab(ray, ray.t_max)?;
-        let data = P::prepare(ray);
-        let mut best_t = ray.t_max;
-        let mut best: Option<(usize, Vec2)> = None;
-        let mut mailbox = Mailbox::new();
+        let mut found = RayCandidates::new(&self.prims, ray);
         let mut stack = [(0u32, 0.0f32, 0.0f32); STACK];
         let mut sp = 0;
         let mut node: &KdNode = &self.nodes[0];
@@ -67,38 +64,25 @@ impl<P: Primitive> KdTree<P> {
                 node = &self.nodes[index];
                 continue;
             }
-            for &p in self.leaf_primitives(node) {
-                if mailbox.seen(p) {
-                    c.duplicate();
-                    continue;
-                }
-                c.prim();
-                if let Some((t, uv)) = self.prims[p as usize].intersect(&data, ray, best_t) {
-                    best_t = t;
-                    best = Some((p as usize, uv));
-                    if ANY {
-                        return best.map(|(i, uv)| Hit { t, prim: self.ids[i], uv });
-                    }
-                }
-            }
-            if best.is_some() && best_t <= t_far {
+            found.test(self.leaf_primitives(node), ray, ANY, c);
+            if found.found() && (ANY || found.best_t <= t_far) {
                 break;
             }
             // Next stretch of the ray.
             loop {
                 if sp == 0 {
-                    return best.map(|(i, uv)| Hit { t: best_t, prim: self.ids[i], uv });
+                    return found.into_hit(&self.ids);
                 }
                 sp -= 1;
                 let (next, near, far) = stack[sp];
-                if near <= best_t {
+                if near <= found.best_t {
                     (index, t_near, t_far) = (next as usize, near, far);
                     break;
                 }
             }
             node = &self.nodes[index];
         }
-        best.map(|(i, uv)| Hit { t: best_t, prim: self.ids[i], uv })
+        found.into_hit(&self.ids)
     }
 }
 
@@ -122,30 +106,16 @@ impl<P: Primitive> Traversal for KdTree<P> {
         if self.nodes.is_empty() || !p.is_finite() {
             return None;
         }
-        let mut best_d2 = f32::INFINITY;
-        let mut best: Option<(u32, Vec3)> = None;
-        let mut mailbox = Mailbox::new();
+        let mut found = PointCandidates::new(&self.prims);
         let mut stack: Vec<(usize, Aabb, f32)> = vec![(0, self.bounds, self.bounds.distance_squared(p))];
         while let Some((index, b, d2)) = stack.pop() {
-            if d2 >= best_d2 {
+            if d2 >= found.best_d2 {
                 continue;
             }
             let node = &self.nodes[index];
             c.node();
             if node.is_leaf() {
-                for &i in self.leaf_primitives(node) {
-                    if mailbox.seen(i) {
-                        c.duplicate();
-                        continue;
-                    }
-                    c.prim();
-                    let q = self.prims[i as usize].closest_point(p);
-                    let d2 = q.distance_squared(p);
-                    if d2 < best_d2 {
-                        best_d2 = d2;
-                        best = Some((i, q));
-                    }
-                }
+                found.test(self.leaf_primitives(node), p, c);
                 continue;
             }
             let (axis, split) = (node.axis(), node.split());
@@ -157,14 +127,14 @@ impl<P: Primitive> Traversal for KdTree<P> {
             // Push the farther first so the nearer is searched first.
             let children = [(index + 1, below, db), (node.above(), above, da)];
             let (near, far) = if db <= da { (children[0], children[1]) } else { (children[1], children[0]) };
-            if far.2 < best_d2 {
+            if far.2 < found.best_d2 {
                 stack.push(far);
             }
-            if near.2 < best_d2 {
+            if near.2 < found.best_d2 {
                 stack.push(near);
             }
         }
-        best.map(|(i, point)| PointHit { point, distance: point.distance(p), prim: self.ids[i as usize] })
+        found.into_hit(&self.ids, p)
     }
 
     fn structure_stats(&self) -> AccelStats {
@@ -183,13 +153,7 @@ impl<P: Primitive> Traversal for KdTree<P> {
             ..Default::default()
         };
         for node in self.nodes.iter().filter(|n| n.is_leaf()) {
-            let count = node.count();
-            s.leaves += 1;
-            s.empty_leaves += (count == 0) as usize;
-            if s.leaf_size_histogram.len() <= count {
-                s.leaf_size_histogram.resize(count + 1, 0);
-            }
-            s.leaf_size_histogram[count] += 1;
+            s.add_leaf(node.count());
         }
         s
     }
