@@ -1,0 +1,109 @@
+//! Adapter and device selection.
+
+use std::fmt;
+
+/// Which graphics API to run compute on.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Backend {
+    /// Vulkan unless `WGPU_BACKEND` says otherwise: a real GPU if there is one, else Mesa's
+    /// lavapipe (`mesa-vulkan-drivers`).
+    #[default]
+    Auto,
+    /// Vulkan only.
+    Vulkan,
+    /// OpenGL / GLES only (Mesa's llvmpipe miscompiled a traversal loop guard in a trial here:
+    /// use it only to compare).
+    Gl,
+}
+
+/// Why the GPU path cannot run.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum GpuError {
+    /// No adapter for the requested backend.
+    NoAdapter(String),
+    /// The device could not be created or was lost.
+    Device(String),
+    /// The input exceeds a device limit.
+    Limit(String),
+    /// A shader failed to compile or validate.
+    Shader(String),
+}
+
+impl fmt::Display for GpuError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            GpuError::NoAdapter(why) => write!(
+                f,
+                "no GPU adapter ({why}); on Debian or Ubuntu `apt-get install mesa-vulkan-drivers` provides a software one (lavapipe)"
+            ),
+            GpuError::Device(why) => write!(f, "GPU device error: {why}"),
+            GpuError::Limit(why) => write!(f, "GPU limit exceeded: {why}"),
+            GpuError::Shader(why) => write!(f, "shader error: {why}"),
+        }
+    }
+}
+
+impl std::error::Error for GpuError {}
+
+/// A device and its queue, with what was chosen.
+pub struct GpuContext {
+    /// The device.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+    /// The adapter's description (name, backend, driver).
+    pub adapter_info: wgpu::AdapterInfo,
+    /// The limits the device was created with (the adapter's own).
+    pub limits: wgpu::Limits,
+}
+
+impl GpuContext {
+    /// Pick an adapter (high performance first, software last) and create a device with the
+    /// adapter's real limits, so large meshes get the buffers the hardware allows.
+    pub fn new(backend: Backend) -> Result<Self, GpuError> {
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle().with_env();
+        if std::env::var_os("WGPU_BACKEND").is_none() || backend != Backend::Auto {
+            desc.backends = match backend {
+                Backend::Auto | Backend::Vulkan => wgpu::Backends::VULKAN,
+                Backend::Gl => wgpu::Backends::GL,
+            };
+        }
+        let instance = wgpu::Instance::new(desc);
+        let options = wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            force_fallback_adapter: false,
+            compatible_surface: None,
+            apply_limit_buckets: false,
+        };
+        let adapter = pollster::block_on(instance.request_adapter(&options))
+            .map_err(|e| GpuError::NoAdapter(format!("{backend:?} backend: {e}")))?;
+        let limits = adapter.limits();
+        let device_desc = wgpu::DeviceDescriptor {
+            label: Some("rayscope"),
+            required_features: wgpu::Features::empty(),
+            required_limits: limits.clone(),
+            ..Default::default()
+        };
+        let (device, queue) =
+            pollster::block_on(adapter.request_device(&device_desc)).map_err(|e| GpuError::Device(e.to_string()))?;
+        Ok(Self { device, queue, adapter_info: adapter.get_info(), limits })
+    }
+
+    /// "name (backend, driver)" for logs and JSON.
+    pub fn describe(&self) -> String {
+        let i = &self.adapter_info;
+        format!("{} ({:?}, {} {})", i.name, i.backend, i.driver, i.driver_info)
+    }
+
+    /// Fail plainly when a buffer of `bytes` for `what` exceeds the device's limits.
+    pub fn check_buffer(&self, what: &str, bytes: u64) -> Result<(), GpuError> {
+        let limit = (self.limits.max_storage_buffer_binding_size as u64).min(self.limits.max_buffer_size);
+        if bytes > limit {
+            return Err(GpuError::Limit(format!(
+                "{what} needs {bytes} bytes but this adapter binds at most {limit} per buffer; \
+                 use a smaller mesh or batch, or the CPU path"
+            )));
+        }
+        Ok(())
+    }
+}
