@@ -97,7 +97,7 @@ impl GpuContext {
 
     /// Fail plainly when a buffer of `bytes` for `what` exceeds the device's limits.
     pub fn check_buffer(&self, what: &str, bytes: u64) -> Result<(), GpuError> {
-        let limit = (self.limits.max_storage_buffer_binding_size as u64).min(self.limits.max_buffer_size);
+        let limit = self.limits.max_storage_buffer_binding_size.min(self.limits.max_buffer_size);
         if bytes > limit {
             return Err(GpuError::Limit(format!(
                 "{what} needs {bytes} bytes but this adapter binds at most {limit} per buffer; \

@@ -87,8 +87,11 @@ pub struct Params {
 const _: () = assert!(size_of::<GpuRay>() == 32 && size_of::<GpuHit>() == 16 && size_of::<GpuTriangle>() == 48);
 const _: () = assert!(size_of::<BvhNode>() == 32 && size_of::<Params>() == 16);
 
-/// (field name, offset) of a Rust struct, for the layout test.
-pub fn rust_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
+/// A shared struct as Rust lays it out: WGSL name, size, and (field, offset) pairs.
+pub type StructLayout = (&'static str, usize, Vec<(&'static str, usize)>);
+
+/// Every shared struct's Rust layout, for the test against naga's layout of the WGSL.
+pub fn rust_layouts() -> Vec<StructLayout> {
     use std::mem::offset_of;
     vec![
         (
