@@ -176,6 +176,29 @@ pub struct TraceArgs {
     pub any_hit: bool,
     #[command(flatten)]
     pub accel: AccelArgs,
+    #[command(flatten)]
+    pub gpu: GpuArgs,
+}
+
+/// Running queries on the GPU.
+#[derive(Args, Debug, Clone)]
+pub struct GpuArgs {
+    /// Trace on the GPU (BVH structures), through wgpu.
+    #[arg(long)]
+    pub gpu: bool,
+    /// Graphics API for --gpu: vulkan (default; lavapipe without a GPU) or gl.
+    #[arg(long, value_enum, default_value = "vulkan")]
+    pub backend: GpuBackend,
+    /// Print the adapter chosen.
+    #[arg(short, long)]
+    pub verbose: bool,
+}
+
+/// `--backend` values.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GpuBackend {
+    Vulkan,
+    Gl,
 }
 
 #[derive(Args, Debug)]
@@ -225,4 +248,6 @@ pub struct BenchArgs {
     /// Print one JSON object (see workload.md).
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub gpu: GpuArgs,
 }

@@ -221,3 +221,40 @@ fn errors_are_one_line_and_a_nonzero_exit() {
         assert!(!err.contains("panicked"), "{err}");
     }
 }
+
+#[test]
+fn trace_on_the_gpu_matches_the_cpu() {
+    // Runs on whatever adapter there is (lavapipe in CI); no adapter is a failure, not a skip.
+    let dir = scratch().join("gpu");
+    let mesh = model("teapot.ply");
+    let mesh_arg = mesh.to_str().unwrap();
+    ok(&["bench", mesh_arg, "--workload", "primary", "--size", "256", "--write-workloads", dir.to_str().unwrap()]);
+    let rays = dir.join("primary.rays");
+    for extra in [&[][..], &["--any-hit"][..]] {
+        let (cpu, gpu) = (dir.join("cpu.hits"), dir.join("gpu.hits"));
+        let base = ["trace", mesh_arg, "--rays", rays.to_str().unwrap()];
+        ok(&[&base[..], extra, &["--out", cpu.to_str().unwrap()]].concat());
+        ok(&[&base[..], extra, &["--gpu", "--out", gpu.to_str().unwrap()]].concat());
+        let (c, g) = (read_hits(&cpu), read_hits(&gpu));
+        assert_eq!(c.len(), g.len());
+        let same_mask = c.iter().zip(&g).filter(|(a, b)| a.is_some() == b.is_some()).count();
+        assert_eq!(same_mask, c.len(), "hit masks differ ({extra:?})");
+        if extra.is_empty() {
+            for (a, b) in c.iter().zip(&g).filter_map(|(a, b)| a.zip(*b)) {
+                assert!((a.t - b.t).abs() <= 1e-4 * a.t, "{a:?} vs {b:?}");
+            }
+        }
+    }
+    let out = rayscope(&[
+        "trace",
+        mesh_arg,
+        "--gpu",
+        "--accel",
+        "grid",
+        "--rays",
+        rays.to_str().unwrap(),
+        "--out",
+        "/dev/null",
+    ]);
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("BVH family"));
+}

@@ -39,7 +39,16 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
         if let Some(dir) = &args.write_workloads {
             return write_workloads(dir, &mesh, &inputs);
         }
-        let workloads = pool.install(|| measure(accel.as_ref(), &inputs, args));
+        let (device, timing, workloads) = if args.gpu.gpu {
+            let scene = super::gpu::open(&mesh, &args.accel, &args.gpu, &pool)?;
+            (
+                scene.ctx.describe(),
+                "wall time around upload, dispatch and readback",
+                measure_gpu(&scene, &inputs, args)?,
+            )
+        } else {
+            ("cpu".to_string(), "wall time of the batch query", pool.install(|| measure(accel.as_ref(), &inputs, args)))
+        };
         let s = accel.stats();
         results.push(json!({
             "mesh": mesh.name,
@@ -47,7 +56,8 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
             "accel": name,
             "layout": s.layout,
             "threads": pool.current_num_threads(),
-            "device": "cpu",
+            "device": device,
+            "timing": timing,
             "build_ms": build_ms,
             "memory_bytes": s.memory_bytes,
             "sah_cost": s.sah_cost,
@@ -57,7 +67,7 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
     }
     if args.json {
         let out = if results.len() == 1 { results.remove(0) } else { Value::Array(results) };
-        println!("{}", serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?);
+        emit(&(serde_json::to_string_pretty(&out).map_err(|e| e.to_string())? + "\n"))?;
     } else {
         print_table(&results)?;
     }
@@ -192,6 +202,34 @@ fn measure(accel: &dyn Accel, inputs: &Inputs, args: &BenchArgs) -> Map<String, 
     out
 }
 
+/// The ray workloads on the GPU (closest and any hit); closest-point queries have no kernel yet.
+fn measure_gpu(scene: &super::gpu::GpuScene, inputs: &Inputs, args: &BenchArgs) -> Result<Map<String, Value>, String> {
+    let mut out = Map::new();
+    for (name, rays) in [("primary", &inputs.primary), ("diffuse", &inputs.diffuse), ("random", &inputs.random)] {
+        if rays.is_empty() {
+            continue;
+        }
+        let counted = scene.bvh.trace(&scene.ctx, rays, false).map_err(|e| e.to_string())?;
+        let seconds = time(args.runs, || scene.bvh.trace(&scene.ctx, rays, false).is_ok());
+        let any_seconds = time(args.runs, || scene.bvh.trace(&scene.ctx, rays, true).is_ok());
+        let n = rays.len() as f64;
+        let (nodes, prims) = counted.counters.iter().fold((0u64, 0u64), |(a, b), c| (a + c[0] as u64, b + c[1] as u64));
+        out.insert(
+            name.into(),
+            json!({
+                "rays": rays.len(),
+                "mrays_per_s": n / seconds / 1e6,
+                "any_hit_mrays_per_s": n / any_seconds / 1e6,
+                "nodes_per_ray": nodes as f64 / n,
+                "cells_per_ray": 0.0,
+                "prims_per_ray": prims as f64 / n,
+                "hits": counted.hits.iter().filter(|h| h.is_some()).count(),
+            }),
+        );
+    }
+    Ok(out)
+}
+
 fn sum(stats: impl Iterator<Item = QueryStats>) -> QueryStats {
     stats.fold(QueryStats::default(), |mut a, s| {
         a += s;
@@ -204,10 +242,11 @@ fn print_table(results: &[Value]) -> Result<(), String> {
     for r in results {
         let _ = writeln!(
             s,
-            "{} ({} triangles), {}, {} threads: build {:.2} ms, {:.1} KiB, SAH cost {}",
+            "{} ({} triangles), {}, on {} ({} CPU threads): build {:.2} ms, {:.1} KiB, SAH cost {}",
             r["mesh"].as_str().unwrap_or("?"),
             r["triangles"],
             r["accel"].as_str().unwrap_or("?"),
+            r["device"].as_str().unwrap_or("?"),
             r["threads"],
             r["build_ms"].as_f64().unwrap_or(0.0),
             r["memory_bytes"].as_f64().unwrap_or(0.0) / 1024.0,

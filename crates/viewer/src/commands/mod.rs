@@ -1,6 +1,7 @@
 //! One module per subcommand.
 
 pub mod bench;
+pub mod gpu;
 pub mod stats;
 pub mod trace;
 

@@ -11,6 +11,11 @@ pub fn run_trace(args: &TraceArgs) -> Result<(), String> {
     let mesh = mesh_source::load(&args.mesh)?;
     let rays = workload::read_rays(&args.rays)?;
     let pool = args.accel.pool()?;
+    if args.gpu.gpu {
+        let scene = super::gpu::open(&mesh, &args.accel, &args.gpu, &pool)?;
+        let traced = scene.bvh.trace(&scene.ctx, &rays, args.any_hit).map_err(|e| e.to_string())?;
+        return workload::write_hits(&args.out, &traced.hits);
+    }
     let (accel, _) = build(&mesh, &args.accel.accel, &args.accel, &pool)?;
     let hits = pool.install(|| if args.any_hit { accel.any_hits(&rays) } else { accel.closest_hits(&rays) });
     workload::write_hits(&args.out, &hits)
