@@ -54,6 +54,45 @@ impl std::ops::AddAssign for QueryStats {
     }
 }
 
+/// Work summed over many queries, in 64 bits (per-query counts are 32-bit; a million
+/// brute-force queries on a large mesh overflow that).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct WorkTotals {
+    /// Queries summed.
+    pub queries: u64,
+    /// Nodes visited.
+    pub nodes_visited: u64,
+    /// Boxes tested.
+    pub boxes_tested: u64,
+    /// Primitives tested.
+    pub prims_tested: u64,
+    /// Cells walked.
+    pub cells_walked: u64,
+    /// Repeated tests skipped.
+    pub duplicates_skipped: u64,
+}
+
+impl WorkTotals {
+    /// Totals of these per-query counts.
+    pub fn of<'a>(stats: impl IntoIterator<Item = &'a QueryStats>) -> Self {
+        let mut t = Self::default();
+        for s in stats {
+            t.queries += 1;
+            t.nodes_visited += s.nodes_visited as u64;
+            t.boxes_tested += s.boxes_tested as u64;
+            t.prims_tested += s.prims_tested as u64;
+            t.cells_walked += s.cells_walked as u64;
+            t.duplicates_skipped += s.duplicates_skipped as u64;
+        }
+        t
+    }
+
+    /// `total / queries` (0 for no queries).
+    pub fn mean(&self, total: u64) -> f64 {
+        if self.queries == 0 { 0.0 } else { total as f64 / self.queries as f64 }
+    }
+}
+
 /// Where a traversal reports its work. Implemented by [`QueryStats`] and by [`NoCount`], whose
 /// empty inline methods compile away, so a query with counters off pays nothing for them.
 pub trait Counter {

@@ -5,7 +5,7 @@
 
 use std::time::Instant;
 
-use rayscope_core::accel::{Accel, QueryStats};
+use rayscope_core::accel::{Accel, QueryStats, WorkTotals};
 use rayscope_core::geometry::Ray;
 use rayscope_core::mesh::Mesh;
 use rayscope_core::workload;
@@ -155,47 +155,50 @@ fn time<R>(runs: usize, mut f: impl FnMut() -> R) -> f64 {
     )
 }
 
+/// One ray workload's JSON row (the fields of workload.md, and a few more).
+fn ray_row(rays: usize, seconds: f64, any_seconds: f64, work: &WorkTotals, hits: usize) -> Value {
+    let n = rays as f64;
+    json!({
+        "rays": rays,
+        "mrays_per_s": n / seconds / 1e6,
+        "any_hit_mrays_per_s": n / any_seconds / 1e6,
+        "nodes_per_ray": work.mean(work.nodes_visited),
+        "boxes_per_ray": work.mean(work.boxes_tested),
+        "prims_per_ray": work.mean(work.prims_tested),
+        "cells_per_ray": work.mean(work.cells_walked),
+        "duplicates_skipped_per_ray": work.mean(work.duplicates_skipped),
+        "hits": hits,
+    })
+}
+
+const RAY_SETS: [&str; 3] = ["primary", "diffuse", "random"];
+
+fn ray_sets(inputs: &Inputs) -> impl Iterator<Item = (&'static str, &Vec<Ray>)> {
+    RAY_SETS.into_iter().zip([&inputs.primary, &inputs.diffuse, &inputs.random]).filter(|(_, r)| !r.is_empty())
+}
+
 fn measure(accel: &dyn Accel, inputs: &Inputs, args: &BenchArgs) -> Map<String, Value> {
     let mut out = Map::new();
-    for (name, rays) in [("primary", &inputs.primary), ("diffuse", &inputs.diffuse), ("random", &inputs.random)] {
-        if rays.is_empty() {
-            continue;
-        }
+    for (name, rays) in ray_sets(inputs) {
         let seconds = time(args.runs, || accel.closest_hits(rays));
         let any_seconds = time(args.runs, || accel.any_hits(rays));
         let counted = accel.closest_hits_counted(rays);
         let hits = counted.iter().filter(|(h, _)| h.is_some()).count();
-        let work = sum(counted.iter().map(|(_, s)| *s));
-        let n = rays.len() as f64;
-        out.insert(
-            name.into(),
-            json!({
-                "rays": rays.len(),
-                "mrays_per_s": n / seconds / 1e6,
-                "any_hit_mrays_per_s": n / any_seconds / 1e6,
-                "nodes_per_ray": work.nodes_visited as f64 / n,
-                "boxes_per_ray": work.boxes_tested as f64 / n,
-                "prims_per_ray": work.prims_tested as f64 / n,
-                "cells_per_ray": work.cells_walked as f64 / n,
-                "duplicates_skipped_per_ray": work.duplicates_skipped as f64 / n,
-                "hits": hits,
-            }),
-        );
+        let work = WorkTotals::of(counted.iter().map(|(_, s)| s));
+        out.insert(name.into(), ray_row(rays.len(), seconds, any_seconds, &work, hits));
     }
     if !inputs.points.is_empty() {
         let points = &inputs.points;
         let seconds = time(args.runs, || accel.closest_points(points));
-        let counted = accel.closest_points_counted(points);
-        let work = sum(counted.iter().map(|(_, s)| *s));
-        let n = points.len() as f64;
+        let work = WorkTotals::of(accel.closest_points_counted(points).iter().map(|(_, s)| s));
         out.insert(
             "points".into(),
             json!({
                 "queries": points.len(),
-                "mqueries_per_s": n / seconds / 1e6,
-                "nodes_per_query": work.nodes_visited as f64 / n,
-                "prims_per_query": work.prims_tested as f64 / n,
-                "cells_per_query": work.cells_walked as f64 / n,
+                "mqueries_per_s": points.len() as f64 / seconds / 1e6,
+                "nodes_per_query": work.mean(work.nodes_visited),
+                "prims_per_query": work.mean(work.prims_tested),
+                "cells_per_query": work.mean(work.cells_walked),
             }),
         );
     }
@@ -205,36 +208,19 @@ fn measure(accel: &dyn Accel, inputs: &Inputs, args: &BenchArgs) -> Map<String, 
 /// The ray workloads on the GPU (closest and any hit); closest-point queries have no kernel yet.
 fn measure_gpu(scene: &super::gpu::GpuScene, inputs: &Inputs, args: &BenchArgs) -> Result<Map<String, Value>, String> {
     let mut out = Map::new();
-    for (name, rays) in [("primary", &inputs.primary), ("diffuse", &inputs.diffuse), ("random", &inputs.random)] {
-        if rays.is_empty() {
-            continue;
-        }
+    for (name, rays) in ray_sets(inputs) {
         let counted = scene.bvh.trace(&scene.ctx, rays, false).map_err(|e| e.to_string())?;
         let seconds = time(args.runs, || scene.bvh.trace(&scene.ctx, rays, false).is_ok());
         let any_seconds = time(args.runs, || scene.bvh.trace(&scene.ctx, rays, true).is_ok());
-        let n = rays.len() as f64;
-        let (nodes, prims) = counted.counters.iter().fold((0u64, 0u64), |(a, b), c| (a + c[0] as u64, b + c[1] as u64));
-        out.insert(
-            name.into(),
-            json!({
-                "rays": rays.len(),
-                "mrays_per_s": n / seconds / 1e6,
-                "any_hit_mrays_per_s": n / any_seconds / 1e6,
-                "nodes_per_ray": nodes as f64 / n,
-                "cells_per_ray": 0.0,
-                "prims_per_ray": prims as f64 / n,
-                "hits": counted.hits.iter().filter(|h| h.is_some()).count(),
-            }),
-        );
+        let per_ray: Vec<QueryStats> = counted
+            .counters
+            .iter()
+            .map(|c| QueryStats { nodes_visited: c[0], prims_tested: c[1], ..Default::default() })
+            .collect();
+        let hits = counted.hits.iter().filter(|h| h.is_some()).count();
+        out.insert(name.into(), ray_row(rays.len(), seconds, any_seconds, &WorkTotals::of(&per_ray), hits));
     }
     Ok(out)
-}
-
-fn sum(stats: impl Iterator<Item = QueryStats>) -> QueryStats {
-    stats.fold(QueryStats::default(), |mut a, s| {
-        a += s;
-        a
-    })
 }
 
 fn print_table(results: &[Value]) -> Result<(), String> {

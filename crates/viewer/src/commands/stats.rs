@@ -1,6 +1,6 @@
 //! `rayscope stats`: build structures and print what they look like.
 
-use rayscope_core::accel::{Accel, QueryStats};
+use rayscope_core::accel::{Accel, WorkTotals};
 use rayscope_core::mesh::Mesh;
 use rayscope_core::workload;
 use serde_json::{Value, json};
@@ -68,7 +68,6 @@ fn collect(mesh: &Mesh, args: &AccelArgs) -> Result<Vec<Value>, String> {
             let (accel, _) = build(mesh, name, args, &pool)?;
             let s = accel.stats();
             let work = pool.install(|| probe_counters(accel.as_ref(), &probe));
-            let n = probe.len().max(1) as f64;
             Ok(json!({
                 "mesh": mesh.name,
                 "triangles": mesh.faces.len(),
@@ -86,23 +85,19 @@ fn collect(mesh: &Mesh, args: &AccelArgs) -> Result<Vec<Value>, String> {
                 "leaf_size_histogram": s.leaf_size_histogram,
                 "probe": {
                     "workload": format!("primary {PROBE_SIZE}x{PROBE_SIZE}"),
-                    "nodes_per_ray": work.nodes_visited as f64 / n,
-                    "boxes_per_ray": work.boxes_tested as f64 / n,
-                    "prims_per_ray": work.prims_tested as f64 / n,
-                    "cells_per_ray": work.cells_walked as f64 / n,
-                    "duplicates_skipped_per_ray": work.duplicates_skipped as f64 / n,
+                    "nodes_per_ray": work.mean(work.nodes_visited),
+                    "boxes_per_ray": work.mean(work.boxes_tested),
+                    "prims_per_ray": work.mean(work.prims_tested),
+                    "cells_per_ray": work.mean(work.cells_walked),
+                    "duplicates_skipped_per_ray": work.mean(work.duplicates_skipped),
                 },
             }))
         })
         .collect()
 }
 
-fn probe_counters(accel: &dyn Accel, rays: &[rayscope_core::geometry::Ray]) -> QueryStats {
-    let mut total = QueryStats::default();
-    for (_, s) in accel.closest_hits_counted(rays) {
-        total += s;
-    }
-    total
+fn probe_counters(accel: &dyn Accel, rays: &[rayscope_core::geometry::Ray]) -> WorkTotals {
+    WorkTotals::of(accel.closest_hits_counted(rays).iter().map(|(_, s)| s))
 }
 
 fn print_table(mesh: &Mesh, rows: &[Value]) -> Result<(), String> {
