@@ -130,6 +130,16 @@ impl AccelArgs {
     }
 }
 
+/// Parse an image size, `N` (square) or `WxH`.
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let parse = |v: &str| v.trim().parse::<u32>().ok().filter(|&n| (1..=16384).contains(&n));
+    let size = match s.split_once(['x', 'X']) {
+        Some((w, h)) => parse(w).zip(parse(h)),
+        None => parse(s).map(|n| (n, n)),
+    };
+    size.ok_or_else(|| format!("{s}: expected N or WxH, each between 1 and 16384"))
+}
+
 /// Parse `X,Y,Z` cells per axis.
 fn parse_resolution(s: &str) -> Result<[u32; 3], String> {
     let parts: Vec<u32> =
@@ -236,9 +246,9 @@ pub struct BenchArgs {
     /// Timed runs per measurement (the median is reported), after one warm-up run.
     #[arg(long, default_value_t = 5)]
     pub runs: usize,
-    /// Image side of the primary workload (the standard is 1024).
-    #[arg(long, default_value_t = 1024)]
-    pub size: u32,
+    /// Image size of the primary workload, `N` or `WxH` (the standard is 1024).
+    #[arg(long, default_value = "1024", value_parser = parse_size)]
+    pub size: (u32, u32),
     /// Rays (and points) of the random and points workloads (the standard is 1,000,000).
     #[arg(long, default_value_t = 1_000_000)]
     pub count: usize,

@@ -100,7 +100,7 @@ fn generate(mesh: &Mesh, accel: &dyn Accel, args: &BenchArgs) -> Inputs {
     let bounds = mesh.vertex_bounds();
     let wants = |w: Workload| args.workload == Workload::All || args.workload == w;
     let primary = if wants(Workload::Primary) || wants(Workload::Diffuse) {
-        workload::primary_rays(&bounds, args.size, args.size)
+        workload::primary_rays(&bounds, args.size.0, args.size.1)
     } else {
         Vec::new()
     };
