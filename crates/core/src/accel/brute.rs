@@ -26,7 +26,7 @@ impl<P: Primitive> Traversal for BruteForce<P> {
         "brute"
     }
 
-    fn closest_hit_with<C: Counter>(&self, ray: &Ray, c: &mut C) -> Option<Hit> {
+    fn ray_query<C: Counter, const ANY: bool>(&self, ray: &Ray, c: &mut C) -> Option<Hit> {
         if !ray.is_valid() {
             return None;
         }
@@ -41,20 +41,12 @@ impl<P: Primitive> Traversal for BruteForce<P> {
                     best = Some(Hit { t, prim: id, uv });
                     t_max = t;
                 }
+                if ANY {
+                    break;
+                }
             }
         }
         best
-    }
-
-    fn any_hit_with<C: Counter>(&self, ray: &Ray, c: &mut C) -> Option<Hit> {
-        if !ray.is_valid() {
-            return None;
-        }
-        let data = P::prepare(ray);
-        self.prims.iter().zip(&self.ids).find_map(|(p, &id)| {
-            c.prim();
-            p.intersect(&data, ray, ray.t_max).map(|(t, uv)| Hit { t, prim: id, uv })
-        })
     }
 
     fn closest_point_with<C: Counter>(&self, q: Vec3, c: &mut C) -> Option<PointHit> {

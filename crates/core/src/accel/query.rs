@@ -153,10 +153,9 @@ impl Counter for QueryStats {
 pub trait Traversal: Send + Sync {
     /// Short name as used by `--accel` (`bvh-sah`, `brute`, …).
     fn label(&self) -> &str;
-    /// Nearest hit in `[ray.t_min, ray.t_max]`.
-    fn closest_hit_with<C: Counter>(&self, ray: &Ray, counter: &mut C) -> Option<Hit>;
-    /// Some hit in `[ray.t_min, ray.t_max]`, returning as soon as one is found.
-    fn any_hit_with<C: Counter>(&self, ray: &Ray, counter: &mut C) -> Option<Hit>;
+    /// Nearest hit in `[ray.t_min, ray.t_max]`; with `ANY`, the first hit found (early exit).
+    /// One loop serves both queries, so they cannot drift apart.
+    fn ray_query<C: Counter, const ANY: bool>(&self, ray: &Ray, counter: &mut C) -> Option<Hit>;
     /// Closest point of the mesh to `p`; `None` only for an empty structure.
     fn closest_point_with<C: Counter>(&self, p: Vec3, counter: &mut C) -> Option<PointHit>;
     /// Statistics of the built structure.
@@ -237,16 +236,16 @@ impl<T: Traversal> Accel for T {
         self.structure_stats()
     }
     fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
-        self.closest_hit_with(ray, &mut NoCount)
+        self.ray_query::<_, false>(ray, &mut NoCount)
     }
     fn closest_hit_counted(&self, ray: &Ray, stats: &mut QueryStats) -> Option<Hit> {
-        self.closest_hit_with(ray, stats)
+        self.ray_query::<_, false>(ray, stats)
     }
     fn any_hit(&self, ray: &Ray) -> Option<Hit> {
-        self.any_hit_with(ray, &mut NoCount)
+        self.ray_query::<_, true>(ray, &mut NoCount)
     }
     fn any_hit_counted(&self, ray: &Ray, stats: &mut QueryStats) -> Option<Hit> {
-        self.any_hit_with(ray, stats)
+        self.ray_query::<_, true>(ray, stats)
     }
     fn closest_point(&self, p: Vec3) -> Option<PointHit> {
         self.closest_point_with(p, &mut NoCount)

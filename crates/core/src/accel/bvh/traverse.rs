@@ -149,17 +149,10 @@ impl<P: Primitive> Traversal for BvhAccel<P> {
         self.bvh.params.builder.label()
     }
 
-    fn closest_hit_with<C: Counter>(&self, ray: &Ray, c: &mut C) -> Option<Hit> {
+    fn ray_query<C: Counter, const ANY: bool>(&self, ray: &Ray, c: &mut C) -> Option<Hit> {
         match &self.wide {
-            Some(wide) => self.trace_wide::<C, false>(wide, ray, c),
-            None => self.trace::<C, false>(ray, c),
-        }
-    }
-
-    fn any_hit_with<C: Counter>(&self, ray: &Ray, c: &mut C) -> Option<Hit> {
-        match &self.wide {
-            Some(wide) => self.trace_wide::<C, true>(wide, ray, c),
-            None => self.trace::<C, true>(ray, c),
+            Some(wide) => self.trace_wide::<C, ANY>(wide, ray, c),
+            None => self.trace::<C, ANY>(ray, c),
         }
     }
 

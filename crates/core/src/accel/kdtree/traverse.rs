@@ -94,12 +94,8 @@ impl<P: Primitive> Traversal for KdTree<P> {
         }
     }
 
-    fn closest_hit_with<C: Counter>(&self, ray: &Ray, c: &mut C) -> Option<Hit> {
-        self.trace::<C, false>(ray, c)
-    }
-
-    fn any_hit_with<C: Counter>(&self, ray: &Ray, c: &mut C) -> Option<Hit> {
-        self.trace::<C, true>(ray, c)
+    fn ray_query<C: Counter, const ANY: bool>(&self, ray: &Ray, c: &mut C) -> Option<Hit> {
+        self.trace::<C, ANY>(ray, c)
     }
 
     fn closest_point_with<C: Counter>(&self, p: Vec3, c: &mut C) -> Option<PointHit> {

@@ -84,14 +84,7 @@ impl Bounds {
     }
 
     pub fn largest_axis(&self) -> usize {
-        let e = self.extent();
-        if e.x >= e.y && e.x >= e.z {
-            0
-        } else if e.y >= e.z {
-            1
-        } else {
-            2
-        }
+        self.to_aabb().largest_axis()
     }
 
     pub fn to_aabb(self) -> Aabb {
