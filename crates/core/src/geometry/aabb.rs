@@ -112,7 +112,9 @@ impl Aabb {
     #[inline(always)]
     pub fn slab_interval(&self, origin: Vec3, inv_dir: Vec3, t_min: f32, t_max: f32) -> (f32, f32) {
         let mut t_enter = t_min;
-        let mut t_exit = t_max;
+        // Clipped to the largest finite value, so that an axis the ray runs parallel to, outside
+        // the slab, which gives an entry of +inf, is a miss even for an unbounded ray.
+        let mut t_exit = t_max.min(f32::MAX);
         for axis in 0..3 {
             let inv = inv_dir[axis];
             let (near, far) = if inv.is_sign_negative() {
@@ -185,6 +187,17 @@ mod tests {
         let flat = Aabb::new(Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 1.0));
         let r = Ray::new(Vec3::new(-1.0, 0.0, 0.5), Vec3::new(1.0, -0.0, 0.0));
         assert!(flat.slab(&r, f32::INFINITY).is_some());
+    }
+
+    #[test]
+    fn parallel_ray_outside_a_slab_misses_even_unbounded() {
+        // +0.0 direction on y with the origin below the box: the y entry is +inf.
+        let ray = Ray::new(Vec3::new(-1.0, -0.5, 0.5), Vec3::new(1.0, 0.0, 0.0));
+        assert_eq!(unit().slab(&ray, f32::INFINITY), None);
+        let ray = Ray::new(Vec3::new(-1.0, 1.5, 0.5), Vec3::new(1.0, -0.0, 0.0));
+        assert_eq!(unit().slab(&ray, f32::INFINITY), None);
+        let inside = Ray::new(Vec3::new(-1.0, 0.5, 0.5), Vec3::new(1.0, 0.0, 0.0));
+        assert!(unit().slab(&inside, f32::INFINITY).is_some());
     }
 
     #[test]

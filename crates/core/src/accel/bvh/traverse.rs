@@ -41,7 +41,8 @@ impl SlabRay {
         let t_near = (near - self.origin) * self.inv;
         let t_far = (far - self.origin) * self.inv_far;
         let enter = t_near.max(Vec3A::splat(t_min)).max_element();
-        let exit = t_far.min(Vec3A::splat(t_max)).min_element();
+        // Finite clip: see `Aabb::slab_interval`.
+        let exit = t_far.min(Vec3A::splat(t_max.min(f32::MAX))).min_element();
         (enter, exit)
     }
 }

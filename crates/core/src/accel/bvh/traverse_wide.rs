@@ -38,7 +38,8 @@ impl Slab4 {
     fn test(&self, n: &Bvh4Node, t_min: f32, t_max: f32) -> (Vec4, Vec4) {
         let planes = [(&n.lo_x, &n.hi_x), (&n.lo_y, &n.hi_y), (&n.lo_z, &n.hi_z)];
         let mut enter = Vec4::splat(t_min);
-        let mut exit = Vec4::splat(t_max);
+        // Finite clip: see `Aabb::slab_interval`.
+        let mut exit = Vec4::splat(t_max.min(f32::MAX));
         for (k, (lo, hi)) in planes.into_iter().enumerate() {
             let (near, far) = if self.negative[k] { (hi, lo) } else { (lo, hi) };
             let t_near = (Vec4::from_array(*near) - self.origin[k]) * self.inv[k];
