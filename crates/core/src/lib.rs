@@ -4,6 +4,7 @@
 //! - [`mesh`]: loading glTF, PLY and OBJ into a [`mesh::Mesh`]; procedural test scenes.
 //! - [`accel`]: the structures and the [`accel::Accel`] query trait.
 //! - [`workload`]: the standard rays and points of `workload.md`, and their file formats.
+//! - [`render`]: images without a GPU: camera, traced frames, shading, heatmaps with a legend.
 //! - [`select`]: build any structure by its `--accel` name.
 
 #![warn(missing_docs)]
@@ -12,6 +13,7 @@ pub mod accel;
 pub mod geometry;
 pub mod mesh;
 mod primitive;
+pub mod render;
 pub mod select;
 pub mod workload;
 

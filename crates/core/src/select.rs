@@ -81,6 +81,56 @@ pub fn build(mesh: &Mesh, name: &str, options: &BuildOptions) -> Result<Box<dyn 
     })
 }
 
+/// A structure over Möller–Trumbore triangles, kept as its concrete type: what the GPU crate
+/// flattens and the viewer inspects (node boxes, cells, split planes).
+#[derive(Clone, Debug)]
+pub enum Structure {
+    /// One of the BVH builders.
+    Bvh(BvhAccel<Triangle>),
+    /// A k-d tree.
+    KdTree(KdTree<Triangle>),
+    /// A uniform grid.
+    Grid(Grid<Triangle>),
+    /// An octree.
+    Octree(Octree<Triangle>),
+}
+
+impl Structure {
+    /// Build the structure called `name` (one of [`ACCEL_NAMES`]) over the mesh's usable
+    /// triangles; `options.triangle_test` must be Möller–Trumbore.
+    pub fn build(mesh: &Mesh, name: &str, options: &BuildOptions) -> Result<Self, String> {
+        if options.triangle_test != TriangleTest::MollerTrumbore {
+            return Err("this path uses the Möller–Trumbore triangle test; drop --watertight".into());
+        }
+        let (tris, ids) = mesh.triangles();
+        Ok(match name {
+            "grid" => Structure::Grid(Grid::build(&tris, &ids, &options.grid)),
+            "octree" => Structure::Octree(Octree::build(&tris, &ids, &options.octree)),
+            "kd-sah" => Structure::KdTree(KdTree::build(&tris, &ids, &KdParams { split: KdSplit::Sah, ..options.kd })),
+            "kd-median" => {
+                Structure::KdTree(KdTree::build(&tris, &ids, &KdParams { split: KdSplit::Median, ..options.kd }))
+            }
+            _ => {
+                let builder = Builder::from_label(name).ok_or_else(|| {
+                    format!("unknown structure '{name}' (expected one of: {})", ACCEL_NAMES.join(", "))
+                })?;
+                let bvh = BvhAccel::build(&tris, &ids, &BuildParams { builder, ..options.bvh });
+                Structure::Bvh(if options.wide { bvh.with_wide_layout() } else { bvh })
+            }
+        })
+    }
+
+    /// The structure behind the common query interface.
+    pub fn accel(&self) -> &dyn Accel {
+        match self {
+            Structure::Bvh(s) => s,
+            Structure::KdTree(s) => s,
+            Structure::Grid(s) => s,
+            Structure::Octree(s) => s,
+        }
+    }
+}
+
 fn finish<P: crate::Primitive>(bvh: BvhAccel<P>, options: &BuildOptions) -> Box<dyn Accel> {
     Box::new(if options.wide { bvh.with_wide_layout() } else { bvh })
 }

@@ -65,6 +65,36 @@ impl<P> Grid<P> {
         self.bounds
     }
 
+    /// Width of a cell on each axis.
+    pub fn cell_size(&self) -> Vec3 {
+        self.cell_size
+    }
+
+    /// `1 / cell_size`, 0 on a flat axis.
+    pub fn inv_cell_size(&self) -> Vec3 {
+        self.inv_cell_size
+    }
+
+    /// Cell `c` (linear index) holds `cell_refs()[cell_start()[c] .. cell_start()[c + 1]]`.
+    pub fn cell_start(&self) -> &[u32] {
+        &self.cell_start
+    }
+
+    /// Every cell's primitive indices (into [`Self::primitives`]), cell after cell.
+    pub fn cell_refs(&self) -> &[u32] {
+        &self.cell_prims
+    }
+
+    /// The primitives, in build-input order.
+    pub fn primitives(&self) -> &[P] {
+        &self.prims
+    }
+
+    /// Mesh ids of [`Self::primitives`].
+    pub fn ids(&self) -> &[u32] {
+        &self.ids
+    }
+
     /// Number of cells.
     pub fn cell_count(&self) -> usize {
         self.cell_start.len().saturating_sub(1)

@@ -124,6 +124,21 @@ impl<P> KdTree<P> {
         self.bounds
     }
 
+    /// Leaf contents: indices into [`Self::primitives`], `count` from a leaf's first.
+    pub fn refs(&self) -> &[u32] {
+        &self.refs
+    }
+
+    /// The primitives, in build-input order.
+    pub fn primitives(&self) -> &[P] {
+        &self.prims
+    }
+
+    /// Mesh ids of [`Self::primitives`].
+    pub fn ids(&self) -> &[u32] {
+        &self.ids
+    }
+
     /// Primitive indices (into the build input) of a leaf.
     pub fn leaf_primitives(&self, node: &KdNode) -> &[u32] {
         if node.is_leaf() { &self.refs[node.data as usize..node.data as usize + node.count()] } else { &[] }

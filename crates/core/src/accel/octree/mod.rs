@@ -82,6 +82,21 @@ impl<P> Octree<P> {
         &self.nodes
     }
 
+    /// Leaf contents: indices into [`Self::primitives`], `count` from a leaf's first.
+    pub fn refs(&self) -> &[u32] {
+        &self.refs
+    }
+
+    /// The primitives, in build-input order.
+    pub fn primitives(&self) -> &[P] {
+        &self.prims
+    }
+
+    /// Mesh ids of [`Self::primitives`].
+    pub fn ids(&self) -> &[u32] {
+        &self.ids
+    }
+
     /// The primitive indices (into the build input) of a leaf.
     pub fn leaf_primitives(&self, node: &OctNode) -> &[u32] {
         if node.is_leaf() { &self.refs[node.index as usize..(node.index + node.count) as usize] } else { &[] }
