@@ -1,43 +1,24 @@
-// Closest hit and any hit on the flat BVH2 (crates/core/src/accel/bvh/node.rs), one ray per
-// invocation: the CPU's traversal (traverse.rs) step for step, nearer child first by entry
-// distance, far child pushed with its entry and skipped once beyond the best hit. Counters
-// record nodes visited and primitives tested per ray, as the CPU's do. Needs common.wgsl.
+// Closest hit and any hit on the flat BVH2 (crates/core/src/accel/bvh/node.rs): the CPU's
+// traversal (traverse.rs) step for step, nearer child first by entry distance, far child pushed
+// with its entry and skipped once beyond the best hit. Triangles are in leaf order.
 
-@group(0) @binding(0) var<storage, read> nodes: array<BvhNode>;
-@group(0) @binding(1) var<storage, read> triangles: array<Triangle>;
-@group(0) @binding(2) var<storage, read> ids: array<u32>;
-@group(0) @binding(3) var<storage, read> rays: array<Ray>;
-@group(0) @binding(4) var<storage, read_write> hits: array<Hit>;
-@group(0) @binding(5) var<storage, read_write> counters: array<vec2<u32>>;
-@group(0) @binding(6) var<uniform> params: Params;
+@group(0) @binding(2) var<storage, read> nodes: array<BvhNode>;
 
-const STACK_SIZE: u32 = 64u;
+const BVH_STACK: u32 = 64u;
 
-@compute @workgroup_size(64)
-fn trace(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
-    if (i >= params.ray_count) {
-        return;
+fn trace_ray(ray: Ray, any_hit: bool) -> Hit {
+    begin_query(ray.t_max);
+    if (info.node_count == 0u || !ray_valid(ray)) {
+        return query_hit();
     }
-    let ray = rays[i];
-    var result = Hit(0.0, MISS, 0.0, 0.0);
-    var visited = 0u;
-    var tested = 0u;
-    let valid = params.node_count > 0u && any(ray.dir != vec3<f32>(0.0));
     let o = ray.origin;
     let d = ray.dir;
-    let inv = 1.0 / select(d, vec3<f32>(1.0), d == vec3<f32>(0.0));
-    var best_t = ray.t_max;
-    var best = MISS;
-    var best_uv = vec2<f32>(0.0);
-    var stack: array<vec2<u32>, 64>;
+    let inv = inverse_dir(d);
+    var stack: array<vec2<u32>, BVH_STACK>;
     var sp = 0u;
     var current = 0u;
-    var walking = false;
-    if (valid) {
-        let root = slab(nodes[0].min, nodes[0].max, o, d, inv, ray.t_min, best_t);
-        walking = root.x <= root.y;
-    }
+    let root = slab(nodes[0].min, nodes[0].max, o, d, inv, ray.t_min, best_t);
+    var walking = root.x <= root.y;
     while (walking) {
         let node = nodes[current];
         visited += 1u;
@@ -48,14 +29,14 @@ fn trace(@builtin(global_invocation_id) gid: vec3<u32>) {
                 let h = intersect_triangle(triangles[node.index + k], o, d, ray.t_min, best_t);
                 if (h.w != 0.0) {
                     best_t = h.x;
-                    best = node.index + k;
+                    best_slot = node.index + k;
                     best_uv = h.yz;
-                    if (params.any_hit != 0u) {
+                    if (any_hit) {
                         break;
                     }
                 }
             }
-            if (params.any_hit != 0u && best != MISS) {
+            if (any_hit && best_slot != MISS) {
                 break;
             }
         } else {
@@ -69,7 +50,7 @@ fn trace(@builtin(global_invocation_id) gid: vec3<u32>) {
                 let left_first = l.x <= r.x;
                 let far = select(left, right, left_first);
                 let far_t = select(l.x, r.x, left_first);
-                if (sp < STACK_SIZE) {
+                if (sp < BVH_STACK) {
                     stack[sp] = vec2<u32>(far, bitcast<u32>(far_t));
                     sp += 1u;
                 }
@@ -97,9 +78,5 @@ fn trace(@builtin(global_invocation_id) gid: vec3<u32>) {
             }
         }
     }
-    if (best != MISS) {
-        result = Hit(best_t, ids[best], best_uv.x, best_uv.y);
-    }
-    hits[i] = result;
-    counters[i] = vec2<u32>(visited, tested);
+    return query_hit();
 }

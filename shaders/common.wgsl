@@ -1,6 +1,10 @@
 // Shared by every rayscope kernel: the layouts mirrored by crates/gpu/src/layout.rs (a test
-// checks sizes and offsets through naga), the slab test and the Möller–Trumbore test, written
+// checks sizes and offsets through naga), the bindings every structure has, the per-query
+// state, the slab test, the Möller–Trumbore test and the closest point on a triangle, written
 // to give the same answers as the CPU code in crates/core/src/geometry.
+//
+// A kernel is this file, then (for the space partitions) candidates.wgsl, then one structure
+// file defining `trace_ray` (bvh, kdtree, grid, octree), then one entry file (entry_*.wgsl).
 
 struct Ray {
     origin: vec3<f32>,
@@ -29,11 +33,97 @@ struct BvhNode {
     count: u32,
 }
 
-struct Params {
-    ray_count: u32,
-    any_hit: u32,
+struct KdNode {
+    data: u32,
+    flags: u32,
+}
+
+struct OctNode {
+    min: vec3<f32>,
+    index: u32,
+    max: vec3<f32>,
+    count: u32,
+}
+
+// What a structure's kernel needs besides its arrays.
+struct StructureInfo {
+    lo: vec3<f32>,
     node_count: u32,
-    pad: u32,
+    hi: vec3<f32>,
+    pad0: u32,
+    res: vec3<u32>,
+    pad1: u32,
+    cell_size: vec3<f32>,
+    pad2: u32,
+    inv_cell_size: vec3<f32>,
+    pad3: u32,
+}
+
+// A batch: how many queries, which kind, and the image size for camera rays.
+struct Query {
+    count: u32,
+    any_hit: u32,
+    width: u32,
+    height: u32,
+}
+
+// The pinhole camera of crates/core/src/render/camera.rs, in f32: the ray through pixel (i, j)
+// has direction forward + sx·right + sy·up, sx = (2i + 1)·sx_scale - sx_bias,
+// sy = sy_bias - (2j + 1)·sy_scale (not normalised: no division or square root to round).
+struct Camera {
+    eye: vec3<f32>,
+    sx_scale: f32,
+    forward: vec3<f32>,
+    sx_bias: f32,
+    right: vec3<f32>,
+    sy_scale: f32,
+    up: vec3<f32>,
+    sy_bias: f32,
+}
+
+// A closest point: the point and the mesh id of its triangle (MISS for an empty mesh).
+struct PointResult {
+    point: vec3<f32>,
+    prim: u32,
+}
+
+// Every structure: triangles (in the structure's order), their mesh ids, its StructureInfo.
+@group(0) @binding(0) var<storage, read> triangles: array<Triangle>;
+@group(0) @binding(1) var<storage, read> ids: array<u32>;
+@group(0) @binding(4) var<uniform> info: StructureInfo;
+
+// The running state of one query: the best hit so far (a slot into `triangles`) and the work.
+var<private> best_t: f32;
+var<private> best_slot: u32;
+var<private> best_uv: vec2<f32>;
+var<private> visited: u32;
+var<private> tested: u32;
+
+fn begin_query(t_max: f32) {
+    best_t = t_max;
+    best_slot = MISS;
+    best_uv = vec2<f32>(0.0);
+    visited = 0u;
+    tested = 0u;
+}
+
+// The answer, with the triangle reported by its mesh id.
+fn query_hit() -> Hit {
+    if (best_slot == MISS) {
+        return Hit(0.0, MISS, 0.0, 0.0);
+    }
+    return Hit(best_t, ids[best_slot], best_uv.x, best_uv.y);
+}
+
+// Rays the structures answer: a non-zero direction (the host turns non-finite input into
+// rays with a zero direction).
+fn ray_valid(ray: Ray) -> bool {
+    return any(ray.dir != vec3<f32>(0.0));
+}
+
+// 1 / d, with 1 on zero components (the slab test handles those by comparison).
+fn inverse_dir(d: vec3<f32>) -> vec3<f32> {
+    return 1.0 / select(d, vec3<f32>(1.0), d == vec3<f32>(0.0));
 }
 
 const MISS: u32 = 0xffffffffu;
@@ -45,24 +135,18 @@ const SLAB_EXIT_WIDEN: f32 = 1.0000004;
 // is handled by comparison, with the CPU's semantics: no constraint for an origin inside or on
 // the slab, a miss outside.
 fn slab(lo: vec3<f32>, hi: vec3<f32>, o: vec3<f32>, d: vec3<f32>, inv: vec3<f32>, t_min: f32, t_max: f32) -> vec2<f32> {
-    var enter = t_min;
-    var exit = t_max;
-    for (var k = 0u; k < 3u; k++) {
-        if (d[k] == 0.0) {
-            if (o[k] < lo[k] || o[k] > hi[k]) {
-                return vec2<f32>(1.0, 0.0);
-            }
-        } else {
-            let negative = d[k] < 0.0;
-            let near = select(lo[k], hi[k], negative);
-            let far = select(hi[k], lo[k], negative);
-            let t_near = (near - o[k]) * inv[k];
-            let t_far = (far - o[k]) * inv[k] * SLAB_EXIT_WIDEN;
-            enter = select(enter, t_near, t_near > enter);
-            exit = select(exit, t_far, t_far < exit);
-        }
-    }
-    return vec2<f32>(enter, exit);
+    // Branch-free (selects, no early return): the per-axis loop with an early return that
+    // this replaced gave lane-dependent answers on lavapipe inside the octree's traversal.
+    let zero = d == vec3<f32>(0.0);
+    let negative = d < vec3<f32>(0.0);
+    let near = select(lo, hi, negative);
+    let far = select(hi, lo, negative);
+    let t_near = select((near - o) * inv, vec3<f32>(t_min), zero);
+    let t_far = select((far - o) * inv * SLAB_EXIT_WIDEN, vec3<f32>(t_max), zero);
+    let enter = max(max(t_min, t_near.x), max(t_near.y, t_near.z));
+    let exit = min(min(t_max, t_far.x), min(t_far.y, t_far.z));
+    let outside = zero & ((o < lo) | (o > hi));
+    return select(vec2<f32>(enter, exit), vec2<f32>(1.0, 0.0), any(outside));
 }
 
 // Möller & Trumbore 1997, two-sided: (t, u, v, 1) for a hit with t in [t_min, t_max], w = 0
@@ -92,4 +176,52 @@ fn intersect_triangle(tri: Triangle, o: vec3<f32>, d: vec3<f32>, t_min: f32, t_m
         return vec4<f32>(t, u, v, 1.0);
     }
     return miss;
+}
+
+// Closest point on a triangle (Ericson, Real-Time Collision Detection, §5.1.5), the CPU's
+// Triangle::closest_point operation for operation.
+fn closest_on_triangle(tri: Triangle, p: vec3<f32>) -> vec3<f32> {
+    let a = tri.v0;
+    let b = tri.v1;
+    let c = tri.v2;
+    let ab = b - a;
+    let ac = c - a;
+    let ap = p - a;
+    let d1 = dot(ab, ap);
+    let d2 = dot(ac, ap);
+    if (d1 <= 0.0 && d2 <= 0.0) {
+        return a;
+    }
+    let bp = p - b;
+    let d3 = dot(ab, bp);
+    let d4 = dot(ac, bp);
+    if (d3 >= 0.0 && d4 <= d3) {
+        return b;
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
+        return a + ab * (d1 / (d1 - d3));
+    }
+    let cp = p - c;
+    let d5 = dot(ab, cp);
+    let d6 = dot(ac, cp);
+    if (d6 >= 0.0 && d5 <= d6) {
+        return c;
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
+        return a + ac * (d2 / (d2 - d6));
+    }
+    let va = d3 * d6 - d5 * d4;
+    if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
+        return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+    }
+    let denom = 1.0 / (va + vb + vc);
+    return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+// Squared distance from p to a box (0 inside).
+fn box_distance_squared(lo: vec3<f32>, hi: vec3<f32>, p: vec3<f32>) -> f32 {
+    let d = max(max(lo - p, p - hi), vec3<f32>(0.0));
+    return dot(d, d);
 }

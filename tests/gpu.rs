@@ -1,17 +1,19 @@
-//! The GPU kernels against the CPU: shaders validate, shared layouts match the WGSL, and the
-//! BVH kernel answers every ray of the standard workloads (and of the troublesome scenes) as
-//! the CPU traversal does. These run on whatever adapter there is, lavapipe in CI; with none
-//! they fail with the install hint, never skip.
+//! The GPU kernels against the CPU: shaders validate, shared layouts match the WGSL, and every
+//! structure's kernel answers every ray of the standard workloads (and of the troublesome
+//! scenes) as the CPU traversal of the same structure does, counters included. These run on
+//! whatever adapter there is, lavapipe in CI; with none they fail with the install hint, never
+//! skip.
 
 use std::path::PathBuf;
 
-use rayscope_core::accel::Accel;
-use rayscope_core::accel::bvh::{BuildParams, BvhAccel};
+use rayscope_core::accel::{Accel, QueryStats};
 use rayscope_core::geometry::{Ray, Triangle};
 use rayscope_core::mesh::{Mesh, scenes};
-use rayscope_core::workload;
-use rayscope_gpu::{Backend, GpuBvh, GpuContext, layout, shaders};
-use rayscope_tests::{grazes, troublesome_rays};
+use rayscope_core::render::{Frame, PixelCamera};
+use rayscope_core::select::{BuildOptions, Structure};
+use rayscope_core::workload::{self, Camera};
+use rayscope_gpu::{Backend, GpuAccel, GpuContext, layout, shaders};
+use rayscope_tests::{compare_hits, troublesome_rays};
 
 fn context() -> GpuContext {
     GpuContext::new(Backend::Auto).unwrap_or_else(|e| panic!("GPU tests need an adapter: {e}"))
@@ -19,15 +21,24 @@ fn context() -> GpuContext {
 
 #[test]
 fn every_kernel_validates() {
-    for (name, source) in shaders::kernels() {
-        shaders::validate(name, &source).unwrap_or_else(|e| panic!("{e}"));
+    let kernels = shaders::kernels();
+    // Four structures answer rays and camera rays; the BVH also closest points.
+    assert_eq!(kernels.len(), 9);
+    for (name, source) in kernels {
+        shaders::validate(&name, &source).unwrap_or_else(|e| panic!("{e}"));
+    }
+    // Every file in shaders/ takes part in some kernel.
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shaders");
+    for file in std::fs::read_dir(dir).unwrap() {
+        let name = file.unwrap().file_name().into_string().unwrap();
+        assert!(shaders::FILES.iter().any(|(f, _)| *f == name), "shaders/{name} is not compiled anywhere");
     }
 }
 
 #[test]
 fn shared_structs_match_their_wgsl_twins() {
-    let (_, source) = shaders::kernels().remove(0);
-    let module = shaders::validate("bvh_trace.wgsl", &source).unwrap();
+    let (name, source) = shaders::kernel(shaders::StructureKind::Bvh, shaders::Entry::Camera).unwrap();
+    let module = shaders::validate(&name, &source).unwrap();
     for (name, size, fields) in layout::rust_layouts() {
         let ty = module.types.iter().find(|(_, t)| t.name.as_deref() == Some(name)).map(|(_, t)| t);
         let ty = ty.unwrap_or_else(|| panic!("WGSL has no struct {name}"));
@@ -41,48 +52,12 @@ fn shared_structs_match_their_wgsl_twins() {
     }
 }
 
-/// Compare GPU and CPU answers ray by ray: the same hit mask and primitive (a tie or a ray
-/// grazing an edge excepted, proven in f64), t within 1e-4 relative, and the same counters
-/// wherever the answers are identical, but for at most 0.5% of rays (f32 rounding on the device
-/// may decide a graze differently on the way, which changes the pruning).
-fn compare(what: &str, cpu: &BvhAccel<Triangle>, gpu: &GpuBvh, ctx: &GpuContext, all: &[Triangle], rays: &[Ray]) {
+fn compare(what: &str, cpu: &dyn Accel, gpu: &GpuAccel, ctx: &GpuContext, all: &[Triangle], rays: &[Ray]) {
     for any_hit in [false, true] {
         let got = gpu.trace(ctx, rays, any_hit).unwrap();
-        assert_eq!(got.hits.len(), rays.len());
+        let got: Vec<_> = got.hits.into_iter().zip(got.counters).collect();
         let expected = if any_hit { cpu.any_hits_counted(rays) } else { cpu.closest_hits_counted(rays) };
-        let mut counter_mismatches = 0;
-        for (i, ((e, stats), (g, counters))) in expected.iter().zip(got.hits.iter().zip(&got.counters)).enumerate() {
-            let ray = &rays[i];
-            let ctx = || format!("{what} any={any_hit} ray {i} {ray:?}: cpu {e:?} gpu {g:?}");
-            match (e, g) {
-                (None, None) => {}
-                (Some(e), Some(g)) if !any_hit => {
-                    if (e.t - g.t).abs() <= 1e-4 * e.t.abs().max(1e-30) {
-                        if e.prim != g.prim {
-                            let t = all[g.prim as usize].intersect(ray, f32::INFINITY).map(|h| h.0);
-                            let tied = t.is_some_and(|t| (t - e.t).abs() <= 1e-4 * e.t.abs());
-                            assert!(tied || grazes(&all[e.prim as usize], ray), "{}", ctx());
-                        }
-                    } else {
-                        // One side saw a nearer hit the other did not: it must be a graze.
-                        let nearer = if e.t < g.t { e.prim } else { g.prim };
-                        assert!(grazes(&all[nearer as usize], ray), "{}", ctx());
-                    }
-                }
-                (Some(_), Some(_)) => {}
-                (Some(h), None) | (None, Some(h)) => assert!(grazes(&all[h.prim as usize], ray), "{}", ctx()),
-            }
-            // Same answer, same work: the traversal is the CPU's step for step. (A graze decided
-            // differently on the way can still change the pruning, hence the small allowance.)
-            if e.map(|h| (h.prim, h.t.to_bits())) == g.map(|h| (h.prim, h.t.to_bits())) {
-                counter_mismatches +=
-                    (counters[0] != stats.nodes_visited || counters[1] != stats.prims_tested) as usize;
-            }
-        }
-        assert!(
-            counter_mismatches * 200 <= rays.len(),
-            "{what} any={any_hit}: counters differ on {counter_mismatches} rays"
-        );
+        compare_hits(what, any_hit, all, rays, &expected, &got);
     }
 }
 
@@ -90,29 +65,37 @@ fn model(name: &str) -> Mesh {
     Mesh::load(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/models").join(name)).unwrap()
 }
 
+/// One structure of each kernel family on the full standard workloads; the other builders
+/// (same kernels, other trees) on a quarter-size image and 100,000 random rays.
+const FULL: [&str; 4] = ["bvh-sah", "kd-sah", "grid", "octree"];
+const REDUCED: [&str; 4] = ["bvh-sweep", "bvh-median", "bvh-midpoint", "kd-median"];
+
 #[test]
-fn gpu_bvh_equals_cpu_on_the_standard_workloads() {
+fn gpu_equals_cpu_for_every_structure_on_the_standard_workloads() {
     let ctx = context();
     eprintln!("adapter: {}", ctx.describe());
     for file in ["teapot.ply", "bunny.ply"] {
         let mesh = model(file);
-        let (tris, ids) = mesh.triangles();
         let all = mesh.all_triangles();
-        let cpu = BvhAccel::build(&tris, &ids, &BuildParams::default());
-        let gpu = GpuBvh::new(&ctx, &cpu).unwrap();
         let bounds = mesh.vertex_bounds();
-        let primary = workload::primary_rays(&bounds, 1024, 1024);
-        let diffuse =
-            workload::diffuse_rays(&primary, &cpu.closest_hits(&primary), &all, &bounds, workload::DIFFUSE_SEED);
-        let random = workload::random_rays(&bounds, 1_000_000, workload::RANDOM_SEED);
-        for (set, rays) in [("primary", &primary), ("diffuse", &diffuse), ("random", &random)] {
-            compare(&format!("{file} {set}"), &cpu, &gpu, &ctx, &all, rays);
+        for (names, side, random) in [(&FULL, 1024, 1_000_000), (&REDUCED, 256, 100_000)] {
+            let primary = workload::primary_rays(&bounds, side, side);
+            let random = workload::random_rays(&bounds, random, workload::RANDOM_SEED);
+            for name in names {
+                let cpu = Structure::build(&mesh, name, &BuildOptions::default()).unwrap();
+                let gpu = GpuAccel::new(&ctx, &cpu).unwrap();
+                let hits = cpu.accel().closest_hits(&primary);
+                let diffuse = workload::diffuse_rays(&primary, &hits, &all, &bounds, workload::DIFFUSE_SEED);
+                for (set, rays) in [("primary", &primary), ("diffuse", &diffuse), ("random", &random)] {
+                    compare(&format!("{file} {name} {set}"), cpu.accel(), &gpu, &ctx, &all, rays);
+                }
+            }
         }
     }
 }
 
 #[test]
-fn gpu_bvh_equals_cpu_on_troublesome_scenes() {
+fn gpu_equals_cpu_for_every_structure_on_troublesome_scenes() {
     let ctx = context();
     for mesh in [
         scenes::empty(),
@@ -123,12 +106,72 @@ fn gpu_bvh_equals_cpu_on_troublesome_scenes() {
         scenes::all_boxes_equal(300, 2),
         scenes::dense_cluster(3000, 3),
     ] {
-        let (tris, ids) = mesh.triangles();
         let all = mesh.all_triangles();
-        let cpu = BvhAccel::build(&tris, &ids, &BuildParams::default());
-        let gpu = GpuBvh::new(&ctx, &cpu).unwrap();
         let mut rays = troublesome_rays(&mesh);
         rays.extend(workload::random_rays(&mesh.vertex_bounds(), 2000, 7));
-        compare(&mesh.name, &cpu, &gpu, &ctx, &all, &rays);
+        for name in FULL.iter().chain(&REDUCED) {
+            let cpu = Structure::build(&mesh, name, &BuildOptions::default()).unwrap();
+            let gpu = GpuAccel::new(&ctx, &cpu).unwrap();
+            compare(&format!("{} {name}", mesh.name), cpu.accel(), &gpu, &ctx, &all, &rays);
+        }
     }
+}
+
+/// Camera rays made on the device are the CPU's [`PixelCamera`] rays: the traced frames agree
+/// pixel by pixel as ray batches do.
+#[test]
+fn gpu_camera_frames_equal_cpu_frames() {
+    let ctx = context();
+    let mesh = model("bunny.ply");
+    let all = mesh.all_triangles();
+    let camera = PixelCamera::new(&Camera::standard(&mesh.vertex_bounds()), 320, 200);
+    let rays = camera.rays();
+    for name in FULL {
+        let cpu = Structure::build(&mesh, name, &BuildOptions::default()).unwrap();
+        let gpu = GpuAccel::new(&ctx, &cpu).unwrap();
+        let (frame, _) = gpu.trace_camera(&ctx, &camera).unwrap();
+        let expected = Frame::trace_cpu(cpu.accel(), camera);
+        let cpu_stats: Vec<_> = expected
+            .samples
+            .iter()
+            .map(|s| (s.hit, QueryStats { nodes_visited: s.nodes, prims_tested: s.prims, ..Default::default() }))
+            .collect();
+        let got: Vec<_> = frame.samples.iter().map(|s| (s.hit, [s.nodes, s.prims])).collect();
+        compare_hits(&format!("camera {name}"), false, &all, &rays, &cpu_stats, &got);
+        let hits = frame.samples.iter().filter(|s| s.hit.is_some()).count();
+        assert!(hits > frame.samples.len() / 20, "the bunny covers {hits} pixels only");
+    }
+}
+
+/// Closest points on the GPU BVH: the same distance (1e-5 relative) as the CPU BVH, on the
+/// standard 1,000,000 points, and the same primitive unless tied.
+#[test]
+fn gpu_closest_points_equal_cpu() {
+    let ctx = context();
+    for file in ["teapot.ply", "bunny.ply"] {
+        let mesh = model(file);
+        let all = mesh.all_triangles();
+        let points = workload::random_points(&mesh.vertex_bounds(), 1_000_000, workload::POINTS_SEED);
+        let cpu = Structure::build(&mesh, "bvh-sah", &BuildOptions::default()).unwrap();
+        let gpu = GpuAccel::new(&ctx, &cpu).unwrap();
+        let got = gpu.closest_points(&ctx, &points).unwrap();
+        let expected = cpu.accel().closest_points_counted(&points);
+        let mut counter_mismatches = 0;
+        for (i, ((e, stats), (g, c))) in expected.iter().zip(got.hits.iter().zip(&got.counters)).enumerate() {
+            let (e, g) = (e.unwrap(), g.unwrap());
+            let what = || format!("{file} point {i} {:?}: cpu {e:?} gpu {g:?}", points[i]);
+            assert!((e.distance - g.distance).abs() <= 1e-5 * e.distance.max(1e-6), "{}", what());
+            if e.prim != g.prim {
+                let d = all[g.prim as usize].closest_point(points[i]).distance(points[i]);
+                assert!((d - e.distance).abs() <= 1e-5 * e.distance.max(1e-6), "{}", what());
+            }
+            counter_mismatches += (c[0] != stats.nodes_visited || c[1] != stats.prims_tested) as usize;
+        }
+        assert!(counter_mismatches * 200 <= points.len(), "{file}: counters differ on {counter_mismatches} points");
+    }
+    // Other structures say plainly that they have no GPU closest-point kernel.
+    let mesh = scenes::cornell_box();
+    let grid = GpuAccel::new(&ctx, &Structure::build(&mesh, "grid", &BuildOptions::default()).unwrap()).unwrap();
+    let err = grid.closest_points(&ctx, &[glam::Vec3::ZERO]).unwrap_err();
+    assert!(err.to_string().contains("BVH"), "{err}");
 }

@@ -11,7 +11,7 @@
 //! Such a hit is ambiguous, not lost; every other difference fails.
 
 use glam::Vec3;
-use rayscope_core::accel::Accel;
+use rayscope_core::accel::{Accel, Hit, QueryStats};
 use rayscope_core::geometry::{Aabb, Ray, Triangle, WatertightRay};
 use rayscope_core::mesh::Mesh;
 
@@ -193,4 +193,51 @@ pub fn troublesome_rays(mesh: &Mesh) -> Vec<Ray> {
 /// A box slightly larger than `b` (for scale-aware tolerances).
 pub fn scale_of(b: &Aabb) -> f32 {
     b.extent().length().max(1e-30)
+}
+
+/// Compare a GPU tracer's answers (with its per-ray [nodes or cells, primitives] counters)
+/// to the CPU traversal of the same structure, ray by ray: the same hit mask and primitive (a tie or a ray
+/// grazing an edge excepted, proven in f64), t within 1e-4 relative, and the same counters
+/// wherever the answers are identical, but for at most 0.5% of rays (f32 rounding on the device
+/// may decide a graze differently on the way, which changes the pruning).
+pub fn compare_hits(
+    what: &str,
+    any_hit: bool,
+    all: &[Triangle],
+    rays: &[Ray],
+    expected: &[(Option<Hit>, QueryStats)],
+    got: &[(Option<Hit>, [u32; 2])],
+) {
+    assert_eq!(got.len(), rays.len(), "{what}");
+    let mut counter_mismatches = 0;
+    for (i, ((e, stats), (g, counters))) in expected.iter().zip(got).enumerate() {
+        let ray = &rays[i];
+        let ctx = || format!("{what} any={any_hit} ray {i} {ray:?}: cpu {e:?} gpu {g:?}");
+        match (e, g) {
+            (None, None) => {}
+            (Some(e), Some(g)) if !any_hit => {
+                if (e.t - g.t).abs() <= 1e-4 * e.t.abs().max(1e-30) {
+                    if e.prim != g.prim {
+                        let t = all[g.prim as usize].intersect(ray, f32::INFINITY).map(|h| h.0);
+                        let tied = t.is_some_and(|t| (t - e.t).abs() <= 1e-4 * e.t.abs());
+                        assert!(tied || grazes(&all[e.prim as usize], ray), "{}", ctx());
+                    }
+                } else {
+                    // One side saw a nearer hit the other did not: it must be a graze.
+                    let nearer = if e.t < g.t { e.prim } else { g.prim };
+                    assert!(grazes(&all[nearer as usize], ray), "{}", ctx());
+                }
+            }
+            (Some(_), Some(_)) => {}
+            (Some(h), None) | (None, Some(h)) => assert!(grazes(&all[h.prim as usize], ray), "{}", ctx()),
+        }
+        if e.map(|h| (h.prim, h.t.to_bits())) == g.map(|h| (h.prim, h.t.to_bits())) {
+            let nodes = stats.nodes_visited + stats.cells_walked;
+            counter_mismatches += (counters[0] != nodes || counters[1] != stats.prims_tested) as usize;
+        }
+    }
+    assert!(
+        counter_mismatches * 200 <= rays.len(),
+        "{what} any={any_hit}: counters differ on {counter_mismatches} rays"
+    );
 }

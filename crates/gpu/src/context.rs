@@ -55,6 +55,8 @@ pub struct GpuContext {
     pub adapter_info: wgpu::AdapterInfo,
     /// The limits the device was created with (the adapter's own).
     pub limits: wgpu::Limits,
+    /// True when the device times compute passes with timestamp queries.
+    pub timestamps: bool,
 }
 
 impl GpuContext {
@@ -78,21 +80,28 @@ impl GpuContext {
         let adapter = pollster::block_on(instance.request_adapter(&options))
             .map_err(|e| GpuError::NoAdapter(format!("{backend:?} backend: {e}")))?;
         let limits = adapter.limits();
+        let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
         let device_desc = wgpu::DeviceDescriptor {
             label: Some("rayscope"),
-            required_features: wgpu::Features::empty(),
+            required_features: if timestamps { wgpu::Features::TIMESTAMP_QUERY } else { wgpu::Features::empty() },
             required_limits: limits.clone(),
             ..Default::default()
         };
         let (device, queue) =
             pollster::block_on(adapter.request_device(&device_desc)).map_err(|e| GpuError::Device(e.to_string()))?;
-        Ok(Self { device, queue, adapter_info: adapter.get_info(), limits })
+        Ok(Self { device, queue, adapter_info: adapter.get_info(), limits, timestamps })
     }
 
     /// "name (backend, driver)" for logs and JSON.
     pub fn describe(&self) -> String {
         let i = &self.adapter_info;
         format!("{} ({:?}, {} {})", i.name, i.backend, i.driver, i.driver_info)
+    }
+
+    /// The most elements of `element_bytes` one buffer may hold here.
+    pub fn max_elements(&self, element_bytes: usize) -> usize {
+        let limit = self.limits.max_storage_buffer_binding_size.min(self.limits.max_buffer_size);
+        (limit / element_bytes as u64).max(1) as usize
     }
 
     /// Fail plainly when a buffer of `bytes` for `what` exceeds the device's limits.

@@ -5,6 +5,8 @@ use bytemuck::{Pod, Zeroable};
 use rayscope_core::geometry::{Ray, Triangle};
 
 pub use rayscope_core::accel::bvh::BvhNode;
+pub use rayscope_core::accel::kdtree::KdNode;
+pub use rayscope_core::accel::octree::OctNode;
 
 /// A ray. Infinite `t_max` is stored as `f32::MAX`: shaders may not rely on infinities.
 #[repr(C)]
@@ -21,14 +23,12 @@ pub struct GpuRay {
 }
 
 impl From<&Ray> for GpuRay {
+    /// Rays the CPU structures do not answer (non-finite input, zero direction) get a zero
+    /// direction, which every kernel treats as a miss.
     fn from(r: &Ray) -> Self {
         let finite = |t: f32| if t.is_finite() { t } else { f32::MAX.copysign(t) };
-        Self {
-            origin: r.origin.to_array(),
-            t_min: finite(r.t_min),
-            dir: r.direction.to_array(),
-            t_max: finite(r.t_max),
-        }
+        let dir = if r.is_valid() { r.direction.to_array() } else { [0.0; 3] };
+        Self { origin: r.origin.to_array(), t_min: finite(r.t_min), dir, t_max: finite(r.t_max) }
     }
 }
 
@@ -70,22 +70,83 @@ impl From<&Triangle> for GpuTriangle {
     }
 }
 
-/// Kernel parameters (a uniform).
+/// What a structure's kernel needs besides its arrays (a uniform): the box (k-d tree, grid),
+/// the node or cell count (0 for an empty mesh), and the grid's shape.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
-pub struct Params {
-    /// Rays in the batch.
-    pub ray_count: u32,
+pub struct StructureInfo {
+    /// Box minimum.
+    pub lo: [f32; 3],
+    /// Nodes (or cells); 0 when there is nothing to traverse.
+    pub node_count: u32,
+    /// Box maximum.
+    pub hi: [f32; 3],
+    /// Padding.
+    pub pad0: u32,
+    /// Grid cells per axis.
+    pub res: [u32; 3],
+    /// Padding.
+    pub pad1: u32,
+    /// Grid cell width per axis.
+    pub cell_size: [f32; 3],
+    /// Padding.
+    pub pad2: u32,
+    /// `1 / cell_size`, 0 on a flat axis.
+    pub inv_cell_size: [f32; 3],
+    /// Padding.
+    pub pad3: u32,
+}
+
+/// One batch (a uniform): its size, its kind, and the image size for camera rays.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Query {
+    /// Queries in the batch.
+    pub count: u32,
     /// Nonzero for any-hit queries.
     pub any_hit: u32,
-    /// Nodes of the BVH (0 for an empty mesh).
-    pub node_count: u32,
-    /// Padding to 16 bytes.
-    pub pad: u32,
+    /// Image width (camera rays).
+    pub width: u32,
+    /// Image height (camera rays).
+    pub height: u32,
+}
+
+/// The pinhole camera in f32 (a uniform); see `rayscope_core::render::PixelCamera`, whose
+/// formula the camera kernel repeats.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuCamera {
+    /// Eye point.
+    pub eye: [f32; 3],
+    /// `sx = (2i + 1)·sx_scale - sx_bias`.
+    pub sx_scale: f32,
+    /// View direction.
+    pub forward: [f32; 3],
+    /// See `sx_scale`.
+    pub sx_bias: f32,
+    /// Right vector.
+    pub right: [f32; 3],
+    /// `sy = sy_bias - (2j + 1)·sy_scale`.
+    pub sy_scale: f32,
+    /// Up vector of the image plane.
+    pub up: [f32; 3],
+    /// See `sy_scale`.
+    pub sy_bias: f32,
+}
+
+/// A closest point and the mesh id of its triangle (`u32::MAX` for none).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuPointResult {
+    /// The point.
+    pub point: [f32; 3],
+    /// Mesh primitive index.
+    pub prim: u32,
 }
 
 const _: () = assert!(size_of::<GpuRay>() == 32 && size_of::<GpuHit>() == 16 && size_of::<GpuTriangle>() == 48);
-const _: () = assert!(size_of::<BvhNode>() == 32 && size_of::<Params>() == 16);
+const _: () = assert!(size_of::<BvhNode>() == 32 && size_of::<KdNode>() == 8 && size_of::<OctNode>() == 32);
+const _: () = assert!(size_of::<StructureInfo>() == 80 && size_of::<Query>() == 16 && size_of::<GpuCamera>() == 64);
 
 /// A shared struct as Rust lays it out: WGSL name, size, and (field, offset) pairs.
 pub type StructLayout = (&'static str, usize, Vec<(&'static str, usize)>);
@@ -133,15 +194,57 @@ pub fn rust_layouts() -> Vec<StructLayout> {
                 ("count", offset_of!(BvhNode, count)),
             ],
         ),
+        ("KdNode", size_of::<KdNode>(), vec![("data", offset_of!(KdNode, data)), ("flags", offset_of!(KdNode, flags))]),
         (
-            "Params",
-            size_of::<Params>(),
+            "OctNode",
+            size_of::<OctNode>(),
             vec![
-                ("ray_count", offset_of!(Params, ray_count)),
-                ("any_hit", offset_of!(Params, any_hit)),
-                ("node_count", offset_of!(Params, node_count)),
-                ("pad", offset_of!(Params, pad)),
+                ("min", offset_of!(OctNode, min)),
+                ("index", offset_of!(OctNode, index)),
+                ("max", offset_of!(OctNode, max)),
+                ("count", offset_of!(OctNode, count)),
             ],
+        ),
+        (
+            "StructureInfo",
+            size_of::<StructureInfo>(),
+            vec![
+                ("lo", offset_of!(StructureInfo, lo)),
+                ("node_count", offset_of!(StructureInfo, node_count)),
+                ("hi", offset_of!(StructureInfo, hi)),
+                ("res", offset_of!(StructureInfo, res)),
+                ("cell_size", offset_of!(StructureInfo, cell_size)),
+                ("inv_cell_size", offset_of!(StructureInfo, inv_cell_size)),
+            ],
+        ),
+        (
+            "Query",
+            size_of::<Query>(),
+            vec![
+                ("count", offset_of!(Query, count)),
+                ("any_hit", offset_of!(Query, any_hit)),
+                ("width", offset_of!(Query, width)),
+                ("height", offset_of!(Query, height)),
+            ],
+        ),
+        (
+            "Camera",
+            size_of::<GpuCamera>(),
+            vec![
+                ("eye", offset_of!(GpuCamera, eye)),
+                ("sx_scale", offset_of!(GpuCamera, sx_scale)),
+                ("forward", offset_of!(GpuCamera, forward)),
+                ("sx_bias", offset_of!(GpuCamera, sx_bias)),
+                ("right", offset_of!(GpuCamera, right)),
+                ("sy_scale", offset_of!(GpuCamera, sy_scale)),
+                ("up", offset_of!(GpuCamera, up)),
+                ("sy_bias", offset_of!(GpuCamera, sy_bias)),
+            ],
+        ),
+        (
+            "PointResult",
+            size_of::<GpuPointResult>(),
+            vec![("point", offset_of!(GpuPointResult, point)), ("prim", offset_of!(GpuPointResult, prim))],
         ),
     ]
 }

@@ -5,14 +5,22 @@
 //!   when asked for, since Mesa's GL miscompiled a traversal loop here), with plain errors.
 //! - [`layout`]: the `#[repr(C)]` structs shared with `shaders/`, checked against naga's view
 //!   of the WGSL in tests.
-//! - [`shaders`]: the kernels' sources, shared parts prepended, and their validation.
-//! - [`bvh`]: the flat BVH2 on the GPU: upload and batch closest/any hit with counters.
+//! - [`shaders`]: the kernels' sources (shared parts, structure, entry point) and validation.
+//! - [`structure`]: each CPU structure flattened into the buffers the kernels bind.
+//! - [`GpuAccel`]: a structure on the device with its pipelines; its batches (rays, camera
+//!   images, closest points) are in `query.rs`, buffer helpers in `buffers.rs`.
+//! - [`render`]: images on the GPU: camera frame, shadow rays, shading, PNG.
 #![warn(missing_docs)]
 
-pub mod bvh;
+mod accel;
+mod buffers;
 pub mod context;
 pub mod layout;
+mod query;
+pub mod render;
 pub mod shaders;
+pub mod structure;
 
-pub use bvh::{GpuBvh, GpuTrace};
+pub use accel::GpuAccel;
 pub use context::{Backend, GpuContext, GpuError};
+pub use query::{GpuPoints, GpuTrace, Timing};

@@ -1,15 +1,85 @@
 //! The WGSL kernels of `shaders/`, assembled and validated.
 //!
-//! WGSL has no `#include`: each kernel is its shared parts followed by its own file.
+//! WGSL has no `#include`: a kernel is `common.wgsl`, then `candidates.wgsl` for the space
+//! partitions, then the structure's traversal file, then an entry-point file.
 
-/// Layouts, slab test and triangle test, shared by every kernel.
-pub const COMMON: &str = include_str!("../../../shaders/common.wgsl");
-/// BVH2 closest and any hit with counters.
-pub const BVH_TRACE: &str = include_str!("../../../shaders/bvh_trace.wgsl");
+/// Which structure a kernel traverses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum StructureKind {
+    /// The flat BVH2 (every BVH builder).
+    Bvh,
+    /// The k-d tree.
+    KdTree,
+    /// The uniform grid.
+    Grid,
+    /// The octree.
+    Octree,
+}
 
-/// Every kernel, by file name, as compiled (shared parts prepended).
-pub fn kernels() -> Vec<(&'static str, String)> {
-    vec![("bvh_trace.wgsl", format!("{COMMON}\n{BVH_TRACE}"))]
+/// Which batch a kernel answers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Entry {
+    /// Rays from a buffer.
+    Rays,
+    /// Pinhole camera rays generated on the device.
+    Camera,
+    /// Closest points (BVH only).
+    Points,
+}
+
+/// Every structure kind.
+pub const STRUCTURES: [StructureKind; 4] =
+    [StructureKind::Bvh, StructureKind::KdTree, StructureKind::Grid, StructureKind::Octree];
+/// Every entry point.
+pub const ENTRIES: [Entry; 3] = [Entry::Rays, Entry::Camera, Entry::Points];
+
+const COMMON: &str = include_str!("../../../shaders/common.wgsl");
+const CANDIDATES: &str = include_str!("../../../shaders/candidates.wgsl");
+const BVH: &str = include_str!("../../../shaders/bvh.wgsl");
+const BVH_POINTS: &str = include_str!("../../../shaders/bvh_points.wgsl");
+const KDTREE: &str = include_str!("../../../shaders/kdtree.wgsl");
+const GRID: &str = include_str!("../../../shaders/grid.wgsl");
+const OCTREE: &str = include_str!("../../../shaders/octree.wgsl");
+const ENTRY_RAYS: &str = include_str!("../../../shaders/entry_rays.wgsl");
+const ENTRY_CAMERA: &str = include_str!("../../../shaders/entry_camera.wgsl");
+const ENTRY_POINTS: &str = include_str!("../../../shaders/entry_points.wgsl");
+
+/// Every `.wgsl` file, by name, as written (for validation and reports).
+pub const FILES: [(&str, &str); 10] = [
+    ("common.wgsl", COMMON),
+    ("candidates.wgsl", CANDIDATES),
+    ("bvh.wgsl", BVH),
+    ("bvh_points.wgsl", BVH_POINTS),
+    ("kdtree.wgsl", KDTREE),
+    ("grid.wgsl", GRID),
+    ("octree.wgsl", OCTREE),
+    ("entry_rays.wgsl", ENTRY_RAYS),
+    ("entry_camera.wgsl", ENTRY_CAMERA),
+    ("entry_points.wgsl", ENTRY_POINTS),
+];
+
+/// The kernel for a structure and an entry point, or `None` where that pair does not exist
+/// (closest points are a BVH kernel only).
+pub fn kernel(kind: StructureKind, entry: Entry) -> Option<(String, String)> {
+    let (structure, parts): (&str, &[&str]) = match kind {
+        StructureKind::Bvh => ("bvh", &[BVH]),
+        StructureKind::KdTree => ("kdtree", &[CANDIDATES, KDTREE]),
+        StructureKind::Grid => ("grid", &[CANDIDATES, GRID]),
+        StructureKind::Octree => ("octree", &[CANDIDATES, OCTREE]),
+    };
+    let (name, tail): (&str, &[&str]) = match entry {
+        Entry::Rays => ("rays", &[ENTRY_RAYS]),
+        Entry::Camera => ("camera", &[ENTRY_CAMERA]),
+        Entry::Points if kind == StructureKind::Bvh => ("points", &[BVH_POINTS, ENTRY_POINTS]),
+        Entry::Points => return None,
+    };
+    let source = [&[COMMON][..], parts, tail].concat().join("\n");
+    Some((format!("{structure}+{name}"), source))
+}
+
+/// Every kernel, by name (`structure+entry`), as compiled.
+pub fn kernels() -> Vec<(String, String)> {
+    STRUCTURES.iter().flat_map(|&k| ENTRIES.iter().filter_map(move |&e| kernel(k, e))).collect()
 }
 
 /// Parse and validate WGSL with naga, returning the module or an annotated error.

@@ -27,6 +27,8 @@ pub enum Command {
     Closest(ClosestArgs),
     /// Time the build and the standard workloads.
     Bench(BenchArgs),
+    /// Render an image (shaded, normals, depth or a traversal-cost heatmap) to PNG.
+    Render(RenderArgs),
 }
 
 /// Structure choice and build parameters, shared by every subcommand.
@@ -193,7 +195,7 @@ pub struct TraceArgs {
 /// Running queries on the GPU.
 #[derive(Args, Debug, Clone)]
 pub struct GpuArgs {
-    /// Trace on the GPU (BVH structures), through wgpu.
+    /// Run the queries on the GPU through wgpu (closest points: BVH structures only).
     #[arg(long)]
     pub gpu: bool,
     /// Graphics API for --gpu: vulkan (default; lavapipe without a GPU) or gl.
@@ -223,6 +225,8 @@ pub struct ClosestArgs {
     pub out: PathBuf,
     #[command(flatten)]
     pub accel: AccelArgs,
+    #[command(flatten)]
+    pub gpu: GpuArgs,
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -260,4 +264,101 @@ pub struct BenchArgs {
     pub json: bool,
     #[command(flatten)]
     pub gpu: GpuArgs,
+}
+
+/// Image modes of `rayscope render`.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RenderMode {
+    /// Lambert with a headlight and a shadowed directional light.
+    Shaded,
+    /// Geometric normals, facing the viewer.
+    Normals,
+    /// Distance from the eye.
+    Depth,
+    /// Nodes (grid: cells) visited per pixel.
+    HeatNodes,
+    /// Primitives tested per pixel.
+    HeatPrims,
+    /// cost-trav · nodes + cost-isect · prims per pixel.
+    HeatCost,
+}
+
+/// Heatmap colour maps.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ColormapArg {
+    Turbo,
+    Viridis,
+}
+
+impl From<ColormapArg> for rayscope_core::render::Colormap {
+    fn from(c: ColormapArg) -> Self {
+        match c {
+            ColormapArg::Turbo => Self::Turbo,
+            ColormapArg::Viridis => Self::Viridis,
+        }
+    }
+}
+
+/// Standard views (`--view`).
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum View {
+    /// The camera of workload.md's primary rays.
+    Standard,
+}
+
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// Mesh file, or `bunny` / `teapot`.
+    pub mesh: String,
+    #[command(flatten)]
+    pub accel: AccelArgs,
+    /// What to show.
+    #[arg(long, value_enum, default_value = "shaded")]
+    pub mode: RenderMode,
+    /// Image size, `N` or `WxH` (heatmaps get a 40-pixel legend band below).
+    #[arg(long, default_value = "800x600", value_parser = parse_size)]
+    pub size: (u32, u32),
+    /// Camera: `eye,target,up,fov` (ten numbers; fov vertical, in degrees).
+    #[arg(long, conflicts_with = "view", allow_hyphen_values = true)]
+    pub camera: Option<String>,
+    /// A named view instead of --camera (the default: standard).
+    #[arg(long, value_enum)]
+    pub view: Option<View>,
+    /// Output PNG.
+    #[arg(long, default_value = "render.png")]
+    pub out: PathBuf,
+    /// Render with the CPU structures instead of the GPU.
+    #[arg(long)]
+    pub cpu: bool,
+    /// Heatmap colour map.
+    #[arg(long, value_enum, default_value = "turbo")]
+    pub colormap: ColormapArg,
+    /// Heatmap: the percentile of the frame's values that gets the top colour.
+    #[arg(long, default_value_t = 99.0)]
+    pub percentile: f32,
+    /// Heatmap: a fixed value for the top colour instead (the same scale for every image).
+    #[arg(long)]
+    pub heat_max: Option<f32>,
+    /// heat-cost: weight of a node visit.
+    #[arg(long, default_value_t = 1.0)]
+    pub cost_trav: f32,
+    /// heat-cost: weight of a primitive test.
+    #[arg(long, default_value_t = 1.0)]
+    pub cost_isect: f32,
+    /// Print what was rendered as JSON.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub gpu: RenderGpuArgs,
+}
+
+/// Device choice for `render` (which uses the GPU unless --cpu).
+#[derive(Args, Debug, Clone)]
+pub struct RenderGpuArgs {
+    /// Graphics API: vulkan (default; lavapipe without a GPU) or gl.
+    #[arg(long, value_enum, default_value = "vulkan")]
+    pub backend: GpuBackend,
+    /// Print the adapter chosen.
+    #[arg(short, long)]
+    pub verbose: bool,
 }

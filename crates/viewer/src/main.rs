@@ -19,6 +19,7 @@ fn main() {
         Some(Command::Trace(a)) => commands::trace::run_trace(&a),
         Some(Command::Closest(a)) => commands::trace::run_closest(&a),
         Some(Command::Bench(a)) => commands::bench::run(&a),
+        Some(Command::Render(a)) => commands::render::run(&a),
     };
     if let Err(e) = result {
         eprintln!("rayscope: error: {e}");

@@ -245,16 +245,92 @@ fn trace_on_the_gpu_matches_the_cpu() {
             }
         }
     }
+    // Closest points run on the GPU for the BVH family only, and say so for the others.
+    let points = dir.join("p.points");
+    std::fs::write(&points, [0u8; 12]).unwrap();
     let out = rayscope(&[
-        "trace",
+        "closest",
         mesh_arg,
         "--gpu",
         "--accel",
         "grid",
-        "--rays",
-        rays.to_str().unwrap(),
+        "--points",
+        points.to_str().unwrap(),
         "--out",
         "/dev/null",
     ]);
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("BVH family"));
+}
+
+/// Read a PNG's size and pixels.
+fn png(path: &std::path::Path) -> (u32, u32, Vec<[u8; 4]>) {
+    let p = rayscope_gpu::render::load_png(path).unwrap();
+    (p.width, p.height, p.pixels)
+}
+
+#[test]
+fn render_writes_every_mode_on_the_gpu_and_the_cpu() {
+    let dir = scratch().join("render");
+    std::fs::create_dir_all(&dir).unwrap();
+    for mode in ["shaded", "normals", "depth", "heat-nodes", "heat-prims", "heat-cost"] {
+        let (gpu, cpu) = (dir.join(format!("{mode}-gpu.png")), dir.join(format!("{mode}-cpu.png")));
+        let base = ["render", "bunny", "--mode", mode, "--size", "96x64", "--accel", "kd-sah"];
+        let said = ok(&[&base[..], &["--out", gpu.to_str().unwrap()]].concat());
+        assert!(!said.contains("cpu)") && said.contains("Vulkan"), "{said}");
+        ok(&[&base[..], &["--cpu", "--out", cpu.to_str().unwrap()]].concat());
+        let (g, c) = (png(&gpu), png(&cpu));
+        let legend = if mode.starts_with("heat") { 40 } else { 0 };
+        assert_eq!((g.0, g.1), (96, 64 + legend), "{mode}");
+        let differ = g.2.iter().zip(&c.2).filter(|(a, b)| a.iter().zip(b.iter()).any(|(x, y)| x.abs_diff(*y) > 1));
+        assert!(differ.count() <= 6, "{mode}: GPU and CPU images differ");
+    }
+    // A custom camera, and the JSON report.
+    let out = dir.join("camera.png");
+    let json = ok(&[
+        "render",
+        "teapot",
+        "--camera",
+        "0,2,-9,0,1,0,0,1,0,40",
+        "--size",
+        "64",
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert!(v["hits"].as_u64().unwrap() > 100, "{json}");
+    assert_eq!(png(&out).0, 64);
+}
+
+#[test]
+fn render_falls_back_to_the_cpu_without_an_adapter() {
+    let out_png = scratch().join("fallback.png");
+    let out = Command::new(env!("CARGO_BIN_EXE_rayscope"))
+        .args(["render", "bunny", "--size", "64", "--out", out_png.to_str().unwrap()])
+        .env("VK_ICD_FILENAMES", "/nonexistent.json")
+        .env("VK_DRIVER_FILES", "/nonexistent.json")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("warning") && err.contains("mesa-vulkan-drivers") && err.contains("CPU"), "{err}");
+    assert!(String::from_utf8_lossy(&out.stdout).contains("on cpu"));
+    assert_eq!(png(&out_png).0, 64);
+}
+
+#[test]
+fn render_rejects_bad_arguments_plainly() {
+    for args in [
+        &["render", "bunny", "--camera", "1,2,3"][..],
+        &["render", "bunny", "--camera", "0,0,0,0,0,0,0,1,0,45"],
+        &["render", "bunny", "--percentile", "0"],
+        &["render", "bunny", "--heat-max=-1"],
+        &["render", "bunny", "--out", "/nonexistent-dir/x.png", "--cpu", "--size", "8"],
+        &["render", "missing.ply"],
+    ] {
+        let out = rayscope(args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?}");
+        assert!(err.contains("rayscope: error:") && !err.contains("panicked"), "{args:?}: {err}");
+    }
 }

@@ -6,9 +6,12 @@
 use std::time::Instant;
 
 use rayscope_core::accel::{Accel, QueryStats, WorkTotals};
-use rayscope_core::geometry::Ray;
+use rayscope_core::geometry::{Aabb, Ray};
 use rayscope_core::mesh::Mesh;
+use rayscope_core::render::PixelCamera;
 use rayscope_core::workload;
+use rayscope_core::workload::Camera;
+use rayscope_gpu::Timing;
 use serde_json::{Map, Value, json};
 
 use std::fmt::Write;
@@ -19,6 +22,7 @@ use crate::mesh_source;
 
 /// The standard inputs, generated from the mesh's vertex box.
 struct Inputs {
+    bounds: Aabb,
     primary: Vec<Ray>,
     diffuse: Vec<Ray>,
     random: Vec<Ray>,
@@ -40,14 +44,12 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
             return write_workloads(dir, &mesh, &inputs);
         }
         let (device, timing, workloads) = if args.gpu.gpu {
-            let scene = super::gpu::open(&mesh, &args.accel, &args.gpu, &pool)?;
-            (
-                scene.ctx.describe(),
-                "wall time around upload, dispatch and readback",
-                measure_gpu(&scene, &inputs, args)?,
-            )
+            let ctx = super::gpu::context(&args.gpu).map_err(|e| e.to_string())?;
+            let scene = super::gpu::upload(ctx, &mesh, &args.accel, &name, &pool)?;
+            let (workloads, clock) = measure_gpu(&scene, &inputs, args)?;
+            (scene.ctx.describe(), clock, workloads)
         } else {
-            ("cpu".to_string(), "wall time of the batch query", pool.install(|| measure(accel.as_ref(), &inputs, args)))
+            ("cpu".to_string(), "wall-clock", pool.install(|| measure(accel.as_ref(), &inputs, args)))
         };
         let s = accel.stats();
         results.push(json!({
@@ -121,7 +123,7 @@ fn generate(mesh: &Mesh, accel: &dyn Accel, args: &BenchArgs) -> Inputs {
     } else {
         Vec::new()
     };
-    Inputs { primary, diffuse, random, points }
+    Inputs { bounds, primary, diffuse, random, points }
 }
 
 /// Write the rays and points, plus `triangles.f32` (every face as loaded, 9 × f32, so that the
@@ -205,22 +207,70 @@ fn measure(accel: &dyn Accel, inputs: &Inputs, args: &BenchArgs) -> Map<String, 
     out
 }
 
-/// The ray workloads on the GPU (closest and any hit); closest-point queries have no kernel yet.
-fn measure_gpu(scene: &super::gpu::GpuScene, inputs: &Inputs, args: &BenchArgs) -> Result<Map<String, Value>, String> {
+/// The workloads on the GPU: the ray sets uploaded as batches (closest and any hit), the
+/// primary image again with its rays made on the device (`primary_raygen`, no upload), and
+/// closest points where the structure has a kernel. Times are GPU timestamps around the compute
+/// passes where the adapter has them, else wall time around upload, dispatch and readback.
+fn measure_gpu(
+    scene: &super::gpu::GpuScene,
+    inputs: &Inputs,
+    args: &BenchArgs,
+) -> Result<(Map<String, Value>, &'static str), String> {
+    let (ctx, gpu) = (&scene.ctx, &scene.accel);
+    let err = |e: rayscope_gpu::GpuError| e.to_string();
     let mut out = Map::new();
+    let mut clock = "wall-clock";
+    let mut timed = |f: &mut dyn FnMut() -> Result<Timing, String>| -> Result<f64, String> {
+        f()?;
+        let mut samples = Vec::new();
+        for _ in 0..args.runs {
+            let (s, how) = f()?.best();
+            clock = how;
+            samples.push(s);
+        }
+        Ok(median(samples))
+    };
     for (name, rays) in ray_sets(inputs) {
-        let counted = scene.bvh.trace(&scene.ctx, rays, false).map_err(|e| e.to_string())?;
-        let seconds = time(args.runs, || scene.bvh.trace(&scene.ctx, rays, false).is_ok());
-        let any_seconds = time(args.runs, || scene.bvh.trace(&scene.ctx, rays, true).is_ok());
-        let per_ray: Vec<QueryStats> = counted
-            .counters
-            .iter()
-            .map(|c| QueryStats { nodes_visited: c[0], prims_tested: c[1], ..Default::default() })
-            .collect();
+        let counted = gpu.trace(ctx, rays, false).map_err(err)?;
+        let seconds = timed(&mut || Ok(gpu.trace(ctx, rays, false).map_err(err)?.timing))?;
+        let any_seconds = timed(&mut || Ok(gpu.trace(ctx, rays, true).map_err(err)?.timing))?;
         let hits = counted.hits.iter().filter(|h| h.is_some()).count();
-        out.insert(name.into(), ray_row(rays.len(), seconds, any_seconds, &WorkTotals::of(&per_ray), hits));
+        out.insert(name.into(), ray_row(rays.len(), seconds, any_seconds, &totals(&counted.counters), hits));
     }
-    Ok(out)
+    if !inputs.primary.is_empty() {
+        let camera = PixelCamera::new(&Camera::standard(&inputs.bounds), args.size.0, args.size.1);
+        let (frame, _) = gpu.trace_camera(ctx, &camera).map_err(err)?;
+        let seconds = timed(&mut || Ok(gpu.trace_camera(ctx, &camera).map_err(err)?.1))?;
+        let counters: Vec<[u32; 2]> = frame.samples.iter().map(|s| [s.nodes, s.prims]).collect();
+        let hits = frame.samples.iter().filter(|s| s.hit.is_some()).count();
+        let mut row = ray_row(counters.len(), seconds, f64::NAN, &totals(&counters), hits);
+        row["any_hit_mrays_per_s"] = Value::Null;
+        out.insert("primary_raygen".into(), row);
+    }
+    if !inputs.points.is_empty() && gpu.has_points() {
+        let points = &inputs.points;
+        let counted = gpu.closest_points(ctx, points).map_err(err)?;
+        let seconds = timed(&mut || Ok(gpu.closest_points(ctx, points).map_err(err)?.timing))?;
+        let work = totals(&counted.counters);
+        out.insert(
+            "points".into(),
+            json!({
+                "queries": points.len(),
+                "mqueries_per_s": points.len() as f64 / seconds / 1e6,
+                "nodes_per_query": work.mean(work.nodes_visited),
+                "prims_per_query": work.mean(work.prims_tested),
+                "cells_per_query": 0.0,
+            }),
+        );
+    }
+    Ok((out, clock))
+}
+
+/// Work totals of GPU counters (nodes or cells, primitives).
+fn totals(counters: &[[u32; 2]]) -> WorkTotals {
+    let per: Vec<QueryStats> =
+        counters.iter().map(|c| QueryStats { nodes_visited: c[0], prims_tested: c[1], ..Default::default() }).collect();
+    WorkTotals::of(&per)
 }
 
 fn print_table(results: &[Value]) -> Result<(), String> {
@@ -240,13 +290,13 @@ fn print_table(results: &[Value]) -> Result<(), String> {
         );
         let _ = writeln!(
             s,
-            "  {:<9} {:>9} {:>12} {:>12} {:>10} {:>10} {:>10} {:>9}",
+            "  {:<14} {:>9} {:>12} {:>12} {:>10} {:>10} {:>10} {:>9}",
             "workload", "rays", "Mrays/s", "any Mrays/s", "nodes/ray", "cells/ray", "prims/ray", "hits"
         );
         let Some(w) = r["workloads"].as_object() else {
             continue;
         };
-        let ordered = ["primary", "diffuse", "random", "points"].map(|n| (n, w.get(n)));
+        let ordered = ["primary", "primary_raygen", "diffuse", "random", "points"].map(|n| (n, w.get(n)));
         for (name, v) in ordered.into_iter().filter_map(|(n, v)| v.map(|v| (n, v))) {
             let f = |key: &str| v[key].as_f64().unwrap_or(0.0);
             let count = |key: &str| v[key].as_u64().unwrap_or(0);
@@ -255,23 +305,29 @@ fn print_table(results: &[Value]) -> Result<(), String> {
                 let (nodes, cells, prims) = (f("nodes_per_query"), f("cells_per_query"), f("prims_per_query"));
                 writeln!(
                     s,
-                    "  {name:<9} {n:>9} {rate:>12.2} {:>12} {nodes:>10.2} {cells:>10.2} {prims:>10.2} {:>9}",
+                    "  {name:<14} {n:>9} {rate:>12.2} {:>12} {nodes:>10.2} {cells:>10.2} {prims:>10.2} {:>9}",
                     "-", "-"
                 )
             } else {
-                let (n, rate, any) = (count("rays"), f("mrays_per_s"), f("any_hit_mrays_per_s"));
+                let (n, rate) = (count("rays"), f("mrays_per_s"));
+                let any = if v["any_hit_mrays_per_s"].is_null() {
+                    "-".into()
+                } else {
+                    format!("{:.2}", f("any_hit_mrays_per_s"))
+                };
                 let (nodes, cells, prims, hits) =
                     (f("nodes_per_ray"), f("cells_per_ray"), f("prims_per_ray"), count("hits"));
                 writeln!(
                     s,
-                    "  {name:<9} {n:>9} {rate:>12.2} {any:>12.2} {nodes:>10.2} {cells:>10.2} {prims:>10.2} {hits:>9}"
+                    "  {name:<14} {n:>9} {rate:>12.2} {any:>12} {nodes:>10.2} {cells:>10.2} {prims:>10.2} {hits:>9}"
                 )
             };
         }
         let _ = writeln!(
             s,
-            "  (Mq/s for points: closest-point queries per second; median of {} runs after a warm-up)",
-            r["runs"]
+            "  (Mq/s for points: closest-point queries per second; median of {} runs after a warm-up; {})",
+            r["runs"],
+            r["timing"].as_str().unwrap_or("?")
         );
     }
     emit(&s)

@@ -1,41 +1,54 @@
-//! The `--gpu` path of `trace` and `bench`: the BVH built on the CPU, traversed by the WGSL
-//! kernel through rayscope-gpu.
+//! The `--gpu` path of `trace`, `closest`, `bench` and `render`: the structure built on the
+//! CPU, traversed by its WGSL kernel through rayscope-gpu.
 
-use rayscope_core::accel::bvh::{BuildParams, Builder, BvhAccel};
-use rayscope_core::geometry::Triangle;
 use rayscope_core::mesh::Mesh;
-use rayscope_gpu::{Backend, GpuBvh, GpuContext};
+use rayscope_core::select::Structure;
+use rayscope_gpu::{Backend, GpuAccel, GpuContext, GpuError};
 
 use crate::args::{AccelArgs, GpuArgs, GpuBackend};
 
-/// A device with the mesh's BVH on it.
+/// A device with the mesh's structure on it.
 pub struct GpuScene {
     pub ctx: GpuContext,
-    pub bvh: GpuBvh,
+    pub accel: GpuAccel,
 }
 
-/// Open the device `args` asks for and upload the BVH named by `--accel`.
-pub fn open(mesh: &Mesh, accel: &AccelArgs, args: &GpuArgs, pool: &rayon::ThreadPool) -> Result<GpuScene, String> {
-    let builder = Builder::from_label(&accel.accel).ok_or_else(|| {
-        format!(
-            "--gpu traverses the BVH family only (--accel bvh-sah|bvh-sweep|bvh-median|bvh-midpoint), not '{}'",
-            accel.accel
-        )
-    })?;
-    if accel.watertight {
-        return Err("--gpu uses the Möller–Trumbore test; drop --watertight".into());
-    }
+/// Open the device `args` asks for.
+pub fn context(args: &GpuArgs) -> Result<GpuContext, GpuError> {
     let backend = match args.backend {
         GpuBackend::Vulkan => Backend::Vulkan,
         GpuBackend::Gl => Backend::Gl,
     };
-    let ctx = GpuContext::new(backend).map_err(|e| e.to_string())?;
+    let ctx = GpuContext::new(backend)?;
     if args.verbose {
         eprintln!("rayscope: GPU adapter: {}", ctx.describe());
     }
-    let params = BuildParams { builder, ..accel.options()?.bvh };
-    let (tris, ids) = mesh.triangles();
-    let cpu: BvhAccel<Triangle> = pool.install(|| BvhAccel::build(&tris, &ids, &params));
-    let bvh = GpuBvh::new(&ctx, &cpu).map_err(|e| e.to_string())?;
-    Ok(GpuScene { ctx, bvh })
+    Ok(ctx)
+}
+
+/// Build the structure named by `--accel` and upload it to `ctx`.
+pub fn upload(
+    ctx: GpuContext,
+    mesh: &Mesh,
+    accel: &AccelArgs,
+    name: &str,
+    pool: &rayon::ThreadPool,
+) -> Result<GpuScene, String> {
+    let options = accel.options()?;
+    let structure = pool.install(|| Structure::build(mesh, name, &options))?;
+    let gpu = GpuAccel::new(&ctx, &structure).map_err(|e| e.to_string())?;
+    Ok(GpuScene { ctx, accel: gpu })
+}
+
+/// [`context`] then [`upload`], for the `--accel` structure.
+pub fn open(mesh: &Mesh, accel: &AccelArgs, args: &GpuArgs, pool: &rayon::ThreadPool) -> Result<GpuScene, String> {
+    if accel.accel == "brute" || accel.accel == "all" {
+        return Err(format!(
+            "--gpu traverses one structure ({}), not '{}'",
+            rayscope_core::select::ACCEL_NAMES.join(", "),
+            accel.accel
+        ));
+    }
+    let ctx = context(args).map_err(|e| e.to_string())?;
+    upload(ctx, mesh, accel, &accel.accel, pool)
 }

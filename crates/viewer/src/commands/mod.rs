@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod gpu;
+pub mod render;
 pub mod stats;
 pub mod trace;
 

@@ -13,7 +13,7 @@ pub fn run_trace(args: &TraceArgs) -> Result<(), String> {
     let pool = args.accel.pool()?;
     if args.gpu.gpu {
         let scene = super::gpu::open(&mesh, &args.accel, &args.gpu, &pool)?;
-        let traced = scene.bvh.trace(&scene.ctx, &rays, args.any_hit).map_err(|e| e.to_string())?;
+        let traced = scene.accel.trace(&scene.ctx, &rays, args.any_hit).map_err(|e| e.to_string())?;
         return workload::write_hits(&args.out, &traced.hits);
     }
     let (accel, _) = build(&mesh, &args.accel.accel, &args.accel, &pool)?;
@@ -26,6 +26,11 @@ pub fn run_closest(args: &ClosestArgs) -> Result<(), String> {
     let mesh = mesh_source::load(&args.mesh)?;
     let points = workload::read_points(&args.points)?;
     let pool = args.accel.pool()?;
+    if args.gpu.gpu {
+        let scene = super::gpu::open(&mesh, &args.accel, &args.gpu, &pool)?;
+        let found = scene.accel.closest_points(&scene.ctx, &points).map_err(|e| e.to_string())?;
+        return workload::write_closest(&args.out, &found.hits);
+    }
     let (accel, _) = build(&mesh, &args.accel.accel, &args.accel, &pool)?;
     let hits = pool.install(|| accel.closest_points(&points));
     workload::write_closest(&args.out, &hits)

@@ -1,0 +1,47 @@
+//! Images on the GPU: the camera frame and its shadow rays traced on the device, shaded by the
+//! core crate's shading (the same step the CPU renderer uses), saved as PNG.
+
+use std::path::Path;
+
+use rayscope_core::geometry::Triangle;
+use rayscope_core::render::{Frame, HeatOptions, Mode, Picture, PixelCamera, shade};
+
+use crate::accel::GpuAccel;
+use crate::context::{GpuContext, GpuError};
+use crate::query::Timing;
+
+/// Trace `camera`'s frame on the device (with shadow rays for the shaded mode) and shade it.
+/// `triangles` is indexed by mesh primitive id; `scale` (the mesh's diagonal) sizes the shadow
+/// rays' offset. Returns the picture, the frame, and the time of the primary pass.
+pub fn render(
+    ctx: &GpuContext,
+    accel: &GpuAccel,
+    triangles: &[Triangle],
+    scale: f32,
+    camera: &PixelCamera,
+    mode: Mode,
+    heat: &HeatOptions,
+) -> Result<(Picture, Frame, Timing), GpuError> {
+    let (mut frame, timing) = accel.trace_camera(ctx, camera)?;
+    if mode.needs_shadows() {
+        let rays = frame.shadow_rays(triangles, scale);
+        let plain: Vec<_> = rays.iter().map(|r| r.1).collect();
+        let blocked = accel.trace(ctx, &plain, true)?;
+        frame.set_shadows(&rays, blocked.hits.iter().map(|h| h.is_some()));
+    }
+    Ok((shade(&frame, triangles, mode, heat), frame, timing))
+}
+
+/// Write a picture as an 8-bit RGBA PNG.
+pub fn save_png(picture: &Picture, path: &Path) -> Result<(), String> {
+    image::save_buffer(path, picture.bytes(), picture.width, picture.height, image::ExtendedColorType::Rgba8)
+        .map_err(|e| format!("{}: cannot write PNG: {e}", path.display()))
+}
+
+/// Read a PNG into a picture (for golden-image comparisons).
+pub fn load_png(path: &Path) -> Result<Picture, String> {
+    let img = image::open(path).map_err(|e| format!("{}: {e}", path.display()))?.to_rgba8();
+    let (width, height) = img.dimensions();
+    let pixels = img.pixels().map(|p| p.0).collect();
+    Ok(Picture { width, height, pixels })
+}

@@ -1,0 +1,76 @@
+//! Each CPU structure flattened into the five group-0 bindings every kernel shares:
+//! triangles (in the order the structure indexes them), their mesh ids, nodes (or grid cell
+//! offsets), leaf references, and a [`StructureInfo`] uniform.
+
+use rayscope_core::geometry::{Aabb, Triangle};
+use rayscope_core::select::Structure;
+
+use crate::buffers::{storage, uniform};
+use crate::context::{GpuContext, GpuError};
+use crate::layout::{BvhNode, GpuTriangle, KdNode, OctNode, StructureInfo};
+use crate::shaders::StructureKind;
+
+/// A structure's buffers on the device.
+pub struct GpuStructure {
+    /// Which traversal kernel reads it.
+    pub kind: StructureKind,
+    /// Bindings 0–4 of group 0, in order.
+    pub buffers: [wgpu::Buffer; 5],
+    /// Bytes uploaded.
+    pub bytes: u64,
+}
+
+fn info(bounds: Aabb, node_count: usize) -> StructureInfo {
+    let (lo, hi) = if bounds.is_empty() { ([0.0; 3], [0.0; 3]) } else { (bounds.min.into(), bounds.max.into()) };
+    StructureInfo { lo, hi, node_count: node_count as u32, ..Default::default() }
+}
+
+impl GpuStructure {
+    /// Flatten and upload `s`. Buffers over the device's per-buffer limit are refused with a
+    /// message naming the buffer, its size and the limit.
+    pub fn upload(ctx: &GpuContext, s: &Structure) -> Result<Self, GpuError> {
+        let tris = |prims: &[Triangle]| prims.iter().map(GpuTriangle::from).collect::<Vec<_>>();
+        let none: &[u32] = &[];
+        let (kind, triangles, ids, nodes, refs, info) = match s {
+            Structure::Bvh(b) => {
+                let nodes = &b.bvh().nodes;
+                let bounds = nodes.first().map_or(Aabb::EMPTY, |n| n.bounds());
+                let nodes = storage(ctx, "BVH nodes", nodes, BvhNode::default())?;
+                (StructureKind::Bvh, tris(b.primitives()), b.ids(), nodes, none, info(bounds, b.bvh().nodes.len()))
+            }
+            Structure::KdTree(k) => {
+                let nodes = storage(ctx, "k-d tree nodes", k.nodes(), KdNode::default())?;
+                (
+                    StructureKind::KdTree,
+                    tris(k.primitives()),
+                    k.ids(),
+                    nodes,
+                    k.refs(),
+                    info(k.bounds(), k.nodes().len()),
+                )
+            }
+            Structure::Grid(g) => {
+                let nodes = storage(ctx, "grid cell offsets", g.cell_start(), 0u32)?;
+                let mut i = info(g.bounds(), g.cell_count());
+                i.res = g.resolution().to_array();
+                i.cell_size = g.cell_size().to_array();
+                i.inv_cell_size = g.inv_cell_size().to_array();
+                (StructureKind::Grid, tris(g.primitives()), g.ids(), nodes, g.cell_refs(), i)
+            }
+            Structure::Octree(o) => {
+                let bounds = o.nodes().first().map_or(Aabb::EMPTY, |n| n.bounds());
+                let nodes = storage(ctx, "octree nodes", o.nodes(), OctNode::default())?;
+                (StructureKind::Octree, tris(o.primitives()), o.ids(), nodes, o.refs(), info(bounds, o.nodes().len()))
+            }
+        };
+        let buffers = [
+            storage(ctx, "triangles", &triangles, GpuTriangle::default())?,
+            storage(ctx, "primitive ids", ids, 0u32)?,
+            nodes,
+            storage(ctx, "leaf references", refs, 0u32)?,
+            uniform(ctx, "structure info", &info),
+        ];
+        let bytes = buffers.iter().map(|b| b.size()).sum();
+        Ok(Self { kind, buffers, bytes })
+    }
+}

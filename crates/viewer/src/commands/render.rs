@@ -1,0 +1,115 @@
+//! `rayscope render`: one image of a mesh through a structure, on the GPU (rays made on the
+//! device) or, with `--cpu` or when no adapter is usable, with the core crate's queries. Both
+//! paths fill the same frame and shade it with the same code.
+
+use std::time::Instant;
+
+use rayscope_core::render::{Frame, HeatOptions, HeatScale, Mode, PixelCamera, parse_camera, shade};
+use rayscope_core::workload::Camera;
+use serde_json::json;
+
+use super::emit;
+use crate::args::{GpuArgs, RenderArgs, RenderMode};
+use crate::mesh_source;
+
+/// Run `rayscope render`.
+pub fn run(args: &RenderArgs) -> Result<(), String> {
+    let mesh = mesh_source::load(&args.mesh)?;
+    let bounds = mesh.vertex_bounds();
+    let camera = match &args.camera {
+        Some(text) => parse_camera(text)?,
+        None => Camera::standard(&bounds),
+    };
+    let camera = PixelCamera::new(&camera, args.size.0, args.size.1);
+    let mode = match args.mode {
+        RenderMode::Shaded => Mode::Shaded,
+        RenderMode::Normals => Mode::Normals,
+        RenderMode::Depth => Mode::Depth,
+        RenderMode::HeatNodes => Mode::HeatNodes,
+        RenderMode::HeatPrims => Mode::HeatPrims,
+        RenderMode::HeatCost => Mode::HeatCost,
+    };
+    let heat = heat_options(args)?;
+    let all = mesh.all_triangles();
+    let scale = (bounds.max - bounds.min).length().max(f32::MIN_POSITIVE);
+    let pool = args.accel.pool()?;
+    let start = Instant::now();
+    let gpu = if args.cpu { None } else { Some(render_gpu(args, &mesh, &all, scale, &camera, mode, &heat, &pool)) };
+    let (picture, frame, device) = match gpu {
+        Some(Ok(done)) => done,
+        other => {
+            if let Some(Err(e)) = other {
+                eprintln!("rayscope: warning: {e}; rendering on the CPU instead (--cpu)");
+            }
+            let (accel, _) = super::build(&mesh, &args.accel.accel, &args.accel, &pool)?;
+            let (frame, picture) = pool.install(|| {
+                let mut frame = Frame::trace_cpu(accel.as_ref(), camera);
+                if mode.needs_shadows() {
+                    frame.shade_cpu(accel.as_ref(), &all, scale);
+                }
+                let picture = shade(&frame, &all, mode, &heat);
+                (frame, picture)
+            });
+            (picture, frame, "cpu".to_string())
+        }
+    };
+    let ms = start.elapsed().as_secs_f64() * 1e3;
+    rayscope_gpu::render::save_png(&picture, &args.out)?;
+    let hits = frame.samples.iter().filter(|s| s.hit.is_some()).count();
+    let n = frame.samples.len().max(1) as f64;
+    let mean =
+        |f: fn(&rayscope_core::render::Sample) -> u32| frame.samples.iter().map(|s| f(s) as f64).sum::<f64>() / n;
+    let (nodes, prims) = (mean(|s| s.nodes), mean(|s| s.prims));
+    if args.json {
+        let out = json!({
+            "mesh": mesh.name, "accel": args.accel.accel, "mode": format!("{:?}", args.mode),
+            "width": camera.width, "height": camera.height, "device": device, "out": args.out,
+            "ms": ms, "hits": hits, "nodes_per_pixel": nodes, "prims_per_pixel": prims,
+        });
+        emit(&(serde_json::to_string_pretty(&out).map_err(|e| e.to_string())? + "\n"))
+    } else {
+        emit(&format!(
+            "{}: {}x{} {:?} of {} with {} on {device} in {ms:.0} ms ({hits} pixels hit, {nodes:.1} nodes and {prims:.1} prims per pixel)\n",
+            args.out.display(),
+            camera.width,
+            camera.height,
+            args.mode,
+            mesh.name,
+            args.accel.accel
+        ))
+    }
+}
+
+fn heat_options(args: &RenderArgs) -> Result<HeatOptions, String> {
+    let scale = match args.heat_max {
+        Some(m) if m > 0.0 && m.is_finite() => HeatScale::Fixed(m),
+        Some(m) => return Err(format!("--heat-max must be a positive number, got {m}")),
+        None if args.percentile > 0.0 && args.percentile <= 100.0 => HeatScale::Percentile(args.percentile),
+        None => return Err(format!("--percentile must be in (0, 100], got {}", args.percentile)),
+    };
+    if !(args.cost_trav >= 0.0 && args.cost_isect >= 0.0) {
+        return Err("--cost-trav and --cost-isect must be >= 0".into());
+    }
+    Ok(HeatOptions { colormap: args.colormap.into(), scale, c_trav: args.cost_trav, c_isect: args.cost_isect })
+}
+
+type Rendered = (rayscope_core::render::Picture, Frame, String);
+
+#[allow(clippy::too_many_arguments)]
+fn render_gpu(
+    args: &RenderArgs,
+    mesh: &rayscope_core::mesh::Mesh,
+    all: &[rayscope_core::geometry::Triangle],
+    scale: f32,
+    camera: &PixelCamera,
+    mode: Mode,
+    heat: &HeatOptions,
+    pool: &rayon::ThreadPool,
+) -> Result<Rendered, String> {
+    let device = GpuArgs { gpu: true, backend: args.gpu.backend, verbose: args.gpu.verbose };
+    let ctx = super::gpu::context(&device).map_err(|e| e.to_string())?;
+    let scene = super::gpu::upload(ctx, mesh, &args.accel, &args.accel.accel, pool)?;
+    let (picture, frame, _) = rayscope_gpu::render::render(&scene.ctx, &scene.accel, all, scale, camera, mode, heat)
+        .map_err(|e| e.to_string())?;
+    Ok((picture, frame, scene.ctx.describe()))
+}
