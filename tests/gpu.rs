@@ -175,3 +175,25 @@ fn gpu_closest_points_equal_cpu() {
     let err = grid.closest_points(&ctx, &[glam::Vec3::ZERO]).unwrap_err();
     assert!(err.to_string().contains("BVH"), "{err}");
 }
+
+/// A structure larger than the device binds is refused with the mesh size, the limit and what
+/// to do (here with the limit lowered, as a small adapter would report it).
+#[test]
+fn buffers_over_the_device_limit_are_refused_plainly() {
+    let mut ctx = context();
+    ctx.limits.max_storage_buffer_binding_size = 64 * 1024;
+    let mesh = model("bunny.ply");
+    let cpu = Structure::build(&mesh, "bvh-sah", &BuildOptions::default()).unwrap();
+    let err = GpuAccel::new(&ctx, &cpu).err().expect("the bunny's BVH exceeds 64 KiB").to_string();
+    for part in ["3674 triangles", "bvh-sah", "65536", "CPU path"] {
+        assert!(err.contains(part), "{err}");
+    }
+    // Ray batches are split to the limit instead: 10,000 rays of 32 bytes need five parts.
+    ctx.limits.max_storage_buffer_binding_size = 1 << 20;
+    let small = scenes::cornell_box();
+    let cpu = Structure::build(&small, "bvh-sah", &BuildOptions::default()).unwrap();
+    let gpu = GpuAccel::new(&ctx, &cpu).unwrap();
+    ctx.limits.max_storage_buffer_binding_size = 64 * 1024;
+    let rays = workload::random_rays(&small.vertex_bounds(), 10_000, 5);
+    compare("split batches", cpu.accel(), &gpu, &ctx, &small.all_triangles(), &rays);
+}

@@ -44,8 +44,12 @@ impl GpuAccel {
     /// should rule out) come back as [`GpuError::Shader`], not panics.
     pub fn new(ctx: &GpuContext, s: &Structure) -> Result<Self, GpuError> {
         let triangles = s.accel().stats().primitives;
-        let structure = GpuStructure::upload(ctx, s)
-            .map_err(|e| GpuError::Limit(format!("a mesh of {triangles} triangles with {}: {e}", s.accel().name())))?;
+        let structure = GpuStructure::upload(ctx, s).map_err(|e| match e {
+            GpuError::Limit(why) => {
+                GpuError::Limit(format!("a mesh of {triangles} triangles in {}: {why}", s.accel().name()))
+            }
+            other => other,
+        })?;
         let device = &ctx.device;
         let group0_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("structure"),

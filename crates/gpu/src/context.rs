@@ -1,6 +1,7 @@
 //! Adapter and device selection.
 
 use std::fmt;
+use std::sync::{Arc, Mutex};
 
 /// Which graphics API to run compute on.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -57,6 +58,9 @@ pub struct GpuContext {
     pub limits: wgpu::Limits,
     /// True when the device times compute passes with timestamp queries.
     pub timestamps: bool,
+    /// The first error wgpu reported outside an error scope, or the device's loss: checked
+    /// after every batch, so that it surfaces as a [`GpuError`] instead of wgpu's default panic.
+    failure: Arc<Mutex<Option<String>>>,
 }
 
 impl GpuContext {
@@ -89,7 +93,25 @@ impl GpuContext {
         };
         let (device, queue) =
             pollster::block_on(adapter.request_device(&device_desc)).map_err(|e| GpuError::Device(e.to_string()))?;
-        Ok(Self { device, queue, adapter_info: adapter.get_info(), limits, timestamps })
+        let failure = Arc::new(Mutex::new(None::<String>));
+        let record = |slot: &Arc<Mutex<Option<String>>>, what: String| {
+            if let Ok(mut s) = slot.lock() {
+                s.get_or_insert(what);
+            }
+        };
+        let slot = failure.clone();
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| record(&slot, e.to_string())));
+        let slot = failure.clone();
+        device.set_device_lost_callback(move |reason, msg| record(&slot, format!("device lost ({reason:?}): {msg}")));
+        Ok(Self { device, queue, adapter_info: adapter.get_info(), limits, timestamps, failure })
+    }
+
+    /// The error recorded since the device was created, if any, as a [`GpuError::Device`].
+    pub fn check(&self) -> Result<(), GpuError> {
+        match self.failure.lock().ok().and_then(|s| s.clone()) {
+            Some(why) => Err(GpuError::Device(why)),
+            None => Ok(()),
+        }
     }
 
     /// "name (backend, driver)" for logs and JSON.

@@ -69,7 +69,7 @@ impl GpuAccel {
     pub fn trace(&self, ctx: &GpuContext, rays: &[Ray], any_hit: bool) -> Result<GpuTrace, GpuError> {
         let start = std::time::Instant::now();
         let per_dispatch = ctx.limits.max_compute_workgroups_per_dimension as usize * WORKGROUP;
-        let chunk = per_dispatch.min(ctx.max_elements(size_of::<GpuHit>())).max(1);
+        let chunk = per_dispatch.min(ctx.max_elements(size_of::<GpuRay>().max(size_of::<GpuHit>()))).max(1);
         let mut out = GpuTrace::default();
         let mut kernel = Vec::new();
         for part in rays.chunks(chunk) {
@@ -191,6 +191,7 @@ impl GpuAccel {
         ctx.queue.submit([encoder.finish()]);
         let values = results.read::<T>(ctx, n)?;
         let counts = counters.read::<[u32; 2]>(ctx, n)?;
+        ctx.check()?;
         let kernel = match &timer {
             Some(t) => Some(t.seconds(ctx)?),
             None => None,
