@@ -23,7 +23,7 @@ pub enum TriangleTest {
 }
 
 /// Options for [`build`] beyond the structure's name.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct BuildOptions {
     /// BVH settings (the builder field is overridden by the name).
     pub bvh: BuildParams,

@@ -29,6 +29,8 @@ pub enum Command {
     Bench(BenchArgs),
     /// Render an image (shaded, normals, depth or a traversal-cost heatmap) to PNG.
     Render(RenderArgs),
+    /// Open the interactive viewer (the default with no subcommand).
+    View(ViewArgs),
 }
 
 /// Structure choice and build parameters, shared by every subcommand.
@@ -361,4 +363,26 @@ pub struct RenderGpuArgs {
     /// Print the adapter chosen.
     #[arg(short, long)]
     pub verbose: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct ViewArgs {
+    /// Mesh file, `bunny` / `teapot`, or a built-in scene name (default: the bundled bunny).
+    pub mesh: Option<String>,
+    /// Draw the real UI for --frames frames, save a screenshot to this PNG, and exit.
+    #[arg(long)]
+    pub screenshot: Option<PathBuf>,
+    /// Frames to draw before the screenshot.
+    #[arg(long, default_value_t = 10)]
+    pub frames: u32,
+    /// Window size, `N` or `WxH`.
+    #[arg(long, default_value = "1280x800", value_parser = parse_size)]
+    pub size: (u32, u32),
+}
+
+impl ViewArgs {
+    /// The viewer on the bundled bunny, as `rayscope` with no arguments opens it.
+    pub fn default_bunny() -> Self {
+        Self { mesh: None, screenshot: None, frames: 10, size: (1280, 800) }
+    }
 }

@@ -3,6 +3,7 @@
 //! Each subcommand lives in `commands/`; this file parses arguments and turns errors into one
 //! line and a non-zero exit status.
 
+mod app;
 mod args;
 mod commands;
 mod mesh_source;
@@ -14,12 +15,14 @@ use args::{Cli, Command};
 fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
+        None if commands::view::has_display() => commands::view::run(&args::ViewArgs::default_bunny()),
         None => commands::stats::default_view(&mut Cli::command()),
         Some(Command::Stats(a)) => commands::stats::run(&a),
         Some(Command::Trace(a)) => commands::trace::run_trace(&a),
         Some(Command::Closest(a)) => commands::trace::run_closest(&a),
         Some(Command::Bench(a)) => commands::bench::run(&a),
         Some(Command::Render(a)) => commands::render::run(&a),
+        Some(Command::View(a)) => commands::view::run(&a),
     };
     if let Err(e) = result {
         eprintln!("rayscope: error: {e}");

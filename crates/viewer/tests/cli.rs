@@ -31,7 +31,10 @@ fn scratch() -> PathBuf {
 
 #[test]
 fn no_arguments_prints_help_and_the_bunny_stats() {
-    let out = ok(&[]);
+    // Without a display; with one, `rayscope` opens the viewer instead.
+    let out = Command::new(env!("CARGO_BIN_EXE_rayscope")).env_remove("DISPLAY").output().unwrap();
+    assert!(out.status.success());
+    let out = String::from_utf8(out.stdout).unwrap();
     assert!(out.contains("Usage:") && out.contains("bench"), "{out}");
     for name in ["bvh-sah", "bvh-sweep", "bvh-median", "bvh-midpoint"] {
         assert!(out.contains(name), "{out}");
@@ -333,4 +336,40 @@ fn render_rejects_bad_arguments_plainly() {
         assert!(!out.status.success(), "{args:?}");
         assert!(err.contains("rayscope: error:") && !err.contains("panicked"), "{args:?}: {err}");
     }
+}
+
+/// The real window, under an Xvfb X server this test starts: `rayscope view --screenshot`
+/// draws the UI, saves a screenshot and exits. Without Xvfb installed this fails (CI installs
+/// it), never skips.
+#[test]
+fn viewer_opens_under_xvfb_and_saves_a_screenshot() {
+    let display = format!(":{}", 90 + std::process::id() % 100);
+    let mut xvfb = Command::new("Xvfb")
+        .args([display.as_str(), "-screen", "0", "1280x800x24", "-nolisten", "tcp"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("this test needs Xvfb (apt-get install xvfb)");
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let shot = scratch().join("viewer.png");
+    let out = Command::new(env!("CARGO_BIN_EXE_rayscope"))
+        .args(["view", "teapot", "--screenshot", shot.to_str().unwrap(), "--frames", "3", "--size", "900x600"])
+        .env("DISPLAY", &display)
+        .output()
+        .unwrap();
+    let _ = xvfb.kill();
+    let _ = xvfb.wait();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let (w, h, pixels) = png(&shot);
+    assert_eq!((w, h), (900, 600));
+    // The teapot is drawn: many pixels of the shaded surface's warm grey, not only UI colours.
+    let warm = pixels.iter().filter(|p| p[0] > 90 && p[0] > p[2] + 10).count();
+    assert!(warm > 2000, "only {warm} shaded pixels in the screenshot");
+}
+
+#[test]
+fn view_without_a_display_says_so() {
+    let out = Command::new(env!("CARGO_BIN_EXE_rayscope")).args(["view"]).env_remove("DISPLAY").output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("no display") && !err.contains("panicked"), "{err}");
 }

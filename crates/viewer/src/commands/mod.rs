@@ -5,6 +5,7 @@ pub mod gpu;
 pub mod render;
 pub mod stats;
 pub mod trace;
+pub mod view;
 
 use std::time::Instant;
 

@@ -30,7 +30,7 @@ pub fn run(args: &StatsArgs) -> Result<(), String> {
 /// `rayscope` with no arguments: the help, then the BVH family on the bundled bunny.
 pub fn default_view(cmd: &mut clap::Command) -> Result<(), String> {
     emit(&format!(
-        "{}\nStatistics of the bundled Stanford bunny (`rayscope stats bunny --accel all`):\n\n",
+        "{}\nNo display to open the viewer on (DISPLAY is unset), so instead: the statistics of the bundled\nStanford bunny (`rayscope stats bunny --accel all`):\n\n",
         cmd.render_help()
     ))?;
     let args = StatsArgs {

@@ -1,0 +1,112 @@
+//! Wireframes over the ray-cast image: boxes (BVH nodes by depth) projected through the same
+//! camera the image was traced with.
+
+use egui::{Color32, Pos2, Rect, Stroke};
+use glam::Vec3;
+use rayscope_core::accel::bvh::BvhNode;
+use rayscope_core::geometry::Aabb;
+use rayscope_core::render::{Colormap, PixelCamera};
+
+/// Maps world points to positions in the image's screen rectangle.
+pub struct Projector {
+    camera: PixelCamera,
+    rect: Rect,
+}
+
+/// Points nearer to the eye than this (along the view) are clipped.
+const NEAR: f32 = 1e-4;
+
+impl Projector {
+    /// For the image traced with `camera`, shown in `rect`.
+    pub fn new(camera: PixelCamera, rect: Rect) -> Self {
+        Self { camera, rect }
+    }
+
+    /// Camera-space coordinates: (right, up, depth along the view).
+    fn view(&self, p: Vec3) -> Vec3 {
+        let v = p - self.camera.eye;
+        Vec3::new(v.dot(self.camera.right), v.dot(self.camera.up), v.dot(self.camera.forward))
+    }
+
+    /// Screen position of a camera-space point in front of the eye.
+    fn screen(&self, v: Vec3) -> Pos2 {
+        // Pixel x satisfies sx = (2x + 1)·sx_scale - sx_bias = v.x / v.z (same for y).
+        let c = &self.camera;
+        let x = ((v.x / v.z + c.sx_bias) / c.sx_scale - 1.0) / 2.0 + 0.5;
+        let y = ((c.sy_bias - v.y / v.z) / c.sy_scale - 1.0) / 2.0 + 0.5;
+        let (w, h) = (c.width.max(1) as f32, c.height.max(1) as f32);
+        Pos2::new(self.rect.left() + x / w * self.rect.width(), self.rect.top() + y / h * self.rect.height())
+    }
+
+    /// The visible part of segment `a`–`b` on screen, clipped at the near plane.
+    pub fn segment(&self, a: Vec3, b: Vec3) -> Option<[Pos2; 2]> {
+        let (mut va, mut vb) = (self.view(a), self.view(b));
+        if va.z < NEAR && vb.z < NEAR {
+            return None;
+        }
+        if va.z < NEAR {
+            va = va + (vb - va) * ((NEAR - va.z) / (vb.z - va.z));
+        } else if vb.z < NEAR {
+            vb = vb + (va - vb) * ((NEAR - vb.z) / (va.z - vb.z));
+        }
+        Some([self.screen(va), self.screen(vb)])
+    }
+}
+
+/// The twelve edges of a box.
+pub fn box_edges(b: &Aabb) -> [(Vec3, Vec3); 12] {
+    let c = |i: u32| {
+        Vec3::new(
+            if i & 1 == 0 { b.min.x } else { b.max.x },
+            if i & 2 == 0 { b.min.y } else { b.max.y },
+            if i & 4 == 0 { b.min.z } else { b.max.z },
+        )
+    };
+    let pairs = [(0, 1), (2, 3), (4, 5), (6, 7), (0, 2), (1, 3), (4, 6), (5, 7), (0, 4), (1, 5), (2, 6), (3, 7)];
+    pairs.map(|(i, j)| (c(i), c(j)))
+}
+
+/// Draw a box's wireframe.
+pub fn draw_box(painter: &egui::Painter, projector: &Projector, b: &Aabb, stroke: Stroke) {
+    for (a, e) in box_edges(b) {
+        if let Some(seg) = projector.segment(a, e) {
+            painter.line_segment(seg, stroke);
+        }
+    }
+}
+
+/// Depth of every node of a flat BVH2 (root 0; children of `i` are `i + 1` and `index`).
+pub fn bvh_depths(nodes: &[BvhNode]) -> Vec<u32> {
+    let mut depth = vec![0u32; nodes.len()];
+    for i in 0..nodes.len() {
+        if !nodes[i].is_leaf() {
+            let d = depth[i] + 1;
+            depth[i + 1] = d;
+            depth[nodes[i].index as usize] = d;
+        }
+    }
+    depth
+}
+
+/// Colour of BVH depth `d` of `max` (turbo, blue at the root).
+pub fn depth_color(d: u32, max: u32) -> Color32 {
+    let [r, g, b, _] = Colormap::Turbo.color(d as f32 / max.max(1) as f32);
+    Color32::from_rgb(r, g, b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rayscope_core::workload::Camera;
+
+    #[test]
+    fn projection_inverts_the_pixel_rays() {
+        let cam = Camera::standard(&Aabb::new(Vec3::ZERO, Vec3::ONE));
+        let pc = PixelCamera::new(&cam, 64, 48);
+        let p = Projector::new(pc, Rect::from_min_size(Pos2::ZERO, egui::vec2(64.0, 48.0)));
+        let ray = pc.ray(10, 20);
+        let [a, _] = p.segment(ray.at(3.0), ray.at(4.0)).unwrap();
+        // The centre of pixel (10, 20).
+        assert!((a.x - 10.5).abs() < 1e-3 && (a.y - 20.5).abs() < 1e-3, "{a:?}");
+    }
+}

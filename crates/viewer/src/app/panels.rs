@@ -1,0 +1,258 @@
+//! The side panels: scene, structure and build parameters, render mode and heat scale,
+//! overlays and camera on the left; statistics and the cursor readout on the right.
+
+use egui::{ComboBox, DragValue, Slider, Ui};
+use rayscope_core::render::{Colormap, HeatScale, Mode};
+use rayscope_core::select::ACCEL_NAMES;
+
+use super::ViewerApp;
+use super::scene::BUILTIN;
+
+const MODES: [(Mode, &str); 6] = [
+    (Mode::Shaded, "shaded"),
+    (Mode::Normals, "normals"),
+    (Mode::Depth, "depth"),
+    (Mode::HeatNodes, "heat: nodes"),
+    (Mode::HeatPrims, "heat: primitives"),
+    (Mode::HeatCost, "heat: weighted cost"),
+];
+
+/// The left panel.
+pub fn controls(app: &mut ViewerApp, ui: &mut Ui) {
+    egui::Panel::left("controls").default_size(270.0).show(ui, |ui| {
+        egui::ScrollArea::vertical().show(ui, |ui| {
+            scene_section(app, ui);
+            ui.separator();
+            structure_section(app, ui);
+            ui.separator();
+            mode_section(app, ui);
+            ui.separator();
+            overlay_section(app, ui);
+        });
+    });
+}
+
+fn scene_section(app: &mut ViewerApp, ui: &mut Ui) {
+    ui.heading("Scene");
+    let mut chosen = None;
+    ComboBox::from_label("scene").selected_text(app.scene_name.clone()).show_ui(ui, |ui| {
+        for name in BUILTIN {
+            if ui.selectable_label(app.scene_name == name, name).clicked() {
+                chosen = Some(name.to_string());
+            }
+        }
+    });
+    ui.horizontal(|ui| {
+        ui.add(
+            egui::TextEdit::singleline(&mut app.path_input)
+                .hint_text("path to .glb/.gltf/.ply/.obj")
+                .desired_width(180.0),
+        );
+        if ui.button("Open").clicked() && !app.path_input.trim().is_empty() {
+            chosen = Some(app.path_input.trim().to_string());
+        }
+    });
+    ui.small("or drop a file on the window");
+    if let Some(name) = chosen {
+        app.open(&name);
+    }
+    if let Some(e) = &app.load_error {
+        ui.colored_label(egui::Color32::LIGHT_RED, e);
+    }
+    let m = &app.scene.mesh;
+    ui.label(format!("{}: {} triangles ({} dropped)", m.name, m.faces.len(), m.faces.len() - m.kept.len()));
+    ui.horizontal(|ui| {
+        if ui.button("Frame model").clicked() {
+            app.camera.frame(&app.scene.bounds);
+        }
+        if ui.button("Standard view").clicked() {
+            app.camera = super::OrbitCamera::standard(&app.scene.bounds);
+        }
+    });
+    ui.small("drag: orbit · right/middle drag: pan · wheel: zoom · WASD/QE: fly");
+}
+
+fn structure_section(app: &mut ViewerApp, ui: &mut Ui) {
+    ui.heading("Structure");
+    let s = &mut app.settings;
+    ComboBox::from_label("structure").selected_text(s.accel.clone()).show_ui(ui, |ui| {
+        for name in ACCEL_NAMES {
+            ui.selectable_value(&mut s.accel, name.to_string(), *name);
+        }
+    });
+    let o = &mut s.options;
+    if s.accel.starts_with("bvh") {
+        if s.accel == "bvh-sah" {
+            ui.add(Slider::new(&mut o.bvh.bins, 2..=64).text("buckets B"));
+            ui.checkbox(&mut o.bvh.all_axes, "bin all three axes");
+        }
+        ui.add(Slider::new(&mut o.bvh.max_leaf_size, 1..=32).text("max leaf size"));
+        ui.horizontal(|ui| {
+            let l = ui.label("C_trav");
+            ui.add(DragValue::new(&mut o.bvh.c_trav).range(0.0..=10.0).speed(0.05)).labelled_by(l.id);
+            let l = ui.label("C_isect");
+            ui.add(DragValue::new(&mut o.bvh.c_isect).range(0.05..=10.0).speed(0.05)).labelled_by(l.id);
+        });
+        ui.checkbox(&mut o.wide, "four-wide layout (CPU traversal)");
+    } else if s.accel.starts_with("kd") {
+        ui.horizontal(|ui| {
+            let l = ui.label("K_T");
+            ui.add(DragValue::new(&mut o.kd.c_trav).range(0.0..=10.0).speed(0.05)).labelled_by(l.id);
+            let l = ui.label("K_I");
+            ui.add(DragValue::new(&mut o.kd.c_isect).range(0.05..=10.0).speed(0.05)).labelled_by(l.id);
+        });
+        let mut auto = o.kd.max_depth.is_none();
+        ui.checkbox(&mut auto, "depth 8 + 1.3·log2 N");
+        if auto {
+            o.kd.max_depth = None;
+        } else {
+            let mut d = o.kd.max_depth.unwrap_or(20);
+            ui.add(Slider::new(&mut d, 0..=48).text("max depth"));
+            o.kd.max_depth = Some(d);
+        }
+    } else if s.accel == "grid" {
+        let mut explicit = o.grid.resolution.is_some();
+        ui.checkbox(&mut explicit, "explicit resolution");
+        if explicit {
+            let mut r = o.grid.resolution.unwrap_or([16, 16, 16]);
+            ui.horizontal(|ui| {
+                for (v, axis) in r.iter_mut().zip(["x", "y", "z"]) {
+                    let l = ui.label(axis);
+                    ui.add(DragValue::new(v).range(1..=512)).labelled_by(l.id);
+                }
+            });
+            o.grid.resolution = Some(r);
+        } else {
+            o.grid.resolution = None;
+            ui.add(Slider::new(&mut o.grid.density, 0.1..=16.0).logarithmic(true).text("λ (cells per triangle)"));
+        }
+    } else if s.accel == "octree" {
+        ui.add(Slider::new(&mut o.octree.leaf_size, 1..=64).text("leaf size"));
+        let mut auto = o.octree.max_depth.is_none();
+        ui.checkbox(&mut auto, "depth 8 + 1.3·log2 N");
+        if auto {
+            o.octree.max_depth = None;
+        } else {
+            let mut d = o.octree.max_depth.unwrap_or(8);
+            ui.add(Slider::new(&mut d, 0..=16).text("max depth"));
+            o.octree.max_depth = Some(d);
+        }
+    }
+    if let Some(job) = &app.job {
+        ui.horizontal(|ui| {
+            ui.spinner();
+            ui.label(format!("building {} … {:.1} s", job.name, job.started.elapsed().as_secs_f32()));
+        });
+    }
+    if let Some(e) = &app.build_error {
+        ui.colored_label(egui::Color32::LIGHT_RED, e);
+    }
+}
+
+fn mode_section(app: &mut ViewerApp, ui: &mut Ui) {
+    ui.heading("Image");
+    let s = &mut app.settings;
+    let label = MODES.iter().find(|(m, _)| *m == s.mode).map_or("?", |(_, l)| l);
+    ComboBox::from_label("mode").selected_text(label).show_ui(ui, |ui| {
+        for (m, l) in MODES {
+            ui.selectable_value(&mut s.mode, m, l);
+        }
+    });
+    if s.mode.is_heatmap() {
+        ui.horizontal(|ui| {
+            ui.selectable_value(&mut s.heat.colormap, Colormap::Turbo, "turbo");
+            ui.selectable_value(&mut s.heat.colormap, Colormap::Viridis, "viridis");
+        });
+        let mut fixed = matches!(s.heat.scale, HeatScale::Fixed(_));
+        ui.checkbox(&mut fixed, "fixed scale");
+        s.heat.scale = match (fixed, s.heat.scale) {
+            (true, HeatScale::Fixed(mut m)) => {
+                ui.add(Slider::new(&mut m, 1.0..=500.0).logarithmic(true).text("top colour"));
+                HeatScale::Fixed(m)
+            }
+            (true, _) => HeatScale::Fixed(50.0),
+            (false, HeatScale::Percentile(mut p)) => {
+                ui.add(Slider::new(&mut p, 50.0..=100.0).text("percentile"));
+                HeatScale::Percentile(p)
+            }
+            (false, _) => HeatScale::Percentile(99.0),
+        };
+        if s.mode == Mode::HeatCost {
+            ui.horizontal(|ui| {
+                let l = ui.label("cost = ");
+                ui.add(DragValue::new(&mut s.heat.c_trav).range(0.0..=10.0).speed(0.05)).labelled_by(l.id);
+                let l = ui.label("· nodes +");
+                ui.add(DragValue::new(&mut s.heat.c_isect).range(0.0..=10.0).speed(0.05)).labelled_by(l.id);
+                ui.label("· prims");
+            });
+        }
+    }
+    ui.add(Slider::new(&mut s.moving_downscale, 1..=6).text("downscale while moving"));
+}
+
+fn overlay_section(app: &mut ViewerApp, ui: &mut Ui) {
+    ui.heading("Overlays");
+    let s = &mut app.settings;
+    let is_bvh = s.accel.starts_with("bvh");
+    ui.add_enabled(is_bvh, egui::Checkbox::new(&mut s.show_boxes, "BVH node boxes"));
+    if is_bvh && s.show_boxes {
+        let depth = app.built.as_ref().map_or(0, |b| b.stats.depth as u32);
+        ui.add(Slider::new(&mut s.box_depth, 0..=depth.max(1)).text("depth"));
+        ui.checkbox(&mut s.boxes_up_to, "all levels up to it");
+    }
+}
+
+/// The right panel: structure statistics, the last frame, the pixel under the cursor.
+pub fn stats(app: &mut ViewerApp, ui: &mut Ui) {
+    egui::Panel::right("stats").default_size(250.0).show(ui, |ui| {
+        ui.heading("Statistics");
+        if let Some(b) = &app.built {
+            let s = &b.stats;
+            egui::Grid::new("stats-grid").num_columns(2).striped(true).show(ui, |ui| {
+                let mut row = |k: &str, v: String| {
+                    ui.label(k);
+                    ui.label(v);
+                    ui.end_row();
+                };
+                row("built", format!("{} ({})", b.name, s.layout));
+                row("build", app.timing(format!("{:.2} ms", s.build_ms)));
+                row("build + upload", app.timing(format!("{:.1} ms", b.total_ms)));
+                row("nodes / cells", s.nodes.to_string());
+                row("leaves", format!("{} ({} empty)", s.leaves, s.empty_leaves));
+                row("depth", s.depth.to_string());
+                row("refs per prim", format!("{:.2}", s.primitive_references as f64 / s.primitives.max(1) as f64));
+                row("SAH cost", s.sah_cost.map_or("-".into(), |c| format!("{c:.2}")));
+                row("memory", format!("{:.1} KiB", s.memory_bytes as f64 / 1024.0));
+            });
+        }
+        ui.separator();
+        ui.heading("Frame");
+        if let Some(r) = &app.rendered {
+            let n = r.frame.samples.len().max(1) as f64;
+            let mean = |f: fn(&rayscope_core::render::Sample) -> u32| {
+                r.frame.samples.iter().map(|s| f(s) as f64).sum::<f64>() / n
+            };
+            let ms = app.timing(format!("{:.1} ms", r.ms));
+            ui.label(format!("{}x{} on the {} in {ms}", r.frame.camera.width, r.frame.camera.height, r.device));
+            ui.label(format!("{} Mrays/s (trace and shade)", app.timing(format!("{:.2}", r.mrays_per_s()))));
+            ui.label(format!("{:.2} nodes, {:.2} prims per pixel", mean(|s| s.nodes), mean(|s| s.prims)));
+        }
+        ui.small(&app.gpu_note);
+        ui.separator();
+        ui.heading("Under the cursor");
+        if let (Some([x, y]), Some(r)) = (app.hover, &app.rendered) {
+            let cam = &r.frame.camera;
+            let s = r.frame.samples[(y * cam.width + x) as usize];
+            ui.label(format!("pixel {x}, {y}"));
+            ui.label(format!("nodes {} · prims {}", s.nodes, s.prims));
+            let h = &app.settings.heat;
+            ui.label(format!("cost {:.1}", h.c_trav * s.nodes as f32 + h.c_isect * s.prims as f32));
+            match s.hit {
+                Some(hit) => ui.label(format!("triangle {} at t = {:.4}", hit.prim, hit.t)),
+                None => ui.label("no hit"),
+            };
+        } else {
+            ui.label("—");
+        }
+    });
+}

@@ -1,0 +1,65 @@
+//! The viewer driven headless with egui_kittest on the software adapter: open, switch
+//! structures and modes, overlays; snapshots compared with the checked-in images in
+//! `crates/viewer/tests/snapshots/` (`UPDATE_SNAPSHOTS=1` rewrites them).
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use rayscope_core::render::Mode;
+
+use super::ViewerApp;
+
+fn harness() -> Harness<'static, ViewerApp> {
+    let mut h = Harness::builder().with_size(egui::vec2(1100.0, 700.0)).wgpu().build_eframe(|_| {
+        let mut app = ViewerApp::new("bunny", None);
+        app.hide_timings = true;
+        app.finish_build();
+        app
+    });
+    h.run();
+    h
+}
+
+/// Let a build started by the last interaction finish, then draw until idle.
+fn settle(h: &mut Harness<'static, ViewerApp>) {
+    h.run_steps(2);
+    h.state_mut().finish_build();
+    h.run();
+}
+
+#[test]
+fn opens_on_the_bunny_with_the_gpu_ray_caster() {
+    let mut h = harness();
+    let app = h.state();
+    let r = app.rendered.as_ref().expect("a frame was traced");
+    assert_eq!(r.device, "gpu", "{}", app.gpu_note);
+    assert!(r.frame.samples.iter().filter(|s| s.hit.is_some()).count() > 1000, "the bunny is in view");
+    assert_eq!(app.built.as_ref().map(|b| b.name.as_str()), Some("bvh-sah"));
+    h.snapshot("viewer_bunny_shaded");
+}
+
+#[test]
+fn switching_structure_and_mode_rebuilds_and_rerenders() {
+    let mut h = harness();
+    h.get_by_label("structure").click();
+    h.run_steps(2);
+    h.get_by_label("grid").click();
+    settle(&mut h);
+    assert_eq!(h.state().built.as_ref().map(|b| b.name.as_str()), Some("grid"));
+    h.get_by_label("mode").click();
+    h.run_steps(2);
+    h.get_by_label("heat: nodes").click();
+    settle(&mut h);
+    assert_eq!(h.state().settings.mode, Mode::HeatNodes);
+    let r = h.state().rendered.as_ref().unwrap();
+    assert_eq!(r.picture.height, r.frame.camera.height + rayscope_core::render::LEGEND_HEIGHT, "legend band");
+    h.snapshot("viewer_grid_heat_nodes");
+}
+
+#[test]
+fn bvh_node_boxes_are_drawn_by_depth() {
+    let mut h = harness();
+    h.get_by_label("BVH node boxes").click();
+    settle(&mut h);
+    assert!(h.state().settings.show_boxes);
+    h.snapshot("viewer_bvh_boxes_depth_3");
+}
