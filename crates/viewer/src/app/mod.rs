@@ -5,9 +5,11 @@
 //! - `scene.rs`: meshes, built-in scenes, builds on a worker thread.
 //! - `render.rs`: one traced and shaded frame.
 //! - `overlay.rs`: wireframes (BVH node boxes) projected over the image.
+//! - `inspect.rs`: the BVH node inspector (picking, SAH terms, bucket plot).
 //! - `panels.rs`: the side panels (controls, statistics, cursor readout).
 
 mod camera;
+mod inspect;
 mod overlay;
 mod panels;
 mod render;
@@ -97,6 +99,8 @@ pub struct ViewerApp {
     screenshot: Option<ScreenshotRequest>,
     /// Show wall-clock figures as "…" (snapshot tests: they vary from run to run).
     hide_timings: bool,
+    /// The BVH node under inspection.
+    pub selected: Option<usize>,
 }
 
 impl ViewerApp {
@@ -138,6 +142,7 @@ impl ViewerApp {
             frame_count: 0,
             screenshot,
             hide_timings: false,
+            selected: None,
         };
         app.rebuild_if_needed();
         app
@@ -185,6 +190,7 @@ impl ViewerApp {
                     self.build_error = None;
                     self.built = Some(built);
                     self.rendered_for = None;
+                    self.selected = None;
                 }
                 Err(e) => self.build_error = Some(e),
             }
@@ -198,6 +204,7 @@ impl ViewerApp {
                 Ok(built) => {
                     self.built = Some(built);
                     self.rendered_for = None;
+                    self.selected = None;
                 }
                 Err(e) => self.build_error = Some(e),
             }
@@ -236,6 +243,9 @@ impl eframe::App for ViewerApp {
             ctx.request_repaint_after(std::time::Duration::from_millis(50));
         }
         self.handle_dropped_files(&ctx);
+        if let (Some(node), Some((bvh, topo))) = (self.selected, inspect::bvh_of(self.built.as_ref())) {
+            egui::Panel::bottom("inspector").show(ui, |ui| inspect::panel(ui, bvh, topo, node));
+        }
         panels::controls(self, ui);
         panels::stats(self, ui);
         egui::CentralPanel::default().show(ui, |ui| self.viewport(ui));
@@ -327,6 +337,19 @@ impl ViewerApp {
             });
             if self.settings.show_boxes {
                 self.draw_bvh_boxes(&painter, image_rect, r.frame.camera);
+            }
+            if let Some((bvh, topo)) = inspect::bvh_of(self.built.as_ref()) {
+                if response.clicked()
+                    && let Some([x, y]) = self.hover
+                {
+                    self.selected = inspect::pick(bvh, &r.frame.camera.ray(x, y), self.settings.box_depth);
+                }
+                if let Some(node) = self.selected {
+                    let node = inspect::step(bvh, topo, node, ui);
+                    self.selected = Some(node);
+                    let projector = overlay::Projector::new(r.frame.camera, image_rect);
+                    inspect::draw_selection(&painter, &projector, bvh, node);
+                }
             }
         }
         if self.job.is_some() {

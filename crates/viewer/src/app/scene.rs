@@ -7,6 +7,7 @@ use std::sync::mpsc::{Receiver, channel};
 use std::time::Instant;
 
 use rayscope_core::accel::AccelStats;
+use rayscope_core::accel::bvh::inspect::Topology;
 use rayscope_core::geometry::{Aabb, Triangle};
 use rayscope_core::mesh::{Mesh, scenes};
 use rayscope_core::select::{BuildOptions, Structure};
@@ -61,6 +62,8 @@ pub struct Built {
     pub gpu: Result<GpuAccel, String>,
     /// Wall time of build and upload, ms.
     pub total_ms: f64,
+    /// Parents, depths and subtree ranges (BVH structures).
+    pub topology: Option<Topology>,
 }
 
 /// A build running on a worker thread.
@@ -85,7 +88,12 @@ impl Job {
                     Some(ctx) => GpuAccel::new(ctx, &structure).map_err(|e| e.to_string()),
                     None => Err("no GPU adapter".to_string()),
                 };
-                Built { name: owned, structure, stats, gpu, total_ms: start.elapsed().as_secs_f64() * 1e3 }
+                let topology = match &structure {
+                    Structure::Bvh(b) => Some(Topology::of(&b.bvh().nodes)),
+                    _ => None,
+                };
+                let total_ms = start.elapsed().as_secs_f64() * 1e3;
+                Built { name: owned, structure, stats, gpu, total_ms, topology }
             });
             let _ = tx.send(result);
         });

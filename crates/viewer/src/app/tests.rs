@@ -63,3 +63,35 @@ fn bvh_node_boxes_are_drawn_by_depth() {
     assert!(h.state().settings.show_boxes);
     h.snapshot("viewer_bvh_boxes_depth_3");
 }
+
+#[test]
+fn clicking_the_image_selects_a_node_and_the_keys_walk_the_tree() {
+    let mut h = harness();
+    // The centre of the image: the bunny's body.
+    h.get_by_label("BVH node boxes").click();
+    settle(&mut h);
+    let centre = egui::pos2(315.0 + (1100.0 - 315.0 - 250.0) / 2.0, 350.0);
+    h.hover_at(centre);
+    h.run_steps(1);
+    h.drag_at(centre);
+    h.run_steps(1);
+    h.event(egui::Event::PointerButton {
+        pos: centre,
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: egui::Modifiers::NONE,
+    });
+    h.run();
+    let picked = h.state().selected.expect("a node is selected");
+    let topo = h.state().built.as_ref().unwrap().topology.clone().unwrap();
+    assert_eq!(topo.depth[picked], 3, "picked at the overlay's depth");
+    h.key_press(egui::Key::ArrowLeft);
+    h.run();
+    let child = h.state().selected.unwrap();
+    assert_eq!(topo.parent[child] as usize, picked);
+    h.key_press(egui::Key::ArrowUp);
+    h.run();
+    assert_eq!(h.state().selected, Some(picked));
+    h.get_by_label_contains("C_trav + S_A/S_N");
+    h.snapshot("viewer_node_inspector");
+}

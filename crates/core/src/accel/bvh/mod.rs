@@ -2,12 +2,14 @@
 //! nodes in depth-first order.
 //!
 //! Layout (`node.rs`), builders (`build/`), traversal (`traverse.rs`) and the maintenance tools
-//! (`refit.rs`, `stats.rs`, `validate.rs`) live apart. Builders see only primitive boxes and
+//! (`refit.rs`, `stats.rs`, `validate.rs`) live apart; `inspect.rs` looks inside a built tree
+//! (topology, SAH terms, the bucket plot). Builders see only primitive boxes and
 //! return a [`Bvh`] (topology plus primitive order); [`BvhAccel`] pairs it with the
 //! primitives, reordered once into leaf order.
 
 mod accel;
 pub mod build;
+pub mod inspect;
 mod node;
 mod refit;
 mod stats;

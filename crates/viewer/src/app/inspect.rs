@@ -1,0 +1,141 @@
+//! The BVH node inspector: pick a node by clicking the image (at the depth the overlay shows),
+//! step to its parent and children with the arrow keys (as Scotty3D's BVH mode does), and read
+//! its split: the boxes, counts and areas, the SAH terms with the numbers filled in, and the
+//! binned SAH bucket plot of its primitives (every candidate plane per axis, the cheapest
+//! marked).
+
+use egui::{Color32, Stroke, Ui};
+use egui_plot::{HLine, Legend, Line, Plot, Points};
+use rayscope_core::accel::bvh::BvhAccel;
+use rayscope_core::accel::bvh::inspect::{BucketSweep, SahTerms, Topology};
+use rayscope_core::geometry::{Aabb, Ray, Triangle};
+use rayscope_core::select::Structure;
+
+use super::overlay::{Projector, draw_box};
+use super::scene::Built;
+
+/// The BVH and its topology, when the built structure is one.
+pub fn bvh_of(built: Option<&Built>) -> Option<(&BvhAccel<Triangle>, &Topology)> {
+    match built? {
+        Built { structure: Structure::Bvh(b), topology: Some(t), .. } => Some((b, t)),
+        _ => None,
+    }
+}
+
+/// The node a ray picks at `depth`: from the root, into the child whose box the ray enters
+/// first, until that depth or a leaf. `None` when the ray misses the root.
+pub fn pick(bvh: &BvhAccel<Triangle>, ray: &Ray, depth: u32) -> Option<usize> {
+    let nodes = &bvh.bvh().nodes;
+    nodes.first()?.bounds().slab(ray, ray.t_max)?;
+    let mut i = 0;
+    for _ in 0..depth {
+        let Some(kids) = Topology::children(nodes, i) else { break };
+        let hit = kids.iter().filter_map(|&k| nodes[k].bounds().slab(ray, ray.t_max).map(|(t, _)| (k, t)));
+        match hit.min_by(|a, b| a.1.total_cmp(&b.1)) {
+            Some((k, _)) => i = k,
+            None => break,
+        }
+    }
+    Some(i)
+}
+
+/// Arrow keys: up to the parent, left / right to the children.
+pub fn step(bvh: &BvhAccel<Triangle>, topo: &Topology, node: usize, ui: &Ui) -> usize {
+    let nodes = &bvh.bvh().nodes;
+    let pressed = |k: egui::Key| ui.input(|i| i.key_pressed(k));
+    if pressed(egui::Key::ArrowUp) && topo.parent[node] != u32::MAX {
+        return topo.parent[node] as usize;
+    }
+    if let Some([a, b]) = Topology::children(nodes, node) {
+        if pressed(egui::Key::ArrowLeft) {
+            return a;
+        }
+        if pressed(egui::Key::ArrowRight) {
+            return b;
+        }
+    }
+    node
+}
+
+/// Colours of the selected node and its two children.
+pub const SELECTED: Color32 = Color32::WHITE;
+/// First child.
+pub const CHILD_A: Color32 = Color32::from_rgb(255, 150, 40);
+/// Second child.
+pub const CHILD_B: Color32 = Color32::from_rgb(60, 200, 255);
+
+/// Draw the selected node's box and its children's.
+pub fn draw_selection(painter: &egui::Painter, projector: &Projector, bvh: &BvhAccel<Triangle>, node: usize) {
+    let nodes = &bvh.bvh().nodes;
+    if let Some([a, b]) = Topology::children(nodes, node) {
+        draw_box(painter, projector, &nodes[a].bounds(), Stroke::new(1.5, CHILD_A));
+        draw_box(painter, projector, &nodes[b].bounds(), Stroke::new(1.5, CHILD_B));
+    }
+    draw_box(painter, projector, &nodes[node].bounds(), Stroke::new(2.5, SELECTED));
+}
+
+/// The inspector panel's contents for `node`.
+pub fn panel(ui: &mut Ui, bvh: &BvhAccel<Triangle>, topo: &Topology, node: usize) {
+    let nodes = &bvh.bvh().nodes;
+    let params = &bvh.bvh().params;
+    let n = &nodes[node];
+    ui.horizontal(|ui| {
+        ui.vertical(|ui| {
+            ui.set_width(420.0);
+            ui.strong(format!("node {node} · depth {} · {} primitives", topo.depth[node], topo.count[node]));
+            ui.label(format!("S_N = {:.4} (surface area of its box)", n.bounds().surface_area()));
+            ui.small("keys: Up = parent, Left = first child, Right = second child; click the image to pick");
+            match SahTerms::of_node(nodes, topo, node, params) {
+                Some(t) => {
+                    ui.colored_label(CHILD_A, format!("A: {} primitives, S_A = {:.4}", t.n_a, t.s_a));
+                    ui.colored_label(CHILD_B, format!("B: {} primitives, S_B = {:.4}", t.n_b, t.s_b));
+                    ui.label("C_trav + S_A/S_N·N_A·C_isect + S_B/S_N·N_B·C_isect");
+                    ui.monospace(format!(
+                        "= {:.2} + {:.3}·{}·{:.2} + {:.3}·{}·{:.2}",
+                        t.c_trav,
+                        t.s_a / t.s_n,
+                        t.n_a,
+                        t.c_isect,
+                        t.s_b / t.s_n,
+                        t.n_b,
+                        t.c_isect
+                    ));
+                    ui.monospace(format!("= {:.3}   (as a leaf: N·C_isect = {:.2})", t.cost(), t.leaf_cost()));
+                }
+                None => {
+                    ui.label(format!("a leaf: first primitive {}, count {}", n.index, n.count));
+                }
+            }
+        });
+        let (first, count) = (topo.first[node] as usize, topo.count[node] as usize);
+        let boxes: Vec<Aabb> =
+            bvh.primitives()[first..first + count].iter().map(|t| rayscope_core::Primitive::bounds(t)).collect();
+        let sweep = BucketSweep::of(&boxes, params);
+        let actual = SahTerms::of_node(nodes, topo, node, params).map(|t| t.cost());
+        bucket_plot(ui, &sweep, actual);
+    });
+}
+
+/// The bucket plot: cost of every candidate plane per axis against its position along the
+/// centre bounds (0 to 1), the cheapest marked, with the leaf cost and this node's own split.
+fn bucket_plot(ui: &mut Ui, sweep: &BucketSweep, actual: Option<f64>) {
+    let colors = [Color32::from_rgb(230, 80, 80), Color32::from_rgb(80, 200, 80), Color32::from_rgb(90, 140, 255)];
+    let legend = Legend::default().position(egui_plot::Corner::RightTop).background_alpha(0.6);
+    Plot::new("buckets").height(170.0).legend(legend).allow_scroll(false).show(ui, |plot| {
+        for (axis, name) in ["x", "y", "z"].into_iter().enumerate() {
+            let points: Vec<[f64; 2]> = (sweep.costs[axis].iter().enumerate())
+                .filter_map(|(k, c)| c.map(|c| [(k + 1) as f64 / sweep.bins as f64, c]))
+                .collect();
+            plot.line(Line::new(format!("{name} planes"), points.clone()).color(colors[axis]));
+            plot.points(Points::new(format!("{name} planes"), points).color(colors[axis]).radius(2.0));
+        }
+        if let Some((axis, k, c)) = sweep.best {
+            let at = [(k + 1) as f64 / sweep.bins as f64, c];
+            plot.points(Points::new("cheapest", vec![at]).color(colors[axis]).radius(7.0).filled(false));
+        }
+        plot.hline(HLine::new("leaf N·C_isect", sweep.leaf_cost).color(Color32::GRAY));
+        if let Some(a) = actual {
+            plot.hline(HLine::new("this split", a).color(Color32::YELLOW));
+        }
+    });
+}
