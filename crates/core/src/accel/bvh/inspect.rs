@@ -175,7 +175,6 @@ impl BucketSweep {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::Primitive;
     use crate::accel::bvh::BvhAccel;
     use crate::mesh::scenes;
 
