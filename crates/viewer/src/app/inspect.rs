@@ -108,8 +108,7 @@ pub fn panel(ui: &mut Ui, bvh: &BvhAccel<Triangle>, topo: &Topology, node: usize
             }
         });
         let (first, count) = (topo.first[node] as usize, topo.count[node] as usize);
-        let boxes: Vec<Aabb> =
-            bvh.primitives()[first..first + count].iter().map(|t| rayscope_core::Primitive::bounds(t)).collect();
+        let boxes: Vec<Aabb> = bvh.primitives()[first..first + count].iter().map(Triangle::bounds).collect();
         let sweep = BucketSweep::of(&boxes, params);
         let actual = SahTerms::of_node(nodes, topo, node, params).map(|t| t.cost());
         bucket_plot(ui, &sweep, actual);
