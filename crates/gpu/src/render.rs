@@ -22,14 +22,28 @@ pub fn render(
     mode: Mode,
     heat: &HeatOptions,
 ) -> Result<(Picture, Frame, Timing), GpuError> {
+    let (frame, timing) = trace_frame(ctx, accel, triangles, scale, camera, mode.needs_shadows())?;
+    Ok((shade(&frame, triangles, mode, heat), frame, timing))
+}
+
+/// The frame of [`render`] before shading: camera rays made and traced on the device, and the
+/// shadow rays when `shadows` (any hit).
+pub fn trace_frame(
+    ctx: &GpuContext,
+    accel: &GpuAccel,
+    triangles: &[Triangle],
+    scale: f32,
+    camera: &PixelCamera,
+    shadows: bool,
+) -> Result<(Frame, Timing), GpuError> {
     let (mut frame, timing) = accel.trace_camera(ctx, camera)?;
-    if mode.needs_shadows() {
+    if shadows {
         let rays = frame.shadow_rays(triangles, scale);
         let plain: Vec<_> = rays.iter().map(|r| r.1).collect();
         let blocked = accel.trace(ctx, &plain, true)?;
         frame.set_shadows(&rays, blocked.hits.iter().map(|h| h.is_some()));
     }
-    Ok((shade(&frame, triangles, mode, heat), frame, timing))
+    Ok((frame, timing))
 }
 
 /// Write a picture as an 8-bit RGBA PNG.

@@ -6,7 +6,9 @@ use rayscope_core::render::{Colormap, HeatScale, Mode};
 use rayscope_core::select::ACCEL_NAMES;
 
 use super::ViewerApp;
+use super::render::Rendered;
 use super::scene::BUILTIN;
+use super::side::Side;
 
 const MODES: [(Mode, &str); 6] = [
     (Mode::Shaded, "shaded"),
@@ -138,14 +140,26 @@ fn structure_section(app: &mut ViewerApp, ui: &mut Ui) {
             o.octree.max_depth = Some(d);
         }
     }
-    if let Some(job) = &app.job {
-        ui.horizontal(|ui| {
-            ui.spinner();
-            ui.label(format!("building {} … {:.1} s", job.name, job.started.elapsed().as_secs_f32()));
+    ui.separator();
+    ui.checkbox(&mut s.compare, "compare side by side with");
+    if s.compare {
+        ComboBox::from_label("compared").selected_text(s.compare_accel.clone()).show_ui(ui, |ui| {
+            for name in ACCEL_NAMES {
+                ui.selectable_value(&mut s.compare_accel, name.to_string(), *name);
+            }
         });
+        ui.small("same camera, same parameters; heatmaps share one scale");
     }
-    if let Some(e) = &app.build_error {
-        ui.colored_label(egui::Color32::LIGHT_RED, e);
+    for side in [&app.main, &app.other] {
+        if let Some(job) = &side.job {
+            ui.horizontal(|ui| {
+                ui.spinner();
+                ui.label(format!("building {} … {:.1} s", job.name, job.started.elapsed().as_secs_f32()));
+            });
+        }
+        if let Some(e) = &side.build_error {
+            ui.colored_label(egui::Color32::LIGHT_RED, e);
+        }
     }
 }
 
@@ -196,51 +210,54 @@ fn overlay_section(app: &mut ViewerApp, ui: &mut Ui) {
     let is_bvh = s.accel.starts_with("bvh");
     ui.add_enabled(is_bvh, egui::Checkbox::new(&mut s.show_boxes, "BVH node boxes"));
     if is_bvh && s.show_boxes {
-        let depth = app.built.as_ref().map_or(0, |b| b.stats.depth as u32);
+        let depth = app.main.built.as_ref().map_or(0, |b| b.stats.depth as u32);
         ui.add(Slider::new(&mut s.box_depth, 0..=depth.max(1)).text("depth"));
         ui.checkbox(&mut s.boxes_up_to, "all levels up to it");
     }
 }
 
-/// The right panel: structure statistics, the last frame, the pixel under the cursor.
+/// The right panel: structure statistics, the last frame, the pixel under the cursor. In
+/// compare mode the two structures' figures stand side by side.
 pub fn stats(app: &mut ViewerApp, ui: &mut Ui) {
     egui::Panel::right("stats").default_size(250.0).show(ui, |ui| {
         ui.heading("Statistics");
-        if let Some(b) = &app.built {
-            let s = &b.stats;
-            egui::Grid::new("stats-grid").num_columns(2).striped(true).show(ui, |ui| {
-                let mut row = |k: &str, v: String| {
-                    ui.label(k);
-                    ui.label(v);
-                    ui.end_row();
-                };
-                row("built", format!("{} ({})", b.name, s.layout));
-                row("build", app.timing(format!("{:.2} ms", s.build_ms)));
-                row("build + upload", app.timing(format!("{:.1} ms", b.total_ms)));
-                row("nodes / cells", s.nodes.to_string());
-                row("leaves", format!("{} ({} empty)", s.leaves, s.empty_leaves));
-                row("depth", s.depth.to_string());
-                row("refs per prim", format!("{:.2}", s.primitive_references as f64 / s.primitives.max(1) as f64));
-                row("SAH cost", s.sah_cost.map_or("-".into(), |c| format!("{c:.2}")));
-                row("memory", format!("{:.1} KiB", s.memory_bytes as f64 / 1024.0));
-            });
-        }
-        ui.separator();
-        ui.heading("Frame");
-        if let Some(r) = &app.rendered {
-            let n = r.frame.samples.len().max(1) as f64;
-            let mean = |f: fn(&rayscope_core::render::Sample) -> u32| {
-                r.frame.samples.iter().map(|s| f(s) as f64).sum::<f64>() / n
+        let sides: Vec<&Side> = if app.settings.compare { vec![&app.main, &app.other] } else { vec![&app.main] };
+        let t = |text: String| app.timing(text);
+        egui::Grid::new("stats-grid").num_columns(1 + sides.len()).striped(true).show(ui, |ui| {
+            let mut row = |k: &str, f: &dyn Fn(&Side) -> Option<String>| {
+                ui.label(k);
+                for side in &sides {
+                    ui.label(f(side).unwrap_or_else(|| "-".into()));
+                }
+                ui.end_row();
             };
+            row("built", &|s| s.built.as_ref().map(|b| format!("{} ({})", b.name, b.stats.layout)));
+            row("build", &|s| s.built.as_ref().map(|b| t(format!("{:.2} ms", b.stats.build_ms))));
+            row("build + upload", &|s| s.built.as_ref().map(|b| t(format!("{:.1} ms", b.total_ms))));
+            row("nodes / cells", &|s| s.built.as_ref().map(|b| b.stats.nodes.to_string()));
+            row("leaves", &|s| {
+                s.built.as_ref().map(|b| format!("{} ({} empty)", b.stats.leaves, b.stats.empty_leaves))
+            });
+            row("depth", &|s| s.built.as_ref().map(|b| b.stats.depth.to_string()));
+            row("refs per prim", &|s| {
+                s.built
+                    .as_ref()
+                    .map(|b| format!("{:.2}", b.stats.primitive_references as f64 / b.stats.primitives.max(1) as f64))
+            });
+            row("SAH cost", &|s| s.built.as_ref().and_then(|b| b.stats.sah_cost).map(|c| format!("{c:.2}")));
+            row("memory", &|s| s.built.as_ref().map(|b| format!("{:.1} KiB", b.stats.memory_bytes as f64 / 1024.0)));
+            row("nodes / pixel", &|s| s.rendered.as_ref().map(|r| format!("{:.2}", mean(r, |p| p.nodes))));
+            row("prims / pixel", &|s| s.rendered.as_ref().map(|r| format!("{:.2}", mean(r, |p| p.prims))));
+            row("Mrays/s", &|s| s.rendered.as_ref().map(|r| t(format!("{:.2} ({})", r.mrays_per_s(), r.device))));
+        });
+        if let Some(r) = &app.main.rendered {
             let ms = app.timing(format!("{:.1} ms", r.ms));
-            ui.label(format!("{}x{} on the {} in {ms}", r.frame.camera.width, r.frame.camera.height, r.device));
-            ui.label(format!("{} Mrays/s (trace and shade)", app.timing(format!("{:.2}", r.mrays_per_s()))));
-            ui.label(format!("{:.2} nodes, {:.2} prims per pixel", mean(|s| s.nodes), mean(|s| s.prims)));
+            ui.label(format!("{}x{} traced in {ms}", r.frame.camera.width, r.frame.camera.height));
         }
         ui.small(&app.gpu_note);
         ui.separator();
         ui.heading("Under the cursor");
-        if let (Some([x, y]), Some(r)) = (app.hover, &app.rendered) {
+        if let (Some([x, y]), Some(r)) = (app.hover, &app.main.rendered) {
             let cam = &r.frame.camera;
             let s = r.frame.samples[(y * cam.width + x) as usize];
             ui.label(format!("pixel {x}, {y}"));
@@ -255,4 +272,9 @@ pub fn stats(app: &mut ViewerApp, ui: &mut Ui) {
             ui.label("—");
         }
     });
+}
+
+/// Mean of a per-pixel count over a frame.
+fn mean(r: &Rendered, f: fn(&rayscope_core::render::Sample) -> u32) -> f64 {
+    r.frame.samples.iter().map(|s| f(s) as f64).sum::<f64>() / r.frame.samples.len().max(1) as f64
 }

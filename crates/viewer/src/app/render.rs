@@ -1,9 +1,9 @@
 //! One frame of the viewer's image: traced on the GPU when the structure is there, else on the
-//! CPU, and shaded by the core crate, exactly as `rayscope render` does.
+//! CPU; shaded by the core crate (by the caller, so that two frames can share a heat scale).
 
 use std::time::Instant;
 
-use rayscope_core::render::{Frame, HeatOptions, Mode, Picture, PixelCamera, shade};
+use rayscope_core::render::{Frame, Picture, PixelCamera};
 use rayscope_gpu::GpuContext;
 
 use super::scene::{Built, Scene};
@@ -16,7 +16,7 @@ pub struct Rendered {
     pub picture: Picture,
     /// "gpu" or "cpu".
     pub device: &'static str,
-    /// Time to trace and shade, ms.
+    /// Time to trace (primary and shadow rays), ms.
     pub ms: f64,
 }
 
@@ -27,27 +27,27 @@ impl Rendered {
     }
 }
 
-/// Trace and shade `camera` through `built`.
-pub fn render(
+/// Trace `camera` through `built` (with shadow rays when `shadows`): the frame, the device
+/// and the time in ms.
+pub fn trace(
     ctx: Option<&GpuContext>,
     scene: &Scene,
     built: &Built,
     camera: &PixelCamera,
-    mode: Mode,
-    heat: &HeatOptions,
-) -> Rendered {
+    shadows: bool,
+) -> (Frame, &'static str, f64) {
     let start = Instant::now();
+    let ms = || start.elapsed().as_secs_f64() * 1e3;
     if let (Some(ctx), Ok(gpu)) = (ctx, &built.gpu)
-        && let Ok((picture, frame, _)) =
-            rayscope_gpu::render::render(ctx, gpu, &scene.triangles, scene.scale, camera, mode, heat)
+        && let Ok((frame, _)) =
+            rayscope_gpu::render::trace_frame(ctx, gpu, &scene.triangles, scene.scale, camera, shadows)
     {
-        return Rendered { frame, picture, device: "gpu", ms: start.elapsed().as_secs_f64() * 1e3 };
+        return (frame, "gpu", ms());
     }
     let accel = built.structure.accel();
     let mut frame = Frame::trace_cpu(accel, *camera);
-    if mode.needs_shadows() {
+    if shadows {
         frame.shade_cpu(accel, &scene.triangles, scene.scale);
     }
-    let picture = shade(&frame, &scene.triangles, mode, heat);
-    Rendered { frame, picture, device: "cpu", ms: start.elapsed().as_secs_f64() * 1e3 }
+    (frame, "cpu", ms())
 }

@@ -30,10 +30,10 @@ fn settle(h: &mut Harness<'static, ViewerApp>) {
 fn opens_on_the_bunny_with_the_gpu_ray_caster() {
     let mut h = harness();
     let app = h.state();
-    let r = app.rendered.as_ref().expect("a frame was traced");
+    let r = app.main.rendered.as_ref().expect("a frame was traced");
     assert_eq!(r.device, "gpu", "{}", app.gpu_note);
     assert!(r.frame.samples.iter().filter(|s| s.hit.is_some()).count() > 1000, "the bunny is in view");
-    assert_eq!(app.built.as_ref().map(|b| b.name.as_str()), Some("bvh-sah"));
+    assert_eq!(app.main.built.as_ref().map(|b| b.name.as_str()), Some("bvh-sah"));
     h.snapshot("viewer_bunny_shaded");
 }
 
@@ -44,13 +44,13 @@ fn switching_structure_and_mode_rebuilds_and_rerenders() {
     h.run_steps(2);
     h.get_by_label("grid").click();
     settle(&mut h);
-    assert_eq!(h.state().built.as_ref().map(|b| b.name.as_str()), Some("grid"));
+    assert_eq!(h.state().main.built.as_ref().map(|b| b.name.as_str()), Some("grid"));
     h.get_by_label("mode").click();
     h.run_steps(2);
     h.get_by_label("heat: nodes").click();
     settle(&mut h);
     assert_eq!(h.state().settings.mode, Mode::HeatNodes);
-    let r = h.state().rendered.as_ref().unwrap();
+    let r = h.state().main.rendered.as_ref().unwrap();
     assert_eq!(r.picture.height, r.frame.camera.height + rayscope_core::render::LEGEND_HEIGHT, "legend band");
     h.snapshot("viewer_grid_heat_nodes");
 }
@@ -83,7 +83,7 @@ fn clicking_the_image_selects_a_node_and_the_keys_walk_the_tree() {
     });
     h.run();
     let picked = h.state().selected.expect("a node is selected");
-    let topo = h.state().built.as_ref().unwrap().topology.clone().unwrap();
+    let topo = h.state().main.built.as_ref().unwrap().topology.clone().unwrap();
     assert_eq!(topo.depth[picked], 3, "picked at the overlay's depth");
     h.key_press(egui::Key::ArrowLeft);
     h.run();
@@ -94,4 +94,32 @@ fn clicking_the_image_selects_a_node_and_the_keys_walk_the_tree() {
     assert_eq!(h.state().selected, Some(picked));
     h.get_by_label_contains("C_trav + S_A/S_N");
     h.snapshot("viewer_node_inspector");
+}
+
+#[test]
+fn compare_mode_shows_sah_and_median_on_one_heat_scale() {
+    let mut h = harness();
+    h.get_by_label("compare side by side with").click();
+    settle(&mut h);
+    h.get_by_label("mode").click();
+    h.run_steps(2);
+    h.get_by_label("heat: nodes").click();
+    settle(&mut h);
+    let app = h.state();
+    let (a, b) = (app.main.rendered.as_ref().unwrap(), app.other.rendered.as_ref().unwrap());
+    assert_eq!(app.other.built.as_ref().unwrap().name, "bvh-median");
+    assert_eq!(a.frame.camera, b.frame.camera, "same camera");
+    // One scale: the 99th percentile of both frames' node counts together.
+    let values: Vec<f32> = a.frame.samples.iter().chain(&b.frame.samples).map(|s| s.nodes as f32).collect();
+    let max = rayscope_core::render::shade::heat_max(&values, rayscope_core::render::HeatScale::Percentile(99.0));
+    let colormap = app.settings.heat.colormap;
+    for r in [a, b] {
+        for (i, s) in r.frame.samples.iter().enumerate().step_by(97) {
+            assert_eq!(r.picture.pixels[i], colormap.color(s.nodes as f32 / max));
+        }
+    }
+    // The median tree visits more nodes per pixel than the SAH tree.
+    let mean = |r: &super::render::Rendered| r.frame.samples.iter().map(|s| s.nodes as f64).sum::<f64>();
+    assert!(mean(b) > mean(a));
+    h.snapshot("viewer_compare_sah_median");
 }
