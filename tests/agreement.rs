@@ -77,3 +77,34 @@ proptest! {
         prop_assert_eq!(check_rays(&brute_wt, &bvh_wt, &all, &rays, Test::Watertight), Ok(()));
     }
 }
+
+/// The recording counter sees the same query as the plain one: same answer, same counts, and
+/// one step per node visited, primitive tested and cell walked.
+#[test]
+fn recorded_queries_match_counted_ones_for_every_structure() {
+    use rayscope_core::accel::{QueryStats, Recorder, Step};
+    use rayscope_core::select::{ACCEL_NAMES, BuildOptions, build};
+    let mesh = scenes::soup(400, 0.3, 11);
+    let rays = workload::random_rays(&mesh.vertex_bounds(), 300, 12);
+    for name in ACCEL_NAMES {
+        let accel = build(&mesh, name, &BuildOptions::default()).unwrap();
+        let (mut culls, mut visits) = (0, 0);
+        for ray in &rays {
+            let mut stats = QueryStats::default();
+            let hit = accel.closest_hit_counted(ray, &mut stats);
+            let mut rec = Recorder::default();
+            assert_eq!(accel.closest_hit_recorded(ray, &mut rec), hit, "{name}");
+            assert_eq!(rec.stats, stats, "{name}");
+            let count = |f: fn(&Step) -> bool| rec.steps.iter().filter(|s| f(s)).count() as u32;
+            assert_eq!(count(|s| matches!(s, Step::Visit(_))), stats.nodes_visited, "{name}");
+            assert_eq!(count(|s| matches!(s, Step::Prim(_))), stats.prims_tested, "{name}");
+            assert_eq!(count(|s| matches!(s, Step::Cell(_))), stats.cells_walked, "{name}");
+            culls += count(|s| matches!(s, Step::Cull(_)));
+            visits += stats.nodes_visited + stats.cells_walked;
+        }
+        assert!(visits > 0, "{name}");
+        if name.starts_with("bvh") || *name == "octree" {
+            assert!(culls > 0, "{name} records culled nodes");
+        }
+    }
+}

@@ -58,7 +58,7 @@ impl<'a, P: Primitive> RayCandidates<'a, P> {
                 c.duplicate();
                 continue;
             }
-            c.prim();
+            c.prim_at(p);
             if let Some((t, uv)) = self.prims[p as usize].intersect(&self.data, ray, self.best_t) {
                 self.best_t = t;
                 self.best = Some((p, uv));

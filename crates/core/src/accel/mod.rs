@@ -13,5 +13,5 @@ pub mod octree;
 mod query;
 mod stats;
 
-pub use query::{Accel, Counter, Hit, NoCount, PointHit, QueryStats, Traversal, WorkTotals};
+pub use query::{Accel, Counter, Hit, NoCount, PointHit, QueryStats, Recorder, Step, Traversal, WorkTotals};
 pub use stats::AccelStats;

@@ -106,6 +106,86 @@ pub trait Counter {
     fn cell(&mut self);
     /// A repeated primitive test was skipped.
     fn duplicate(&mut self);
+
+    /// Node `index` was visited: [`Self::node`], with the node for a [`Recorder`].
+    #[inline(always)]
+    fn visit(&mut self, index: u32) {
+        let _ = index;
+        self.node();
+    }
+    /// Node `index` was culled: its box was missed, or it was entered beyond the best hit.
+    #[inline(always)]
+    fn cull(&mut self, index: u32) {
+        let _ = index;
+    }
+    /// The structure's primitive `slot` was tested: [`Self::prim`], with the primitive.
+    #[inline(always)]
+    fn prim_at(&mut self, slot: u32) {
+        let _ = slot;
+        self.prim();
+    }
+    /// Grid cell `cell` was walked: [`Self::cell`], with the cell.
+    #[inline(always)]
+    fn cell_at(&mut self, cell: [u32; 3]) {
+        let _ = cell;
+        self.cell();
+    }
+}
+
+/// One step of a recorded query, in order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Step {
+    /// A node (BVH, k-d tree, octree) was visited.
+    Visit(u32),
+    /// A node was culled (box missed, or entered beyond the best hit).
+    Cull(u32),
+    /// A primitive was tested: its slot in the structure's own primitive array.
+    Prim(u32),
+    /// A grid cell was walked.
+    Cell([u32; 3]),
+}
+
+/// A counter that also records every step, for showing what one query did (the viewer's ray
+/// inspector). Its counts equal those of [`QueryStats`] for the same query.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Recorder {
+    /// The counts.
+    pub stats: QueryStats,
+    /// The steps, in order.
+    pub steps: Vec<Step>,
+}
+
+impl Counter for Recorder {
+    fn node(&mut self) {
+        self.stats.node();
+    }
+    fn boxes(&mut self, n: u32) {
+        self.stats.boxes(n);
+    }
+    fn prim(&mut self) {
+        self.stats.prim();
+    }
+    fn cell(&mut self) {
+        self.stats.cell();
+    }
+    fn duplicate(&mut self) {
+        self.stats.duplicate();
+    }
+    fn visit(&mut self, index: u32) {
+        self.stats.node();
+        self.steps.push(Step::Visit(index));
+    }
+    fn cull(&mut self, index: u32) {
+        self.steps.push(Step::Cull(index));
+    }
+    fn prim_at(&mut self, slot: u32) {
+        self.stats.prim();
+        self.steps.push(Step::Prim(slot));
+    }
+    fn cell_at(&mut self, cell: [u32; 3]) {
+        self.stats.cell();
+        self.steps.push(Step::Cell(cell));
+    }
 }
 
 /// The counter that counts nothing.
@@ -178,6 +258,8 @@ pub trait Accel: Send + Sync {
     fn any_hit(&self, ray: &Ray) -> Option<Hit>;
     /// [`Self::any_hit`], adding its work to `stats`.
     fn any_hit_counted(&self, ray: &Ray, stats: &mut QueryStats) -> Option<Hit>;
+    /// [`Self::closest_hit`], recording every step into `rec`.
+    fn closest_hit_recorded(&self, ray: &Ray, rec: &mut Recorder) -> Option<Hit>;
     /// Closest point of the mesh to `p`.
     fn closest_point(&self, p: Vec3) -> Option<PointHit>;
     /// [`Self::closest_point`], adding its work to `stats`.
@@ -240,6 +322,9 @@ impl<T: Traversal> Accel for T {
     }
     fn closest_hit_counted(&self, ray: &Ray, stats: &mut QueryStats) -> Option<Hit> {
         self.ray_query::<_, false>(ray, stats)
+    }
+    fn closest_hit_recorded(&self, ray: &Ray, rec: &mut Recorder) -> Option<Hit> {
+        self.ray_query::<_, false>(ray, rec)
     }
     fn any_hit(&self, ray: &Ray) -> Option<Hit> {
         self.ray_query::<_, true>(ray, &mut NoCount)

@@ -64,7 +64,7 @@ impl<P: Primitive> BvhAccel<P> {
     ) -> bool {
         let first = first as usize;
         for (i, prim) in self.prims[first..first + count as usize].iter().enumerate() {
-            c.prim();
+            c.prim_at((first + i) as u32);
             if let Some((t, uv)) = prim.intersect(data, ray, *best_t) {
                 *best_t = t;
                 *best = Some((first + i, uv));
@@ -99,7 +99,7 @@ impl<P: Primitive> BvhAccel<P> {
         let mut current = 0usize;
         'walk: loop {
             let node = &nodes[current];
-            c.node();
+            c.visit(current as u32);
             if node.is_leaf() {
                 if self.test_leaf::<C, ANY>(node.index, node.count, &data, ray, &mut best_t, &mut best, c) {
                     break 'walk;
@@ -118,14 +118,19 @@ impl<P: Primitive> BvhAccel<P> {
                         continue;
                     }
                     (true, false) => {
+                        c.cull(right as u32);
                         current = left;
                         continue;
                     }
                     (false, true) => {
+                        c.cull(left as u32);
                         current = right;
                         continue;
                     }
-                    (false, false) => {}
+                    (false, false) => {
+                        c.cull(left as u32);
+                        c.cull(right as u32);
+                    }
                 }
             }
             // Pop the next node whose box starts before the best hit.
@@ -139,6 +144,7 @@ impl<P: Primitive> BvhAccel<P> {
                     current = node as usize;
                     continue 'walk;
                 }
+                c.cull(node);
             }
         }
         best.map(|(i, uv)| Hit { t: best_t, prim: self.ids[i], uv })

@@ -15,7 +15,7 @@ impl<P: Primitive> Grid<P> {
     fn trace<C: Counter, const ANY: bool>(&self, ray: &Ray, c: &mut C) -> Option<Hit> {
         let mut found = RayCandidates::new(&self.prims, ray);
         for visit in self.walk(ray, ray.t_max) {
-            c.cell();
+            c.cell_at(visit.cell.to_array());
             found.test(self.cell_primitives(visit.cell), ray, ANY, c);
             if found.found() && (ANY || found.best_t <= visit.t_exit) {
                 break;

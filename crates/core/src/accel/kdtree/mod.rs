@@ -139,6 +139,29 @@ impl<P> KdTree<P> {
         &self.ids
     }
 
+    /// The region of space of every node (the root's is the tree's box; an inner node's split
+    /// plane cuts its region into its children's), for drawing leaves and split planes.
+    pub fn node_bounds(&self) -> Vec<Aabb> {
+        let mut out = vec![Aabb::EMPTY; self.nodes.len()];
+        if self.nodes.is_empty() {
+            return out;
+        }
+        out[0] = self.bounds;
+        // Children come after their parent in depth-first order.
+        for i in 0..self.nodes.len() {
+            let node = self.nodes[i];
+            if !node.is_leaf() {
+                let (axis, split, b) = (node.axis(), node.split(), out[i]);
+                let (mut below, mut above) = (b, b);
+                below.max[axis] = split;
+                above.min[axis] = split;
+                out[i + 1] = below;
+                out[node.above()] = above;
+            }
+        }
+        out
+    }
+
     /// Primitive indices (into the build input) of a leaf.
     pub fn leaf_primitives(&self, node: &KdNode) -> &[u32] {
         if node.is_leaf() { &self.refs[node.data as usize..node.data as usize + node.count()] } else { &[] }

@@ -31,7 +31,7 @@ impl<P: Primitive> KdTree<P> {
         let mut node: &KdNode = &self.nodes[0];
         let mut index = 0usize;
         loop {
-            c.node();
+            c.visit(index as u32);
             if !node.is_leaf() {
                 let axis = node.axis();
                 let (o, d) = (ray.origin[axis], ray.direction[axis]);
@@ -79,6 +79,7 @@ impl<P: Primitive> KdTree<P> {
                     (index, t_near, t_far) = (next as usize, near, far);
                     break;
                 }
+                c.cull(next);
             }
             node = &self.nodes[index];
         }

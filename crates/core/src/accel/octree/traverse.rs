@@ -51,10 +51,11 @@ impl<P: Primitive> Octree<P> {
             sp -= 1;
             let (index, t_enter) = stack[sp];
             if t_enter > found.best_t {
+                c.cull(index);
                 continue;
             }
             let node = &self.nodes[index as usize];
-            c.node();
+            c.visit(index);
             if node.is_leaf() {
                 found.test(self.leaf_primitives(node), ray, ANY, c);
                 if ANY && found.found() {
