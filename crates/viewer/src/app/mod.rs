@@ -6,6 +6,7 @@
 //! - `render.rs`: one traced and shaded frame.
 //! - `overlay.rs`: wireframes (BVH node boxes) projected over the image.
 //! - `inspect.rs`: the BVH node inspector (picking, SAH terms, bucket plot).
+//! - `ray_inspect.rs`: the ray inspector (a clicked ray's recorded steps, drawn and listed).
 //! - `panels.rs`: the side panels (controls, statistics, cursor readout).
 //! - `side.rs`: one structure on screen (build, frame, texture); the compare view has two.
 //! - `viewport.rs`: the image(s), camera interaction, overlays, shared heat scale.
@@ -14,6 +15,7 @@ mod camera;
 mod inspect;
 mod overlay;
 mod panels;
+mod ray_inspect;
 mod render;
 mod scene;
 mod side;
@@ -53,6 +55,8 @@ pub struct Settings {
     pub compare: bool,
     /// The second structure (with the same build parameters).
     pub compare_accel: String,
+    /// A click on the image inspects its ray (else it picks a BVH node).
+    pub click_inspects_ray: bool,
 }
 
 impl Default for Settings {
@@ -68,6 +72,7 @@ impl Default for Settings {
             moving_downscale: 3,
             compare: false,
             compare_accel: "bvh-median".into(),
+            click_inspects_ray: true,
         }
     }
 }
@@ -109,6 +114,8 @@ pub struct ViewerApp {
     hide_timings: bool,
     /// The BVH node under inspection.
     pub selected: Option<usize>,
+    /// The ray under inspection.
+    inspection: Option<ray_inspect::RayInspection>,
 }
 
 impl ViewerApp {
@@ -147,6 +154,7 @@ impl ViewerApp {
             screenshot,
             hide_timings: false,
             selected: None,
+            inspection: None,
         };
         app.rebuild_if_needed();
         app
@@ -194,6 +202,7 @@ impl ViewerApp {
     fn poll_build(&mut self) {
         if self.main.poll() {
             self.selected = None;
+            self.inspection = None;
             self.rendered_for = None;
         }
         if self.other.poll() {
@@ -205,6 +214,7 @@ impl ViewerApp {
     pub fn finish_build(&mut self) {
         if self.main.finish() {
             self.selected = None;
+            self.inspection = None;
             self.rendered_for = None;
         }
         if self.other.finish() {
@@ -221,6 +231,9 @@ impl eframe::App for ViewerApp {
             ctx.request_repaint_after(std::time::Duration::from_millis(50));
         }
         self.handle_dropped_files(&ctx);
+        if let (Some(insp), Some(built)) = (&self.inspection, &self.main.built) {
+            egui::Panel::bottom("ray").show(ui, |ui| ray_inspect::panel(ui, &built.structure, insp));
+        }
         if let (Some(node), Some((bvh, topo))) = (self.selected, inspect::bvh_of(self.main.built.as_ref())) {
             egui::Panel::bottom("inspector").show(ui, |ui| inspect::panel(ui, bvh, topo, node));
         }

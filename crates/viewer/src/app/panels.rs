@@ -207,6 +207,9 @@ fn mode_section(app: &mut ViewerApp, ui: &mut Ui) {
 fn overlay_section(app: &mut ViewerApp, ui: &mut Ui) {
     ui.heading("Overlays");
     let s = &mut app.settings;
+    ui.label("a click on the image:");
+    ui.radio_value(&mut s.click_inspects_ray, true, "inspects its ray");
+    ui.radio_value(&mut s.click_inspects_ray, false, "picks a BVH node");
     let is_bvh = s.accel.starts_with("bvh");
     ui.add_enabled(is_bvh, egui::Checkbox::new(&mut s.show_boxes, "BVH node boxes"));
     if is_bvh && s.show_boxes {

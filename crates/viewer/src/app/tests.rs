@@ -19,6 +19,25 @@ fn harness() -> Harness<'static, ViewerApp> {
     h
 }
 
+/// The middle of the image area (between the side panels): the bunny's body.
+const CENTRE: egui::Pos2 = egui::pos2(315.0 + (1100.0 - 315.0 - 250.0) / 2.0, 350.0);
+
+/// A click of the primary button at `pos`, the pointer staying there.
+fn click(h: &mut Harness<'static, ViewerApp>, pos: egui::Pos2) {
+    h.hover_at(pos);
+    h.run_steps(1);
+    h.drag_at(pos);
+    h.run_steps(1);
+    let up = egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: egui::Modifiers::NONE,
+    };
+    h.event(up);
+    h.run();
+}
+
 /// Let a build started by the last interaction finish, then draw until idle.
 fn settle(h: &mut Harness<'static, ViewerApp>) {
     h.run_steps(2);
@@ -69,19 +88,10 @@ fn clicking_the_image_selects_a_node_and_the_keys_walk_the_tree() {
     let mut h = harness();
     // The centre of the image: the bunny's body.
     h.get_by_label("BVH node boxes").click();
+    h.run_steps(1);
+    h.get_by_label("picks a BVH node").click();
     settle(&mut h);
-    let centre = egui::pos2(315.0 + (1100.0 - 315.0 - 250.0) / 2.0, 350.0);
-    h.hover_at(centre);
-    h.run_steps(1);
-    h.drag_at(centre);
-    h.run_steps(1);
-    h.event(egui::Event::PointerButton {
-        pos: centre,
-        button: egui::PointerButton::Primary,
-        pressed: false,
-        modifiers: egui::Modifiers::NONE,
-    });
-    h.run();
+    click(&mut h, CENTRE);
     let picked = h.state().selected.expect("a node is selected");
     let topo = h.state().main.built.as_ref().unwrap().topology.clone().unwrap();
     assert_eq!(topo.depth[picked], 3, "picked at the overlay's depth");
@@ -122,4 +132,40 @@ fn compare_mode_shows_sah_and_median_on_one_heat_scale() {
     let mean = |r: &super::render::Rendered| r.frame.samples.iter().map(|s| s.nodes as f64).sum::<f64>();
     assert!(mean(b) > mean(a));
     h.snapshot("viewer_compare_sah_median");
+}
+
+#[test]
+fn clicking_a_pixel_inspects_its_ray_for_each_structure() {
+    let mut h = harness();
+    for (name, snapshot) in [("grid", "viewer_ray_grid_walk"), ("kd-sah", "viewer_ray_kd_splits"), ("bvh-sah", "")] {
+        if name != "bvh-sah" {
+            h.get_by_label("structure").click();
+            h.run_steps(2);
+            h.get_by_label(name).click();
+            settle(&mut h);
+        }
+        click(&mut h, CENTRE);
+        let app = h.state();
+        let insp = app.inspection.as_ref().expect("the click traced a ray");
+        let sample = insp.frame_sample;
+        assert!(sample.hit.is_some(), "{name}: the centre pixel shows the bunny");
+        // The recorded CPU query answers what the GPU frame showed at that pixel, with its counts.
+        assert_eq!(insp.hit.map(|h| h.prim), sample.hit.map(|h| h.prim), "{name}");
+        assert_eq!(insp.rec.stats.nodes_visited + insp.rec.stats.cells_walked, sample.nodes, "{name}");
+        assert_eq!(insp.rec.stats.prims_tested, sample.prims, "{name}");
+        assert!(!insp.rec.steps.is_empty());
+        if !snapshot.is_empty() {
+            // Seen from the side, the walk along the ray is visible (it is drawn in world space).
+            let camera = h.state().camera;
+            let at = insp.ray.at(insp.hit.unwrap().t).as_dvec3();
+            let c = &mut h.state_mut().camera;
+            c.target = at;
+            c.distance *= 0.35;
+            c.orbit(130.0, -30.0);
+            h.run();
+            h.snapshot(snapshot);
+            h.state_mut().camera = camera;
+            h.run();
+        }
+    }
 }

@@ -6,6 +6,7 @@ use rayscope_core::render::shade::{heat_max, heat_values};
 use rayscope_core::render::{HeatScale, LEGEND_HEIGHT, PixelCamera, shade};
 use rayscope_core::select::Structure;
 
+use super::ray_inspect::{self, RayInspection};
 use super::render::{Rendered, trace};
 use super::scene::Built;
 use super::{ViewerApp, inspect, overlay};
@@ -155,8 +156,19 @@ impl ViewerApp {
                 }
             }
         }
+        if response.clicked()
+            && self.settings.click_inspects_ray
+            && let (Some([x, y]), Some(built)) = (self.hover, &self.main.built)
+        {
+            let sample = r.frame.samples[(y * cam.width + x) as usize];
+            self.inspection = Some(RayInspection::new(&built.structure, cam.ray(x, y), [x, y], sample));
+        }
+        if let (Some(insp), Some(built)) = (&self.inspection, &self.main.built) {
+            ray_inspect::draw(painter, &projector, &built.structure, insp);
+        }
         if let Some((bvh, topo)) = inspect::bvh_of(self.main.built.as_ref()) {
             if response.clicked()
+                && !self.settings.click_inspects_ray
                 && let Some([x, y]) = self.hover
             {
                 self.selected = inspect::pick(bvh, &cam.ray(x, y), self.settings.box_depth);
