@@ -7,6 +7,7 @@
 //! - `overlay.rs`: wireframes (BVH node boxes) projected over the image.
 //! - `inspect.rs`: the BVH node inspector (picking, SAH terms, bucket plot).
 //! - `ray_inspect.rs`: the ray inspector (a clicked ray's recorded steps, drawn and listed).
+//! - `plots.rs`: histograms of per-pixel cost and leaf sizes, SAH cost per depth.
 //! - `panels.rs`: the side panels (controls, statistics, cursor readout).
 //! - `side.rs`: one structure on screen (build, frame, texture); the compare view has two.
 //! - `viewport.rs`: the image(s), camera interaction, overlays, shared heat scale.
@@ -15,6 +16,7 @@ mod camera;
 mod inspect;
 mod overlay;
 mod panels;
+mod plots;
 mod ray_inspect;
 mod render;
 mod scene;
@@ -57,6 +59,8 @@ pub struct Settings {
     pub compare_accel: String,
     /// A click on the image inspects its ray (else it picks a BVH node).
     pub click_inspects_ray: bool,
+    /// Show the plots panel.
+    pub show_plots: bool,
 }
 
 impl Default for Settings {
@@ -73,6 +77,7 @@ impl Default for Settings {
             compare: false,
             compare_accel: "bvh-median".into(),
             click_inspects_ray: true,
+            show_plots: false,
         }
     }
 }
@@ -231,6 +236,9 @@ impl eframe::App for ViewerApp {
             ctx.request_repaint_after(std::time::Duration::from_millis(50));
         }
         self.handle_dropped_files(&ctx);
+        if self.settings.show_plots {
+            egui::Panel::bottom("plots").show(ui, |ui| plots::panel(self, ui));
+        }
         if let (Some(insp), Some(built)) = (&self.inspection, &self.main.built) {
             egui::Panel::bottom("ray").show(ui, |ui| ray_inspect::panel(ui, &built.structure, insp));
         }

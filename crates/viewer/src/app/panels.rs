@@ -202,6 +202,7 @@ fn mode_section(app: &mut ViewerApp, ui: &mut Ui) {
         }
     }
     ui.add(Slider::new(&mut s.moving_downscale, 1..=6).text("downscale while moving"));
+    ui.checkbox(&mut s.show_plots, "plots: cost and leaf histograms, cost by depth");
 }
 
 fn overlay_section(app: &mut ViewerApp, ui: &mut Ui) {

@@ -169,3 +169,14 @@ fn clicking_a_pixel_inspects_its_ray_for_each_structure() {
         }
     }
 }
+
+#[test]
+fn plots_panel_shows_the_histograms() {
+    let mut h = harness();
+    h.get_by_label("plots: cost and leaf histograms, cost by depth").click();
+    settle(&mut h);
+    assert!(h.state().settings.show_plots);
+    h.get_by_label_contains("SAH cost by depth (total 25.21)");
+    h.get_by_label("leaves (cells) by primitive count");
+    h.snapshot("viewer_plots");
+}

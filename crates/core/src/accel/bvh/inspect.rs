@@ -8,7 +8,7 @@
 
 use crate::geometry::Aabb;
 
-use super::{BuildParams, BvhNode};
+use super::{BuildParams, Bvh, BvhNode};
 
 /// Parent, depth and subtree extent of every node of a flat BVH2.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -52,6 +52,16 @@ impl Topology {
     pub fn children(nodes: &[BvhNode], i: usize) -> Option<[usize; 2]> {
         (!nodes[i].is_leaf()).then(|| [i + 1, nodes[i].index as usize])
     }
+}
+
+/// The tree's SAH cost split by depth: `out[d]` sums the terms of the nodes at depth `d`
+/// (their sum is [`Bvh::sah_cost`]): where in the tree the expected cost of a ray is spent.
+pub fn sah_cost_by_depth(bvh: &Bvh, topo: &Topology) -> Vec<f64> {
+    let mut out = vec![0.0; topo.depth.iter().max().map_or(0, |&d| d as usize + 1)];
+    for (term, &d) in bvh.sah_terms().iter().zip(&topo.depth) {
+        out[d as usize] += term;
+    }
+    out
 }
 
 /// The SAH cost of a split as the surface area heuristic writes it:
@@ -213,5 +223,9 @@ mod tests {
         let terms = SahTerms::of_node(nodes, &topo, 0, &params).unwrap();
         assert!((terms.cost() - cost).abs() < 1e-3 * cost, "{} vs {cost}", terms.cost());
         assert!(terms.cost() < terms.leaf_cost());
+        let by_depth = sah_cost_by_depth(bvh.bvh(), &topo);
+        let total = bvh.bvh().sah_cost();
+        assert!((by_depth.iter().sum::<f64>() - total).abs() < 1e-9 * total);
+        assert_eq!(by_depth.len() as u32, topo.depth.iter().max().unwrap() + 1);
     }
 }

@@ -36,17 +36,29 @@ impl Bvh {
         let Some(root) = self.nodes.first() else {
             return 0.0;
         };
-        let root_area = root.bounds().surface_area() as f64;
-        if root_area <= 0.0 {
+        if root.bounds().surface_area() <= 0.0 {
             return self.params.c_isect as f64 * self.prim_order.len() as f64;
         }
+        self.sah_terms().iter().sum()
+    }
+
+    /// Each node's term of [`Self::sah_cost`] (`C_trav·A(n)/A(root)` or
+    /// `C_isect·N(l)·A(l)/A(root)`); all zero when the root box has no area.
+    pub fn sah_terms(&self) -> Vec<f64> {
+        let Some(root) = self.nodes.first() else {
+            return Vec::new();
+        };
+        let root_area = root.bounds().surface_area() as f64;
         let (c_trav, c_isect) = (self.params.c_trav as f64, self.params.c_isect as f64);
         self.nodes
             .iter()
             .map(|n| {
+                if root_area <= 0.0 {
+                    return 0.0;
+                }
                 let area = n.bounds().surface_area() as f64 / root_area;
                 if n.is_leaf() { c_isect * n.count as f64 * area } else { c_trav * area }
             })
-            .sum()
+            .collect()
     }
 }
