@@ -54,6 +54,17 @@ fn scene_section(app: &mut ViewerApp, ui: &mut Ui) {
             chosen = Some(app.path_input.trim().to_string());
         }
     });
+    if ui.button("Browse…").clicked() {
+        // The desktop's file dialog (XDG portal); where there is none, say so in the window.
+        let picked = rfd::FileDialog::new().add_filter("meshes", &["glb", "gltf", "ply", "obj"]).pick_file();
+        match picked {
+            Some(path) => chosen = Some(path.to_string_lossy().into_owned()),
+            None => {
+                app.load_error =
+                    Some("no file chosen (or no file dialog on this desktop: type a path or drop a file)".into())
+            }
+        }
+    }
     ui.small("or drop a file on the window");
     if let Some(name) = chosen {
         app.open(&name);
