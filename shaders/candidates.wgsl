@@ -14,6 +14,17 @@ fn begin_candidates(t_max: f32) {
     }
 }
 
+// Start a query on a space partition: reset the state and clip the ray to the structure's box
+// (StructureInfo lo, hi); returns (enter, exit), a miss (enter > exit) also for an empty
+// structure or a ray the structures do not answer.
+fn begin_partition(ray: Ray) -> vec2<f32> {
+    begin_candidates(ray.t_max);
+    if (info.node_count == 0u || !ray_valid(ray)) {
+        return vec2<f32>(1.0, 0.0);
+    }
+    return slab(info.lo, info.hi, ray.origin, ray.dir, inverse_dir(ray.dir), ray.t_min, ray.t_max);
+}
+
 // Test refs[first .. first + count] not tested before; with `any_hit`, stop at the first hit.
 fn test_refs(first: u32, count: u32, o: vec3<f32>, d: vec3<f32>, t_min: f32, any_hit: bool) {
     for (var k = 0u; k < count; k++) {

@@ -9,16 +9,12 @@
 const NEVER: f32 = 3.4028235e38;
 
 fn trace_ray(ray: Ray, any_hit: bool) -> Hit {
-    begin_candidates(ray.t_max);
-    if (info.node_count == 0u || !ray_valid(ray)) {
+    let span = begin_partition(ray);
+    if (span.x > span.y) {
         return query_hit();
     }
     let o = ray.origin;
     let d = ray.dir;
-    let span = slab(info.lo, info.hi, o, d, inverse_dir(d), ray.t_min, ray.t_max);
-    if (span.x > span.y) {
-        return query_hit();
-    }
     let t_end = span.y;
     let res = vec3<i32>(info.res);
     let f = floor((o + span.x * d - info.lo) * info.inv_cell_size);

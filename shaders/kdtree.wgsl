@@ -13,16 +13,12 @@ struct KdEntry {
 const KD_STACK: u32 = 64u;
 
 fn trace_ray(ray: Ray, any_hit: bool) -> Hit {
-    begin_candidates(ray.t_max);
-    if (info.node_count == 0u || !ray_valid(ray)) {
+    let root = begin_partition(ray);
+    if (root.x > root.y) {
         return query_hit();
     }
     let o = ray.origin;
     let d = ray.dir;
-    let root = slab(info.lo, info.hi, o, d, inverse_dir(d), ray.t_min, ray.t_max);
-    if (root.x > root.y) {
-        return query_hit();
-    }
     var t_near = root.x;
     var t_far = root.y;
     var stack: array<KdEntry, KD_STACK>;

@@ -9,17 +9,14 @@ const INNER: u32 = 0xffffffffu;
 const OCT_STACK: u32 = 120u;
 
 fn trace_ray(ray: Ray, any_hit: bool) -> Hit {
-    begin_candidates(ray.t_max);
-    if (info.node_count == 0u || !ray_valid(ray)) {
+    // StructureInfo holds the root's box.
+    let root = begin_partition(ray);
+    if (root.x > root.y) {
         return query_hit();
     }
     let o = ray.origin;
     let d = ray.dir;
     let inv = inverse_dir(d);
-    let root = slab(oct_nodes[0].min, oct_nodes[0].max, o, d, inv, ray.t_min, ray.t_max);
-    if (root.x > root.y) {
-        return query_hit();
-    }
     var stack: array<vec2<u32>, OCT_STACK>;
     stack[0] = vec2<u32>(0u, bitcast<u32>(root.x));
     var sp = 1u;

@@ -173,6 +173,17 @@ fn ray_row(rays: usize, seconds: f64, any_seconds: f64, work: &WorkTotals, hits:
     })
 }
 
+/// The JSON row of the closest-point workload (workload.md names).
+fn points_row(queries: usize, seconds: f64, work: &WorkTotals) -> Value {
+    json!({
+        "queries": queries,
+        "mqueries_per_s": queries as f64 / seconds / 1e6,
+        "nodes_per_query": work.mean(work.nodes_visited),
+        "prims_per_query": work.mean(work.prims_tested),
+        "cells_per_query": work.mean(work.cells_walked),
+    })
+}
+
 const RAY_SETS: [&str; 3] = ["primary", "diffuse", "random"];
 
 fn ray_sets(inputs: &Inputs) -> impl Iterator<Item = (&'static str, &Vec<Ray>)> {
@@ -193,16 +204,7 @@ fn measure(accel: &dyn Accel, inputs: &Inputs, args: &BenchArgs) -> Map<String, 
         let points = &inputs.points;
         let seconds = time(args.runs, || accel.closest_points(points));
         let work = WorkTotals::of(accel.closest_points_counted(points).iter().map(|(_, s)| s));
-        out.insert(
-            "points".into(),
-            json!({
-                "queries": points.len(),
-                "mqueries_per_s": points.len() as f64 / seconds / 1e6,
-                "nodes_per_query": work.mean(work.nodes_visited),
-                "prims_per_query": work.mean(work.prims_tested),
-                "cells_per_query": work.mean(work.cells_walked),
-            }),
-        );
+        out.insert("points".into(), points_row(points.len(), seconds, &work));
     }
     out
 }
@@ -251,17 +253,7 @@ fn measure_gpu(
         let points = &inputs.points;
         let counted = gpu.closest_points(ctx, points).map_err(err)?;
         let seconds = timed(&mut || Ok(gpu.closest_points(ctx, points).map_err(err)?.timing))?;
-        let work = totals(&counted.counters);
-        out.insert(
-            "points".into(),
-            json!({
-                "queries": points.len(),
-                "mqueries_per_s": points.len() as f64 / seconds / 1e6,
-                "nodes_per_query": work.mean(work.nodes_visited),
-                "prims_per_query": work.mean(work.prims_tested),
-                "cells_per_query": 0.0,
-            }),
-        );
+        out.insert("points".into(), points_row(points.len(), seconds, &totals(&counted.counters)));
     }
     Ok((out, clock))
 }
