@@ -67,6 +67,9 @@ pub enum HeatScale {
     Percentile(f32),
     /// A fixed value (the same for every frame: for comparing images).
     Fixed(f32),
+    /// A value computed over several frames shown together (the viewer's compare view), so
+    /// that equal colours mean equal cost in all of them.
+    Shared(f32),
 }
 
 impl Default for HeatScale {
@@ -123,7 +126,7 @@ pub fn percentile(values: &[f32], p: f32) -> f32 {
 pub fn heat_max(values: &[f32], scale: HeatScale) -> f32 {
     match scale {
         HeatScale::Percentile(p) => percentile(values, p),
-        HeatScale::Fixed(m) => m,
+        HeatScale::Fixed(m) | HeatScale::Shared(m) => m,
     }
     .max(1e-6)
 }
@@ -147,6 +150,7 @@ pub fn shade(frame: &Frame, triangles: &[Triangle], mode: Mode, heat: &HeatOptio
         let how = match heat.scale {
             HeatScale::Percentile(p) => format!("p{p}"),
             HeatScale::Fixed(_) => "fixed".into(),
+            HeatScale::Shared(_) => "shared".into(),
         };
         let mean = values.iter().sum::<f32>() / values.len().max(1) as f32;
         draw_legend(&mut pic, h, heat.colormap, max, &format!("{what} mean {} {how}", fmt_number(mean)));

@@ -106,7 +106,7 @@ impl ViewerApp {
         if traced.len() > 1
             && let Some(values) = traced.iter().map(|t| heat_values(&t.0, mode, &heat)).collect::<Option<Vec<_>>>()
         {
-            heat.scale = HeatScale::Fixed(heat_max(&values.concat(), heat.scale));
+            heat.scale = HeatScale::Shared(heat_max(&values.concat(), heat.scale));
         }
         let sides = [&mut self.main, &mut self.other];
         for ((frame, device, ms), side) in traced.into_iter().zip(sides) {
