@@ -45,11 +45,9 @@ fn scene_section(app: &mut ViewerApp, ui: &mut Ui) {
         }
     });
     ui.horizontal(|ui| {
-        ui.add(
-            egui::TextEdit::singleline(&mut app.path_input)
-                .hint_text("path to .glb/.gltf/.ply/.obj")
-                .desired_width(180.0),
-        );
+        let label = ui.label("file");
+        let edit = egui::TextEdit::singleline(&mut app.path_input).hint_text("path to .glb/.gltf/.ply/.obj");
+        ui.add(edit.desired_width(150.0)).labelled_by(label.id);
         if ui.button("Open").clicked() && !app.path_input.trim().is_empty() {
             chosen = Some(app.path_input.trim().to_string());
         }

@@ -6,7 +6,7 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use rayscope_core::render::Mode;
 
-use super::ViewerApp;
+use super::{OrbitCamera, ViewerApp};
 
 fn harness() -> Harness<'static, ViewerApp> {
     let mut h = Harness::builder().with_size(egui::vec2(1100.0, 700.0)).wgpu().build_eframe(|_| {
@@ -179,4 +179,130 @@ fn plots_panel_shows_the_histograms() {
     h.get_by_label_contains("SAH cost by depth (total 25.21)");
     h.get_by_label("leaves (cells) by primitive count");
     h.snapshot("viewer_plots");
+}
+
+/// A file "dropped" on the window, as winit reports one.
+#[derive(Debug)]
+struct Dropped(std::path::PathBuf);
+
+impl egui::DroppedFile for Dropped {
+    fn path(&self) -> &std::path::Path {
+        &self.0
+    }
+    fn bytes(&self) -> Result<Vec<u8>, String> {
+        std::fs::read(&self.0).map_err(|e| e.to_string())
+    }
+}
+
+fn models() -> std::path::PathBuf {
+    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/models")
+}
+
+#[test]
+fn camera_controls_move_the_view() {
+    let mut h = harness();
+    let start = h.state().camera;
+    // Right-drag pans, the wheel zooms, W flies forward.
+    let pos = CENTRE;
+    h.hover_at(pos);
+    h.run_steps(1);
+    let button = |pressed, pos| egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Secondary,
+        pressed,
+        modifiers: egui::Modifiers::NONE,
+    };
+    h.event(button(true, pos));
+    h.run_steps(1);
+    h.hover_at(pos + egui::vec2(60.0, 0.0));
+    h.run_steps(1);
+    h.event(button(false, pos + egui::vec2(60.0, 0.0)));
+    h.run_steps(2);
+    let panned = h.state().camera;
+    assert!((panned.target - start.target).length() > 1e-3, "pan moves the target");
+    assert_eq!(panned.distance, start.distance);
+    h.event(egui::Event::MouseWheel {
+        unit: egui::MouseWheelUnit::Point,
+        delta: egui::vec2(0.0, 120.0),
+        phase: egui::TouchPhase::Move,
+        modifiers: egui::Modifiers::NONE,
+        source: egui::MouseWheelSource::Wheel,
+    });
+    h.run_steps(5);
+    assert!(h.state().camera.distance < start.distance, "the wheel zooms in");
+    let before = h.state().camera.target;
+    h.key_down(egui::Key::W);
+    h.run_steps(3);
+    h.key_up(egui::Key::W);
+    h.run_steps(1);
+    let fwd = h.state().camera.camera().forward;
+    assert!((h.state().camera.target - before).dot(fwd) > 0.0, "W flies forward");
+    h.get_by_label("Standard view").click();
+    h.run();
+    assert_eq!(h.state().camera, OrbitCamera::standard(&h.state().scene.bounds));
+}
+
+#[test]
+fn scenes_open_from_the_menu_a_path_and_a_drop() {
+    let mut h = harness();
+    h.get_by_label("scene").click();
+    h.run_steps(2);
+    h.get_by_label("all boxes equal").click();
+    settle(&mut h);
+    assert_eq!(h.state().scene.mesh.faces.len(), 500);
+    let teapot = models().join("teapot.glb");
+    h.get_by_label("file").focus();
+    h.run_steps(1);
+    h.get_by_label("file").type_text(teapot.to_str().unwrap());
+    h.run_steps(1);
+    assert_eq!(h.state().path_input, teapot.to_str().unwrap());
+    h.get_by_label("Open").click();
+    settle(&mut h);
+    assert_eq!(h.state().scene.mesh.faces.len(), 992);
+    h.input_mut().dropped_files.push(std::sync::Arc::new(Dropped(models().join("bunny.ply"))));
+    settle(&mut h);
+    assert_eq!(h.state().scene.mesh.faces.len(), 3674);
+    // A bad file is reported in the window; the scene stays.
+    h.input_mut().dropped_files.push(std::sync::Arc::new(Dropped("/nonexistent.ply".into())));
+    settle(&mut h);
+    assert!(h.state().load_error.as_deref().is_some_and(|e| e.contains("nonexistent")));
+    h.get_by_label_contains("nonexistent");
+    assert_eq!(h.state().scene.mesh.faces.len(), 3674);
+}
+
+#[test]
+fn heat_scale_and_structure_parameters_take_effect() {
+    let mut h = harness();
+    h.get_by_label("mode").click();
+    h.run_steps(2);
+    h.get_by_label("heat: weighted cost").click();
+    h.run_steps(2);
+    h.get_by_label("viridis").click();
+    h.run_steps(1);
+    h.get_by_label("fixed scale").click();
+    settle(&mut h);
+    let s = &h.state().settings;
+    assert_eq!(s.heat.colormap, rayscope_core::render::Colormap::Viridis);
+    assert_eq!(s.heat.scale, rayscope_core::render::HeatScale::Fixed(50.0));
+    let r = h.state().main.rendered.as_ref().unwrap();
+    let v = |s: &rayscope_core::render::Sample| s.nodes as f32 + s.prims as f32;
+    let k = r.frame.samples.iter().position(|s| v(s) > 0.0).unwrap();
+    assert_eq!(r.picture.pixels[k], rayscope_core::render::Colormap::Viridis.color(v(&r.frame.samples[k]) / 50.0));
+    // Octree with an explicit depth, grid with an explicit resolution: rebuilt as asked.
+    h.get_by_label("structure").click();
+    h.run_steps(2);
+    h.get_by_label("octree").click();
+    h.run_steps(2);
+    h.get_by_label("depth 8 + 1.3·log2 N").click();
+    settle(&mut h);
+    assert_eq!(h.state().settings.options.octree.max_depth, Some(8));
+    assert!(h.state().main.built.as_ref().unwrap().stats.depth <= 8);
+    h.get_by_label("structure").click();
+    h.run_steps(2);
+    h.get_by_label("grid").click();
+    h.run_steps(2);
+    h.get_by_label("explicit resolution").click();
+    settle(&mut h);
+    assert_eq!(h.state().main.built.as_ref().unwrap().stats.nodes, 16 * 16 * 16);
+    h.snapshot("viewer_grid_16_viridis_fixed");
 }
