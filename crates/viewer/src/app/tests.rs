@@ -214,10 +214,15 @@ fn camera_controls_move_the_view() {
     };
     h.event(button(true, pos));
     h.run_steps(1);
+    let full = h.state().main.rendered.as_ref().unwrap().frame.camera.width;
     h.hover_at(pos + egui::vec2(60.0, 0.0));
     h.run_steps(1);
+    // While the camera moves, frames are traced at a third of the resolution.
+    let moving = h.state().main.rendered.as_ref().unwrap().frame.camera.width;
+    assert_eq!(moving, full / 3, "low resolution while moving");
     h.event(button(false, pos + egui::vec2(60.0, 0.0)));
     h.run_steps(2);
+    assert_eq!(h.state().main.rendered.as_ref().unwrap().frame.camera.width, full, "full resolution when still");
     let panned = h.state().camera;
     assert!((panned.target - start.target).length() > 1e-3, "pan moves the target");
     assert_eq!(panned.distance, start.distance);
