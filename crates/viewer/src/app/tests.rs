@@ -176,7 +176,7 @@ fn plots_panel_shows_the_histograms() {
     h.get_by_label("plots: cost and leaf histograms, cost by depth").click();
     settle(&mut h);
     assert!(h.state().settings.show_plots);
-    h.get_by_label_contains("SAH cost by depth (total 25.21)");
+    h.get_by_label_contains("SAH cost by depth (total 25.24)");
     h.get_by_label("leaves (cells) by primitive count");
     h.snapshot("viewer_plots");
 }
