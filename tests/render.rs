@@ -51,8 +51,7 @@ fn gpu_and_cpu_renders_agree_for_every_structure() {
         let cpu = Structure::build(&mesh, name, &BuildOptions::default()).unwrap();
         let gpu = GpuAccel::new(&ctx, &cpu).unwrap();
         let (gpu_pic, gpu_frame, _) = render(&ctx, &gpu, &all, scale(&mesh), &camera, Mode::Shaded, &heat).unwrap();
-        let mut cpu_frame = Frame::trace_cpu(cpu.accel(), camera);
-        cpu_frame.shade_cpu(cpu.accel(), &all, scale(&mesh));
+        let cpu_frame = Frame::trace_cpu_shadowed(cpu.accel(), camera, &all, scale(&mesh), true);
         // Same hits and primitives (ties and proven grazes excepted), same counters.
         let expected: Vec<_> = (cpu_frame.samples.iter())
             .map(|s| (s.hit, QueryStats { nodes_visited: s.nodes, prims_tested: s.prims, ..Default::default() }))

@@ -77,6 +77,22 @@ impl Frame {
         }
     }
 
+    /// [`Self::trace_cpu`], then, when `shadows`, [`Self::shade_cpu`]: the CPU twin of the GPU
+    /// crate's `render::trace_frame`.
+    pub fn trace_cpu_shadowed(
+        accel: &dyn Accel,
+        camera: PixelCamera,
+        triangles: &[Triangle],
+        scale: f32,
+        shadows: bool,
+    ) -> Self {
+        let mut frame = Self::trace_cpu(accel, camera);
+        if shadows {
+            frame.shade_cpu(accel, triangles, scale);
+        }
+        frame
+    }
+
     /// Trace the shadow rays on the CPU (any hit).
     pub fn shade_cpu(&mut self, accel: &dyn Accel, triangles: &[Triangle], scale: f32) {
         let rays = self.shadow_rays(triangles, scale);

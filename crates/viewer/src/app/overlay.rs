@@ -3,7 +3,6 @@
 
 use egui::{Color32, Pos2, Rect, Stroke};
 use glam::Vec3;
-use rayscope_core::accel::bvh::BvhNode;
 use rayscope_core::geometry::Aabb;
 use rayscope_core::render::{Colormap, PixelCamera};
 
@@ -73,19 +72,6 @@ pub fn draw_box(painter: &egui::Painter, projector: &Projector, b: &Aabb, stroke
             painter.line_segment(seg, stroke);
         }
     }
-}
-
-/// Depth of every node of a flat BVH2 (root 0; children of `i` are `i + 1` and `index`).
-pub fn bvh_depths(nodes: &[BvhNode]) -> Vec<u32> {
-    let mut depth = vec![0u32; nodes.len()];
-    for i in 0..nodes.len() {
-        if !nodes[i].is_leaf() {
-            let d = depth[i] + 1;
-            depth[i + 1] = d;
-            depth[nodes[i].index as usize] = d;
-        }
-    }
-    depth
 }
 
 /// Colour of BVH depth `d` of `max` (turbo, blue at the root).

@@ -45,9 +45,5 @@ pub fn trace(
         return (frame, "gpu", ms());
     }
     let accel = built.structure.accel();
-    let mut frame = Frame::trace_cpu(accel, *camera);
-    if shadows {
-        frame.shade_cpu(accel, &scene.triangles, scene.scale);
-    }
-    (frame, "cpu", ms())
+    (Frame::trace_cpu_shadowed(accel, *camera, &scene.triangles, scene.scale, shadows), "cpu", ms())
 }

@@ -4,11 +4,9 @@
 use egui::{Color32, Rect, Sense, Ui};
 use rayscope_core::render::shade::{heat_max, heat_values};
 use rayscope_core::render::{HeatScale, LEGEND_HEIGHT, PixelCamera, shade};
-use rayscope_core::select::Structure;
 
 use super::ray_inspect::{self, RayInspection};
 use super::render::{Rendered, trace};
-use super::scene::Built;
 use super::{ViewerApp, inspect, overlay};
 
 impl ViewerApp {
@@ -143,13 +141,11 @@ impl ViewerApp {
         });
         let projector = overlay::Projector::new(cam, image_rect);
         if self.settings.show_boxes
-            && let Some(Built { structure: Structure::Bvh(bvh), .. }) = &self.main.built
+            && let Some((bvh, topo)) = inspect::bvh_of(self.main.built.as_ref())
         {
-            let nodes = &bvh.bvh().nodes;
-            let depths = overlay::bvh_depths(nodes);
-            let max = depths.iter().copied().max().unwrap_or(0);
+            let max = topo.depth.iter().copied().max().unwrap_or(0);
             let d = self.settings.box_depth;
-            for (node, &nd) in nodes.iter().zip(&depths) {
+            for (node, &nd) in bvh.bvh().nodes.iter().zip(&topo.depth) {
                 if nd == d || (self.settings.boxes_up_to && nd < d) {
                     let stroke = egui::Stroke::new(1.0, overlay::depth_color(nd, max));
                     overlay::draw_box(painter, &projector, &node.bounds(), stroke);

@@ -43,10 +43,7 @@ pub fn run(args: &RenderArgs) -> Result<(), String> {
             }
             let (accel, _) = super::build(&mesh, &args.accel.accel, &args.accel, &pool)?;
             let (frame, picture) = pool.install(|| {
-                let mut frame = Frame::trace_cpu(accel.as_ref(), camera);
-                if mode.needs_shadows() {
-                    frame.shade_cpu(accel.as_ref(), &all, scale);
-                }
+                let frame = Frame::trace_cpu_shadowed(accel.as_ref(), camera, &all, scale, mode.needs_shadows());
                 let picture = shade(&frame, &all, mode, &heat);
                 (frame, picture)
             });
