@@ -106,9 +106,6 @@ impl BuildParams {
 pub const SAH_DEPTH_LIMIT: usize = 32;
 const _: () = assert!(SAH_DEPTH_LIMIT + 31 < MAX_DEPTH);
 
-/// Nodes with more references than this build their two subtrees with `rayon::join`.
-const PARALLEL_THRESHOLD: usize = 4096;
-
 /// A strategy's answer: primitives `..mid` go left, and the bounds of both sides.
 pub(super) struct Split {
     mid: usize,
@@ -136,45 +133,138 @@ pub fn build(boxes: &[Aabb], params: &BuildParams) -> Bvh {
     };
     let mut nodes = Vec::new();
     if !refs.is_empty() {
-        // A subtree over n primitives takes at most 2n - 1 nodes: each subtree is given exactly
-        // that many slots, so parallel subtrees write disjoint ranges; the gaps are squeezed
-        // out afterwards without changing the depth-first order.
-        let mut slots = vec![BvhNode::default(); 2 * refs.len() - 1];
-        let bounds = if params.parallel {
-            refs.par_chunks(4096).map(NodeBounds::of).reduce(|| NodeBounds::EMPTY, NodeBounds::union)
+        let job = Job { params, first: 0, depth: 0 };
+        nodes = if params.parallel {
+            let bounds = refs.par_chunks(4096).map(NodeBounds::of).reduce(|| NodeBounds::EMPTY, NodeBounds::union);
+            build_part(&job, &mut refs, bounds).flatten()
         } else {
-            NodeBounds::of(&refs)
+            let bounds = NodeBounds::of(&refs);
+            // At most 2n - 1 nodes: reserved, not touched, so only the pages used are mapped.
+            let mut out = Vec::with_capacity(2 * refs.len() - 1);
+            build_serial(&job, &mut refs, bounds, &mut out, &mut binned::Scratch::new());
+            out.shrink_to_fit();
+            out
         };
-        let job = Job { params, first: 0, node: 0, depth: 0 };
-        build_node(&job, &mut refs, &mut slots, bounds, &mut binned::Scratch::new());
-        nodes = compact(slots);
     }
     let prim_order = refs.iter().map(PrimRef::id).collect();
     Bvh { nodes, prim_order, params: *params, build_time: start.elapsed() }
 }
 
-/// Where a subtree goes: its first primitive slot, its root's node index, its depth.
+/// Where a subtree goes: its first primitive slot and its depth.
 #[derive(Clone, Copy)]
 struct Job<'a> {
     params: &'a BuildParams,
     first: usize,
-    node: usize,
     depth: usize,
 }
 
-fn build_node(
+impl Job<'_> {
+    /// The jobs of the two children of a node split at `mid`.
+    fn children(&self, mid: usize) -> (Self, Self) {
+        let depth = self.depth + 1;
+        (Self { depth, ..*self }, Self { first: self.first + mid, depth, ..*self })
+    }
+}
+
+/// Build the subtree over `refs` on this thread, appending its nodes to `out` in depth-first
+/// order. Second-child indices count from the start of `out`.
+fn build_serial(
     job: &Job,
     refs: &mut [PrimRef],
-    slots: &mut [BvhNode],
     bounds: NodeBounds,
+    out: &mut Vec<BvhNode>,
     scratch: &mut binned::Scratch,
 ) {
+    let Some(split) = choose_split(job, refs, &bounds, scratch) else {
+        out.push(BvhNode::leaf(bounds.boxes.to_aabb(), job.first as u32, refs.len() as u32));
+        return;
+    };
+    let at = out.len();
+    out.push(BvhNode::interior(bounds.boxes.to_aabb(), 0));
+    let (left_job, right_job) = job.children(split.mid);
+    let (left_refs, right_refs) = refs.split_at_mut(split.mid);
+    build_serial(&left_job, left_refs, split.left, out, scratch);
+    out[at].index = out.len() as u32;
+    build_serial(&right_job, right_refs, split.right, out, scratch);
+}
+
+/// Nodes with more references than this build their two subtrees with `rayon::join`.
+const PARALLEL_THRESHOLD: usize = 4096;
+
+/// A subtree: built on one thread (nodes numbered from its root), or a root whose two subtrees
+/// were built in parallel. Flattened once at the end, so parallel subtrees never share memory.
+enum Part {
+    Nodes(Vec<BvhNode>),
+    Join { root: BvhNode, len: usize, children: Box<(Part, Part)> },
+}
+
+impl Part {
+    fn len(&self) -> usize {
+        match self {
+            Part::Nodes(nodes) => nodes.len(),
+            Part::Join { len, .. } => *len,
+        }
+    }
+
+    /// All nodes in depth-first order, second children renumbered.
+    fn flatten(self) -> Vec<BvhNode> {
+        match self {
+            Part::Nodes(nodes) => nodes,
+            part => {
+                let mut out = vec![BvhNode::default(); part.len()];
+                part.write(&mut out, 0);
+                out
+            }
+        }
+    }
+
+    /// Write into `out` (exactly `self.len()` nodes) as if it started at node `base`.
+    fn write(self, out: &mut [BvhNode], base: u32) {
+        match self {
+            Part::Nodes(nodes) => {
+                for (o, n) in out.iter_mut().zip(nodes) {
+                    *o = if n.is_leaf() { n } else { BvhNode { index: n.index + base, ..n } };
+                }
+            }
+            Part::Join { root, children, .. } => {
+                let (left, right) = *children;
+                let left_len = left.len();
+                out[0] = BvhNode { index: base + 1 + left_len as u32, ..root };
+                let (left_out, right_out) = out[1..].split_at_mut(left_len);
+                rayon::join(|| left.write(left_out, base + 1), || right.write(right_out, base + 1 + left_len as u32));
+            }
+        }
+    }
+}
+
+/// Build the subtree over `refs`, large nodes' children in parallel.
+fn build_part(job: &Job, refs: &mut [PrimRef], bounds: NodeBounds) -> Part {
+    let mut scratch = binned::Scratch::new();
+    if refs.len() <= PARALLEL_THRESHOLD {
+        let mut out = Vec::with_capacity(2 * refs.len() - 1);
+        build_serial(job, refs, bounds, &mut out, &mut scratch);
+        return Part::Nodes(out);
+    }
+    let Some(split) = choose_split(job, refs, &bounds, &mut scratch) else {
+        return Part::Nodes(vec![BvhNode::leaf(bounds.boxes.to_aabb(), job.first as u32, refs.len() as u32)]);
+    };
+    let (left_job, right_job) = job.children(split.mid);
+    let (left_refs, right_refs) = refs.split_at_mut(split.mid);
+    let (left, right) = rayon::join(
+        || build_part(&left_job, left_refs, split.left),
+        || build_part(&right_job, right_refs, split.right),
+    );
+    let root = BvhNode::interior(bounds.boxes.to_aabb(), 0);
+    Part::Join { root, len: 1 + left.len() + right.len(), children: Box::new((left, right)) }
+}
+
+/// The split of a node, or `None` where it becomes a leaf: the strategy proposes, the surface
+/// area heuristic decides against the leaf's cost.
+fn choose_split(job: &Job, refs: &mut [PrimRef], bounds: &NodeBounds, scratch: &mut binned::Scratch) -> Option<Split> {
     let n = refs.len();
     let params = job.params;
-    let leaf = BvhNode::leaf(bounds.boxes.to_aabb(), job.first as u32, n as u32);
     if n == 1 {
-        slots[0] = leaf;
-        return;
+        return None;
     }
 
     // Ask the strategy where to cut, unless the depth guard says object median.
@@ -182,21 +272,18 @@ fn build_node(
         None
     } else {
         match params.builder {
-            Builder::BinnedSah => binned::split(params, refs, &bounds, scratch),
+            Builder::BinnedSah => binned::split(params, refs, bounds, scratch),
             Builder::SweepSah => sweep::split(refs),
-            Builder::ObjectMedian => Some(median::object_median(refs, &bounds)),
-            Builder::SpatialMedian => median::spatial_median(refs, &bounds),
+            Builder::ObjectMedian => Some(median::object_median(refs, bounds)),
+            Builder::SpatialMedian => median::spatial_median(refs, bounds),
         }
     };
     // Fallback: a strategy that cannot separate the references (all centres equal, a midpoint
     // with everything on one side) makes a leaf if the node is small enough, else equal counts.
     let split = match proposed {
         Some(s) if s.mid > 0 && s.mid < n => s,
-        _ if n <= params.max_leaf_size => {
-            slots[0] = leaf;
-            return;
-        }
-        _ => median::object_median(refs, &bounds),
+        _ if n <= params.max_leaf_size => return None,
+        _ => median::object_median(refs, bounds),
     };
 
     // Compare the split's SAH cost with the leaf's.
@@ -211,42 +298,9 @@ fn build_node(
         params.c_trav + leaf_cost // points only: splitting never pays
     };
     if n <= params.max_leaf_size && split_cost >= leaf_cost {
-        slots[0] = leaf;
-        return;
+        return None;
     }
-
-    let right_node = job.node + 2 * mid;
-    slots[0] = BvhNode::interior(bounds.boxes.to_aabb(), right_node as u32);
-    let (left_refs, right_refs) = refs.split_at_mut(mid);
-    let (left_slots, right_slots) = slots[1..].split_at_mut(2 * mid - 1);
-    let left_job = Job { first: job.first, node: job.node + 1, depth: job.depth + 1, ..*job };
-    let right_job = Job { first: job.first + mid, node: right_node, depth: job.depth + 1, ..*job };
-    if params.parallel && n > PARALLEL_THRESHOLD {
-        rayon::join(
-            || build_node(&left_job, left_refs, left_slots, split.left, scratch),
-            || build_node(&right_job, right_refs, right_slots, split.right, &mut binned::Scratch::new()),
-        );
-    } else {
-        build_node(&left_job, left_refs, left_slots, split.left, scratch);
-        build_node(&right_job, right_refs, right_slots, split.right, scratch);
-    }
-}
-
-/// Drop the unused slots (all-zero nodes: no real node is an interior with second child 0)
-/// and renumber second children. Used slots are already in depth-first order.
-fn compact(slots: Vec<BvhNode>) -> Vec<BvhNode> {
-    let used = |n: &BvhNode| n.count > 0 || n.index > 0;
-    let mut new_index = vec![0u32; slots.len()];
-    let mut next = 0u32;
-    for (i, n) in slots.iter().enumerate() {
-        new_index[i] = next;
-        next += used(n) as u32;
-    }
-    slots
-        .iter()
-        .filter(|n| used(n))
-        .map(|&n| if n.is_leaf() { n } else { BvhNode { index: new_index[n.index as usize], ..n } })
-        .collect()
+    Some(split)
 }
 
 /// Reorder `refs` so those satisfying `pred` come first; returns how many do. Deterministic.
