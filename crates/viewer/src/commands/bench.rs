@@ -88,9 +88,13 @@ fn time_build(
     args: &BenchArgs,
     pool: &rayon::ThreadPool,
 ) -> Result<(f64, Box<dyn Accel>), String> {
+    // The warm-up build, then timed ones. Each replaces the last, which is dropped first, so
+    // that every timed build finds its memory as the steady state of a build loop leaves it
+    // (as Embree's commit loop in bench/compare_embree.py does).
     let (mut accel, _) = build(mesh, name, &args.accel, pool)?;
     let mut samples = Vec::new();
     for _ in 0..args.runs {
+        drop(accel);
         let (a, ms) = build(mesh, name, &args.accel, pool)?;
         samples.push(ms);
         accel = a;

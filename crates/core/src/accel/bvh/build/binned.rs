@@ -2,12 +2,11 @@
 //! (IEEE Symposium on Interactive Ray Tracing 2007).
 //!
 //! Centres are projected into `B` equal buckets per axis; the SAH is evaluated only at bucket
-//! boundaries, in two linear sweeps over box areas. Empty buckets are skipped (a cut beside an
-//! empty bucket gives the same partition as the next one), which keeps the many small nodes
-//! near the leaves cheap. The children's boxes and centre bounds are gathered by the
-//! partition pass itself.
+//! boundaries, in two linear sweeps over box areas. The children's boxes are unions of their
+//! buckets; the partition pass measures their centre bounds. Two-reference nodes, a third of
+//! all nodes, take a shortcut that gives the same answer without buckets.
 
-use glam::Vec3A;
+use glam::{BVec3A, Vec3A};
 
 use super::primref::{Bounds, NodeBounds, PrimRef};
 use super::{BuildParams, MAX_BINS, Split};
@@ -37,7 +36,50 @@ impl Scratch {
 /// Nodes with at least this many references bin into two bucket sets.
 const TWO_SETS: usize = 256;
 
-/// Choose the cheapest bucket boundary over all axes and partition `refs` at it.
+/// How one node's centres map to buckets: bucket `floor((c - lo) * scale)` per axis.
+struct Mapping {
+    bins: usize,
+    lo: Vec3A,
+    scale: Vec3A,
+}
+
+impl Mapping {
+    fn new(params: &BuildParams, n: usize, centers: &Bounds) -> Self {
+        // A node of n primitives fills at most n buckets, and near the leaves the per-bucket
+        // work outweighs the per-primitive work: below 2B primitives, n/2 buckets (at least
+        // 4). Measured on the dragon (202k triangles): 6% faster for a SAH cost 0.006% higher.
+        let bins = params.bins.min((n / 2).max(4));
+        let extent = centers.extent();
+        // The largest centre lands in the last bucket, not one past it. An extent so small
+        // that the scale overflows gets none: everything stays in bucket 0 on that axis.
+        let scale = (bins as f32 * (1.0 - 1e-6)) / extent;
+        let scale = Vec3A::select(extent.cmpgt(Vec3A::ZERO) & scale.is_finite_mask(), scale, Vec3A::ZERO);
+        Self { bins, lo: centers.lo, scale }
+    }
+
+    /// Whether the centres can be told apart along `axis`.
+    fn separates(&self, axis: usize) -> bool {
+        self.scale[axis] > 0.0
+    }
+
+    /// The three bucket indices of a centre: clamped in SIMD, then truncated per lane.
+    #[inline(always)]
+    fn buckets(&self, c: Vec3A) -> [usize; 3] {
+        let k = ((c - self.lo) * self.scale).clamp(Vec3A::ZERO, Vec3A::splat((self.bins - 1) as f32));
+        // SAFETY: every lane is finite and in [0, MAX_BINS) after the clamp (NaN cannot occur:
+        // centres and `scale` are finite), so the unchecked conversion is exact; the checked
+        // `as` cast would add a NaN and range test per lane in the hottest loop.
+        unsafe {
+            [
+                k.x.to_int_unchecked::<u32>() as usize,
+                k.y.to_int_unchecked::<u32>() as usize,
+                k.z.to_int_unchecked::<u32>() as usize,
+            ]
+        }
+    }
+}
+
+/// Choose the cheapest bucket boundary over the axes tried and partition `refs` at it.
 /// `None` when all centres coincide (no axis has extent).
 pub(super) fn split(
     params: &BuildParams,
@@ -45,21 +87,40 @@ pub(super) fn split(
     node: &NodeBounds,
     scratch: &mut Scratch,
 ) -> Option<Split> {
-    // A node of n primitives fills at most n buckets, and near the leaves the per-bucket work
-    // (clearing, scanning, sweeping three axes) outweighs the per-primitive work: below 2B
-    // primitives, n/2 buckets (at least 4). Measured on the dragon (202k triangles): 6% faster
-    // build for a SAH cost 0.006% higher.
-    let bins = params.bins.min((refs.len() / 2).max(4));
-    let extent = node.centers.extent();
-    let lo = node.centers.lo;
-    // Scale so that the largest centre lands in the last bucket, not one past it.
-    let scale = Vec3A::select(extent.cmpgt(Vec3A::ZERO), (bins as f32 * (1.0 - 1e-6)) / extent, Vec3A::ZERO);
-    let last = Vec3A::splat((bins - 1) as f32);
-    let bucket_of = |c: Vec3A| bucket_index((c - lo) * scale, last);
-
-    // Fill the buckets of the axes tried, in one pass over the references.
+    let map = Mapping::new(params, refs.len(), &node.centers);
     let axes: &[usize] = if params.all_axes { &[0, 1, 2] } else { &[node.centers.largest_axis()] };
-    let two_sets = params.all_axes && refs.len() >= TWO_SETS;
+    if refs.len() == 2 {
+        return split_pair(refs, &map, axes);
+    }
+    split_binned(refs, &map, axes, params.all_axes, scratch)
+}
+
+/// The general path: fill the buckets, sweep them, partition.
+fn split_binned(
+    refs: &mut [PrimRef],
+    map: &Mapping,
+    axes: &[usize],
+    all_axes: bool,
+    scratch: &mut Scratch,
+) -> Option<Split> {
+    let buckets = fill(refs, map, axes, all_axes, scratch);
+    let (_, axis, boundary) = cheapest_boundary(buckets, map, axes, refs.len() as u32)?;
+
+    // The children's boxes are the unions of their buckets (exact: min and max do not round).
+    let axis_buckets = &buckets[axis * map.bins..(axis + 1) * map.bins];
+    let union = |bs: &[Bucket]| bs.iter().fold(Bounds::EMPTY, |u, b| u.union(b.bounds));
+    let (left_box, right_box) = (union(&axis_buckets[..boundary]), union(&axis_buckets[boundary..]));
+    let (mid, left_centers, right_centers) = partition(refs, axis, map, boundary as f32);
+    Some(Split {
+        mid,
+        left: NodeBounds { boxes: left_box, centers: left_centers },
+        right: NodeBounds { boxes: right_box, centers: right_centers },
+    })
+}
+
+/// Bin every reference on the axes tried, in one pass; the filled buckets, `bins` per axis.
+fn fill<'a>(refs: &[PrimRef], map: &Mapping, axes: &[usize], all_axes: bool, scratch: &'a mut Scratch) -> &'a [Bucket] {
+    let bins = map.bins;
     let (buckets, second) = scratch.buckets.split_at_mut(3 * MAX_BINS);
     let (buckets, second) = (&mut buckets[..3 * bins], &mut second[..3 * bins]);
     for &axis in axes {
@@ -70,21 +131,30 @@ pub(super) fn split(
         b.count += 1;
         b.bounds.grow_box(r);
     };
-    if two_sets {
+    if !all_axes {
+        let axis = axes[0];
+        for r in refs {
+            add(buckets, axis * bins + map.buckets(r.center2())[axis], r);
+        }
+    } else if refs.len() < TWO_SETS {
+        for r in refs {
+            for (axis, &slot) in map.buckets(r.center2()).iter().enumerate() {
+                add(buckets, axis * bins + slot, r);
+            }
+        }
+    } else {
         second.fill(EMPTY);
         let pairs = refs.chunks_exact(2);
-        let rest = pairs.remainder();
+        if let [r] = pairs.remainder() {
+            for (axis, &slot) in map.buckets(r.center2()).iter().enumerate() {
+                add(buckets, axis * bins + slot, r);
+            }
+        }
         for pair in pairs {
-            let (k0, k1) = (bucket_of(pair[0].center2()), bucket_of(pair[1].center2()));
+            let (k0, k1) = (map.buckets(pair[0].center2()), map.buckets(pair[1].center2()));
             for axis in 0..3 {
                 add(buckets, axis * bins + k0[axis], &pair[0]);
                 add(second, axis * bins + k1[axis], &pair[1]);
-            }
-        }
-        for r in rest {
-            let k = bucket_of(r.center2());
-            for (axis, &slot) in k.iter().enumerate() {
-                add(buckets, axis * bins + slot, r);
             }
         }
         // Min and max are exact, so the merged buckets equal one set's: the tree is the same.
@@ -92,91 +162,117 @@ pub(super) fn split(
             b.count += o.count;
             b.bounds = b.bounds.union(o.bounds);
         }
-    } else if params.all_axes {
-        for r in refs.iter() {
-            let k = bucket_of(r.center2());
-            for (axis, &slot) in k.iter().enumerate() {
-                add(buckets, axis * bins + slot, r);
-            }
-        }
-    } else {
-        let axis = axes[0];
-        let (axis_lo, axis_scale, top) = (lo[axis], scale[axis], (bins - 1) as f32);
-        for r in refs.iter() {
-            let x = ((r.center2()[axis] - axis_lo) * axis_scale).clamp(0.0, top);
-            add(buckets, axis * bins + x as usize, r);
-        }
     }
+    buckets
+}
 
-    // Compute costs for splitting before each non-empty bucket, sweeping from both ends.
-    let mut best: Option<(f32, usize, usize)> = None; // (cost without constants, axis, boundary)
-    for &axis in axes {
-        if extent[axis] <= 0.0 {
-            continue;
-        }
+/// The boundary with the smallest SAH cost (without constants) as `(cost, axis, boundary)`:
+/// references in buckets below `boundary` go left. `None` when no axis separates them.
+///
+/// Every boundary is evaluated, empty buckets included, without branching on them: a
+/// boundary beside an empty bucket repeats the next one's partition with the same cost to the
+/// bit, and the backward sweep meets the higher one first, so only the first minimum counts.
+fn cheapest_boundary(buckets: &[Bucket], map: &Mapping, axes: &[usize], n: u32) -> Option<(f32, usize, usize)> {
+    let bins = map.bins;
+    let mut best: Option<(f32, usize, usize)> = None;
+    let mut cost_below = [0.0f32; MAX_BINS];
+    for &axis in axes.iter().filter(|&&axis| map.separates(axis)) {
         let axis_buckets = &buckets[axis * bins..(axis + 1) * bins];
-        let mut used = [0u8; MAX_BINS];
-        let mut m = 0;
-        for (i, b) in axis_buckets.iter().enumerate() {
-            if b.count > 0 {
-                used[m] = i as u8;
-                m += 1;
-            }
-        }
-        let mut cost_below = [0.0f32; MAX_BINS];
         let (mut count_below, mut bound_below) = (0u32, Bounds::EMPTY);
-        for j in 0..m.saturating_sub(1) {
-            let b = &axis_buckets[used[j] as usize];
+        for (cost, b) in cost_below.iter_mut().zip(&axis_buckets[..bins - 1]) {
             count_below += b.count;
             bound_below = bound_below.union(b.bounds);
-            cost_below[j] = count_below as f32 * bound_below.area();
+            *cost = count_below as f32 * bound_below.area();
         }
         let (mut count_above, mut bound_above) = (0u32, Bounds::EMPTY);
-        for j in (1..m).rev() {
-            let b = &axis_buckets[used[j] as usize];
+        for j in (1..bins).rev() {
+            let b = &axis_buckets[j];
             count_above += b.count;
             bound_above = bound_above.union(b.bounds);
             let cost = cost_below[j - 1] + count_above as f32 * bound_above.area();
-            // Find the bucket to split at that minimizes the SAH metric (first minimum wins).
-            if best.is_none_or(|(c, ..)| cost < c) {
-                best = Some((cost, axis, used[j] as usize));
+            let separates = count_above > 0 && count_above < n;
+            if separates && best.is_none_or(|(c, ..)| cost < c) {
+                best = Some((cost, axis, j));
             }
         }
     }
-    let (_, axis, boundary) = best?;
+    best
+}
 
-    // Partition, measuring both sides as the references go by. `floor(x) < b` iff `x < b` for
-    // integer b, so comparing the unclamped scaled offset puts each reference in its bucket's
-    // side without recomputing the bucket.
-    let (mut left, mut right) = (NodeBounds::EMPTY, NodeBounds::EMPTY);
-    let (axis_lo, axis_scale, plane) = (lo[axis], scale[axis], boundary as f32);
+/// Move the references whose scaled centre offset along `axis` is below `plane` to the front,
+/// in the order a swap-as-you-go partition gives, and measure both sides' centre bounds.
+/// `floor(x) < b` iff `x < b` for integer b, so the unclamped offset puts each reference on
+/// its bucket's side without recomputing the bucket. Branch-free: the side a reference takes
+/// is data (unpredictable half the time), so the swap target and the bounds are selected.
+fn partition(refs: &mut [PrimRef], axis: usize, map: &Mapping, plane: f32) -> (usize, Bounds, Bounds) {
+    let (lo, scale) = (map.lo[axis], map.scale[axis]);
+    let (mut left, mut right) = (Bounds::EMPTY, Bounds::EMPTY);
     let mut mid = 0;
     for i in 0..refs.len() {
         let r = refs[i];
         let c = r.center2();
-        if (c[axis] - axis_lo) * axis_scale < plane {
-            left.add(&r, c);
-            refs.swap(i, mid);
-            mid += 1;
-        } else {
-            right.add(&r, c);
-        }
+        let goes_left = (c[axis] - lo) * scale < plane;
+        let mask = BVec3A::splat(goes_left);
+        left.grow_point_masked(c, mask);
+        right.grow_point_masked(c, !mask);
+        // Swap with the first right-side reference, or with itself.
+        let j = if goes_left { mid } else { i };
+        refs[i] = refs[j];
+        refs[j] = r;
+        mid += goes_left as usize;
     }
-    Some(Split { mid, left, right })
+    (mid, left, right)
 }
 
-/// Bucket indices of a scaled centre offset: clamped in SIMD, then truncated per lane.
-#[inline(always)]
-fn bucket_index(scaled: Vec3A, last: Vec3A) -> [usize; 3] {
-    let k = scaled.clamp(Vec3A::ZERO, last);
-    // SAFETY: every lane is finite and in [0, MAX_BINS) after the clamp (NaN cannot occur:
-    // centres are finite and `scale` is finite), so the unchecked conversion is exact; the
-    // checked `as` cast would add a NaN and range test per lane in the hottest loop.
-    unsafe {
-        [
-            k.x.to_int_unchecked::<u32>() as usize,
-            k.y.to_int_unchecked::<u32>() as usize,
-            k.z.to_int_unchecked::<u32>() as usize,
-        ]
+/// The binned split of two references, without the buckets. Identical to the general path:
+/// on every axis where the centres are apart they fall in the first and last bucket, so all
+/// such axes cost the same and the first one tried wins; the lower centre goes left.
+fn split_pair(refs: &mut [PrimRef], map: &Mapping, axes: &[usize]) -> Option<Split> {
+    let axis = axes.iter().copied().find(|&axis| map.separates(axis))?;
+    if refs[1].center2()[axis] < refs[0].center2()[axis] {
+        refs.swap(0, 1);
+    }
+    let side = |r: &PrimRef| {
+        let mut b = NodeBounds::EMPTY;
+        b.add(r, r.center2());
+        b
+    };
+    Some(Split { mid: 1, left: side(&refs[0]), right: side(&refs[1]) })
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::Vec3;
+    use proptest::prelude::*;
+
+    use super::*;
+    use crate::geometry::Aabb;
+
+    /// Coordinates from a few values, so that centres often coincide on some axes.
+    fn coord() -> impl Strategy<Value = f32> {
+        prop_oneof![Just(0.0f32), Just(1.0), Just(-2.5), -10.0f32..10.0]
+    }
+
+    fn aabb() -> impl Strategy<Value = Aabb> {
+        ([coord(), coord(), coord()], [0.0f32..3.0, 0.0f32..3.0, 0.0f32..3.0]).prop_map(|(lo, size)| {
+            let lo = Vec3::from_array(lo);
+            Aabb::new(lo, lo + Vec3::from_array(size))
+        })
+    }
+
+    proptest! {
+        #[test]
+        fn pair_shortcut_equals_binning(a in aabb(), b in aabb(), all_axes: bool) {
+            let params = BuildParams { all_axes, ..BuildParams::default() };
+            let refs = [PrimRef::new(&a, 0), PrimRef::new(&b, 1)];
+            let (mut general, mut shortcut) = (refs, refs);
+            let node = NodeBounds::of(&refs);
+            let map = Mapping::new(&params, 2, &node.centers);
+            let axes: &[usize] = if all_axes { &[0, 1, 2] } else { &[node.centers.largest_axis()] };
+            let expected = split_binned(&mut general, &map, axes, all_axes, &mut Scratch::new());
+            let got = split(&params, &mut shortcut, &node, &mut Scratch::new());
+            prop_assert_eq!(general, shortcut);
+            prop_assert_eq!(expected.map(|s| (s.mid, s.left, s.right)), got.map(|s| (s.mid, s.left, s.right)));
+        }
     }
 }

@@ -63,6 +63,13 @@ impl Bounds {
         self.hi = self.hi.max(p);
     }
 
+    /// Grow by `p` where `mask` is set (all lanes set or none, in practice).
+    #[inline(always)]
+    pub fn grow_point_masked(&mut self, p: Vec3A, mask: glam::BVec3A) {
+        self.lo = self.lo.min(Vec3A::select(mask, p, Vec3A::INFINITY));
+        self.hi = self.hi.max(Vec3A::select(mask, p, Vec3A::NEG_INFINITY));
+    }
+
     #[inline(always)]
     pub fn union(self, o: Self) -> Self {
         Self { lo: self.lo.min(o.lo), hi: self.hi.max(o.hi) }
