@@ -2,7 +2,6 @@ use rayon::prelude::*;
 
 use super::{BuildParams, Bvh, Bvh4, build};
 use crate::Primitive;
-use crate::geometry::Aabb;
 
 /// A BVH together with its primitives in leaf order: what queries run on.
 ///
@@ -22,8 +21,7 @@ impl<P: Primitive> BvhAccel<P> {
     pub fn build(prims: &[P], ids: &[u32], params: &BuildParams) -> Self {
         assert_eq!(prims.len(), ids.len(), "one id per primitive");
         let start = std::time::Instant::now();
-        let boxes: Vec<Aabb> = prims.par_iter().with_min_len(4096).map(P::bounds).collect();
-        let bvh = build::build(&boxes, params);
+        let bvh = build::build_with(prims.len(), |i| prims[i].bounds(), params);
         let order = bvh.prim_order.par_iter().with_min_len(4096);
         let (prims, ids) = order.map(|&i| (prims[i as usize], ids[i as usize])).unzip();
         let mut bvh = bvh;

@@ -44,6 +44,7 @@ struct Mapping {
 }
 
 impl Mapping {
+    #[inline(always)]
     fn new(params: &BuildParams, n: usize, centers: &Bounds) -> Self {
         // A node of n primitives fills at most n buckets, and near the leaves the per-bucket
         // work outweighs the per-primitive work: below 2B primitives, n/2 buckets (at least
@@ -58,6 +59,7 @@ impl Mapping {
     }
 
     /// Whether the centres can be told apart along `axis`.
+    #[inline(always)]
     fn separates(&self, axis: usize) -> bool {
         self.scale[axis] > 0.0
     }
@@ -81,6 +83,7 @@ impl Mapping {
 
 /// Choose the cheapest bucket boundary over the axes tried and partition `refs` at it.
 /// `None` when all centres coincide (no axis has extent).
+#[inline(always)]
 pub(super) fn split(
     params: &BuildParams,
     refs: &mut [PrimRef],
@@ -96,6 +99,7 @@ pub(super) fn split(
 }
 
 /// The general path: fill the buckets, sweep them, partition.
+#[inline(always)]
 fn split_binned(
     refs: &mut [PrimRef],
     map: &Mapping,
@@ -104,7 +108,7 @@ fn split_binned(
     scratch: &mut Scratch,
 ) -> Option<Split> {
     let buckets = fill(refs, map, axes, all_axes, scratch);
-    let (_, axis, boundary) = cheapest_boundary(buckets, map, axes, refs.len() as u32)?;
+    let (_, axis, boundary) = cheapest_boundary(buckets, map.bins, refs.len() as u32)?;
 
     // The children's boxes are the unions of their buckets (exact: min and max do not round).
     let axis_buckets = &buckets[axis * map.bins..(axis + 1) * map.bins];
@@ -119,13 +123,12 @@ fn split_binned(
 }
 
 /// Bin every reference on the axes tried, in one pass; the filled buckets, `bins` per axis.
+#[inline(always)]
 fn fill<'a>(refs: &[PrimRef], map: &Mapping, axes: &[usize], all_axes: bool, scratch: &'a mut Scratch) -> &'a [Bucket] {
     let bins = map.bins;
     let (buckets, second) = scratch.buckets.split_at_mut(3 * MAX_BINS);
     let (buckets, second) = (&mut buckets[..3 * bins], &mut second[..3 * bins]);
-    for &axis in axes {
-        buckets[axis * bins..(axis + 1) * bins].fill(EMPTY);
-    }
+    buckets.fill(EMPTY);
     let add = |buckets: &mut [Bucket], slot: usize, r: &PrimRef| {
         let b = &mut buckets[slot];
         b.count += 1;
@@ -168,31 +171,43 @@ fn fill<'a>(refs: &[PrimRef], map: &Mapping, axes: &[usize], all_axes: bool, scr
 
 /// The boundary with the smallest SAH cost (without constants) as `(cost, axis, boundary)`:
 /// references in buckets below `boundary` go left. `None` when no axis separates them.
+/// Axes that were not binned hold empty buckets, which never separate.
 ///
-/// Every boundary is evaluated, empty buckets included, without branching on them: a
-/// boundary beside an empty bucket repeats the next one's partition with the same cost to the
-/// bit, and the backward sweep meets the higher one first, so only the first minimum counts.
-fn cheapest_boundary(buckets: &[Bucket], map: &Mapping, axes: &[usize], n: u32) -> Option<(f32, usize, usize)> {
-    let bins = map.bins;
-    let mut best: Option<(f32, usize, usize)> = None;
-    let mut cost_below = [0.0f32; MAX_BINS];
-    for &axis in axes.iter().filter(|&&axis| map.separates(axis)) {
-        let axis_buckets = &buckets[axis * bins..(axis + 1) * bins];
-        let (mut count_below, mut bound_below) = (0u32, Bounds::EMPTY);
-        for (cost, b) in cost_below.iter_mut().zip(&axis_buckets[..bins - 1]) {
-            count_below += b.count;
-            bound_below = bound_below.union(b.bounds);
-            *cost = count_below as f32 * bound_below.area();
+/// The three axes are swept together, as three independent dependency chains, and every
+/// boundary is evaluated, empty buckets included, without branching on them. A boundary
+/// beside an empty bucket repeats the next one's partition with the same cost to the bit, and
+/// the choice runs axis by axis from the top boundary down, keeping the first minimum, so the
+/// higher of two such boundaries is the one kept.
+#[inline(always)]
+fn cheapest_boundary(buckets: &[Bucket], bins: usize, n: u32) -> Option<(f32, usize, usize)> {
+    let bucket = |axis: usize, j: usize| &buckets[axis * bins + j];
+    // cost[j][axis]: the boundary below bucket j; first the part below it, then the whole.
+    let mut cost = [[0.0f32; 3]; MAX_BINS];
+    let (mut count_below, mut bound_below) = ([0u32; 3], [Bounds::EMPTY; 3]);
+    for j in 1..bins {
+        for axis in 0..3 {
+            let b = bucket(axis, j - 1);
+            count_below[axis] += b.count;
+            bound_below[axis] = bound_below[axis].union(b.bounds);
+            cost[j][axis] = count_below[axis] as f32 * bound_below[axis].area();
         }
-        let (mut count_above, mut bound_above) = (0u32, Bounds::EMPTY);
+    }
+    let mut separates = [[false; 3]; MAX_BINS];
+    let (mut count_above, mut bound_above) = ([0u32; 3], [Bounds::EMPTY; 3]);
+    for j in (1..bins).rev() {
+        for axis in 0..3 {
+            let b = bucket(axis, j);
+            count_above[axis] += b.count;
+            bound_above[axis] = bound_above[axis].union(b.bounds);
+            cost[j][axis] += count_above[axis] as f32 * bound_above[axis].area();
+            separates[j][axis] = count_above[axis] > 0 && count_above[axis] < n;
+        }
+    }
+    let mut best: Option<(f32, usize, usize)> = None;
+    for axis in 0..3 {
         for j in (1..bins).rev() {
-            let b = &axis_buckets[j];
-            count_above += b.count;
-            bound_above = bound_above.union(b.bounds);
-            let cost = cost_below[j - 1] + count_above as f32 * bound_above.area();
-            let separates = count_above > 0 && count_above < n;
-            if separates && best.is_none_or(|(c, ..)| cost < c) {
-                best = Some((cost, axis, j));
+            if separates[j][axis] && best.is_none_or(|(c, ..)| cost[j][axis] < c) {
+                best = Some((cost[j][axis], axis, j));
             }
         }
     }
@@ -204,6 +219,7 @@ fn cheapest_boundary(buckets: &[Bucket], map: &Mapping, axes: &[usize], n: u32) 
 /// `floor(x) < b` iff `x < b` for integer b, so the unclamped offset puts each reference on
 /// its bucket's side without recomputing the bucket. Branch-free: the side a reference takes
 /// is data (unpredictable half the time), so the swap target and the bounds are selected.
+#[inline(always)]
 fn partition(refs: &mut [PrimRef], axis: usize, map: &Mapping, plane: f32) -> (usize, Bounds, Bounds) {
     let (lo, scale) = (map.lo[axis], map.scale[axis]);
     let (mut left, mut right) = (Bounds::EMPTY, Bounds::EMPTY);
@@ -227,6 +243,7 @@ fn partition(refs: &mut [PrimRef], axis: usize, map: &Mapping, plane: f32) -> (u
 /// The binned split of two references, without the buckets. Identical to the general path:
 /// on every axis where the centres are apart they fall in the first and last bucket, so all
 /// such axes cost the same and the first one tried wins; the lower centre goes left.
+#[inline(always)]
 fn split_pair(refs: &mut [PrimRef], map: &Mapping, axes: &[usize]) -> Option<Split> {
     let axis = axes.iter().copied().find(|&axis| map.separates(axis))?;
     if refs[1].center2()[axis] < refs[0].center2()[axis] {

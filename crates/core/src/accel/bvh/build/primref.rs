@@ -80,13 +80,11 @@ impl Bounds {
         self.hi - self.lo
     }
 
-    /// Surface area, zero when empty.
+    /// Surface area, zero when empty (the empty box's extent is -inf on every axis; a grown
+    /// box's is never negative). No branch: the sweeps call this in their inner loops.
     #[inline(always)]
     pub fn area(&self) -> f32 {
-        let e = self.extent();
-        if e.cmplt(Vec3A::ZERO).any() {
-            return 0.0;
-        }
+        let e = self.extent().max(Vec3A::ZERO);
         2.0 * (e.x * e.y + e.y * e.z + e.z * e.x)
     }
 
