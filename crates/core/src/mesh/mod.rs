@@ -12,6 +12,7 @@ pub mod scenes;
 use std::path::Path;
 
 use glam::Vec3;
+use rayon::prelude::*;
 
 use crate::geometry::{Aabb, Triangle};
 
@@ -125,7 +126,7 @@ impl Mesh {
 
     /// The usable triangles and their primitive indices (positions in [`Self::faces`]).
     pub fn triangles(&self) -> (Vec<Triangle>, Vec<u32>) {
-        let tris = self.kept.iter().map(|&i| self.triangle_of(self.faces[i as usize])).collect();
+        let tris = self.kept.par_iter().with_min_len(4096).map(|&i| self.triangle_of(self.faces[i as usize])).collect();
         (tris, self.kept.clone())
     }
 

@@ -75,19 +75,11 @@ impl Bvh4 {
             set_child(&mut out.nodes[0], 0, root, root.index);
             return out;
         }
+        out.nodes.reserve(src.len() / 3);
         let mut work = vec![(0usize, 0usize)]; // (binary node, wide node)
         while let Some((b, w)) = work.pop() {
-            let mut children = vec![b + 1, src[b].index as usize];
-            while children.len() < 4 {
-                let open = children
-                    .iter()
-                    .enumerate()
-                    .filter(|&(_, &c)| !src[c].is_leaf())
-                    .max_by(|a, b| src[*a.1].bounds().surface_area().total_cmp(&src[*b.1].bounds().surface_area()));
-                let Some((k, &c)) = open else { break };
-                children.splice(k..=k, [c + 1, src[c].index as usize]);
-            }
-            for (slot, &c) in children.iter().enumerate() {
+            let (children, len) = open_children(src, b);
+            for (slot, &c) in children[..len].iter().enumerate() {
                 let node = &src[c];
                 let target = if node.is_leaf() {
                     node.index
@@ -102,6 +94,30 @@ impl Bvh4 {
         }
         out
     }
+}
+
+/// The up to four binary nodes that become the children of the wide node made from inner node
+/// `b`: its two children, then the inner one with the largest surface area replaced by its
+/// own two (the last of equal ones), in place, until there are four or only leaves.
+fn open_children(src: &[BvhNode], b: usize) -> ([usize; 4], usize) {
+    let mut children = [b + 1, src[b].index as usize, 0, 0];
+    let mut len = 2;
+    while len < 4 {
+        let mut open: Option<(usize, f32)> = None;
+        for (k, &c) in children[..len].iter().enumerate() {
+            let area = src[c].bounds().surface_area();
+            if !src[c].is_leaf() && open.is_none_or(|(_, best)| area.total_cmp(&best).is_ge()) {
+                open = Some((k, area));
+            }
+        }
+        let Some((k, _)) = open else { break };
+        let c = children[k];
+        children.copy_within(k + 1..len, k + 2);
+        children[k] = c + 1;
+        children[k + 1] = src[c].index as usize;
+        len += 1;
+    }
+    (children, len)
 }
 
 fn set_child(wide: &mut Bvh4Node, slot: usize, node: &BvhNode, target: u32) {
