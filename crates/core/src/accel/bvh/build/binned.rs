@@ -184,12 +184,12 @@ fn cheapest_boundary(buckets: &[Bucket], bins: usize, n: u32) -> Option<(f32, us
     // cost[j][axis]: the boundary below bucket j; first the part below it, then the whole.
     let mut cost = [[0.0f32; 3]; MAX_BINS];
     let (mut count_below, mut bound_below) = ([0u32; 3], [Bounds::EMPTY; 3]);
-    for j in 1..bins {
+    for (j, row) in cost.iter_mut().enumerate().take(bins).skip(1) {
         for axis in 0..3 {
             let b = bucket(axis, j - 1);
             count_below[axis] += b.count;
             bound_below[axis] = bound_below[axis].union(b.bounds);
-            cost[j][axis] = count_below[axis] as f32 * bound_below[axis].area();
+            row[axis] = count_below[axis] as f32 * bound_below[axis].area();
         }
     }
     let mut separates = [[false; 3]; MAX_BINS];
