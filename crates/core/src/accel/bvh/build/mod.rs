@@ -142,7 +142,8 @@ pub fn build_with(n: usize, bounds_of: impl Fn(usize) -> Aabb + Sync, params: &B
     let mut nodes = Vec::new();
     if !refs.is_empty() {
         let job = Job { params, first: 0, depth: 0 };
-        nodes = if params.parallel {
+        // On a pool of one thread, parallel subtrees would only add the final copy.
+        nodes = if params.parallel && rayon::current_num_threads() > 1 {
             let bounds = refs.par_chunks(4096).map(NodeBounds::of).reduce(|| NodeBounds::EMPTY, NodeBounds::union);
             build_part(&job, &mut refs, bounds).flatten()
         } else {
