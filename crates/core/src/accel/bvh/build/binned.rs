@@ -7,6 +7,7 @@
 //! all nodes, take a shortcut that gives the same answer without buckets.
 
 use glam::{BVec3A, Vec3A};
+use rayon::prelude::*;
 
 use super::primref::{Bounds, NodeBounds, PrimRef};
 use super::{BuildParams, MAX_BINS, Split};
@@ -95,7 +96,8 @@ pub(super) fn split(
     if refs.len() == 2 {
         return split_pair(refs, &map, axes);
     }
-    split_binned(refs, &map, axes, params.all_axes, scratch)
+    let parallel = params.parallel && refs.len() >= PARALLEL_BINNING && rayon::current_num_threads() > 1;
+    split_binned(refs, &map, axes, params.all_axes, parallel, scratch)
 }
 
 /// The general path: fill the buckets, sweep them, partition.
@@ -105,9 +107,14 @@ fn split_binned(
     map: &Mapping,
     axes: &[usize],
     all_axes: bool,
+    parallel: bool,
     scratch: &mut Scratch,
 ) -> Option<Split> {
-    let buckets = fill(refs, map, axes, all_axes, scratch);
+    let buckets = if parallel {
+        fill_parallel(refs, map, axes, all_axes, scratch)
+    } else {
+        fill(refs, map, axes, all_axes, scratch)
+    };
     let (_, axis, boundary) = cheapest_boundary(buckets, map.bins, refs.len() as u32)?;
 
     // The children's boxes are the unions of their buckets (exact: min and max do not round).
@@ -120,6 +127,40 @@ fn split_binned(
         left: NodeBounds { boxes: left_box, centers: left_centers },
         right: NodeBounds { boxes: right_box, centers: right_centers },
     })
+}
+
+/// Nodes with at least this many references are binned in parallel chunks of half as many.
+const PARALLEL_BINNING: usize = 1 << 15;
+
+/// [`fill`] over chunks on rayon's pool, merged exactly (counts add, min and max do not
+/// round), so the buckets are the serial pass's. Only the top nodes are this big, and without
+/// it their binning is the serial part of a parallel build.
+fn fill_parallel<'a>(
+    refs: &[PrimRef],
+    map: &Mapping,
+    axes: &[usize],
+    all_axes: bool,
+    scratch: &'a mut Scratch,
+) -> &'a [Bucket] {
+    let used = 3 * map.bins;
+    let merged = refs
+        .par_chunks(PARALLEL_BINNING / 2)
+        .map(|chunk| {
+            let mut own = Scratch::new();
+            fill(chunk, map, axes, all_axes, &mut own);
+            own
+        })
+        .reduce_with(|mut a, b| {
+            for (x, y) in a.buckets[..used].iter_mut().zip(&b.buckets[..used]) {
+                x.count += y.count;
+                x.bounds = x.bounds.union(y.bounds);
+            }
+            a
+        });
+    if let Some(merged) = merged {
+        scratch.buckets[..used].copy_from_slice(&merged.buckets[..used]);
+    }
+    &scratch.buckets[..used]
 }
 
 /// Bin every reference on the axes tried, in one pass; the filled buckets, `bins` per axis.
@@ -286,7 +327,7 @@ mod tests {
             let node = NodeBounds::of(&refs);
             let map = Mapping::new(&params, 2, &node.centers);
             let axes: &[usize] = if all_axes { &[0, 1, 2] } else { &[node.centers.largest_axis()] };
-            let expected = split_binned(&mut general, &map, axes, all_axes, &mut Scratch::new());
+            let expected = split_binned(&mut general, &map, axes, all_axes, false, &mut Scratch::new());
             let got = split(&params, &mut shortcut, &node, &mut Scratch::new());
             prop_assert_eq!(general, shortcut);
             prop_assert_eq!(expected.map(|s| (s.mid, s.left, s.right)), got.map(|s| (s.mid, s.left, s.right)));
