@@ -12,6 +12,14 @@ use clap::{CommandFactory, Parser};
 
 use args::{Cli, Command};
 
+/// A build allocates and frees tens of megabytes (working set, nodes, reordered primitives).
+/// glibc's malloc returns such blocks to the kernel and maps them again, page fault by page
+/// fault, from several threads' arenas; mimalloc keeps them for reuse. Measured with `rayscope
+/// bench` on the dragon (202k triangles, median of 15): two-thread build 38 -> 32 ms, one
+/// thread 62 -> 59 ms.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
