@@ -124,8 +124,17 @@ def graze(tris, o, d, prim):
     return abs(min(u, v, 1 - u - v)) < 1e-4
 
 
+def cos_angle(tris, d, prim):
+    """|cos| of the angle between direction `d` and the triangle's normal, in f64."""
+    v0, v1, v2 = (tris[prim, k].astype(np.float64) for k in range(3))
+    n = np.cross(v1 - v0, v2 - v0)
+    return abs(d @ n) / (np.linalg.norm(d) * np.linalg.norm(n))
+
+
 def agreement(tris, o, d, ours, theirs):
-    """Counts of (agreeing, ties or edge grazes, real disagreements).
+    """Counts of (agreeing, ties or grazes, real disagreements). A graze is a ray within f32
+    rounding of a triangle's edge or plane (checked in f64), or one meeting the same triangle at
+    so flat an angle that the tolerance, scaled by 1 / cos(angle), covers the t difference.
 
     Distances agree within 1e-5 relative plus 1e-6 of the mesh's diagonal: two f32 triangle
     tests differ by a few ulps of the coordinates, which is a large fraction of a tiny t (rays
@@ -143,9 +152,14 @@ def agreement(tris, o, d, ours, theirs):
     rest = np.nonzero(~same & ~tie)[0]
     excused = 0
     for i in rest:
+        oi, di = o[i].astype(np.float64), d[i].astype(np.float64)
         prims = [p for p in (p_ours[i], p_emb[i]) if p != 0xFFFFFFFF]
-        if any(graze(tris, o[i].astype(np.float64), d[i].astype(np.float64), p) for p in prims):
+        if any(graze(tris, oi, di, p) for p in prims):
             excused += 1
+        elif p_ours[i] == p_emb[i] and hit_o[i] and hit_e[i]:
+            # Same triangle, met at a grazing angle: t's rounding grows as 1 / cos(angle).
+            if abs(t_ours[i] - t_emb[i]) <= tol(t_emb[i]) / max(cos_angle(tris, di, p_ours[i]), 1e-6):
+                excused += 1
     return int(same.sum()), int(tie.sum()) + excused, len(rest) - excused
 
 
@@ -183,7 +197,7 @@ def main():
         subprocess.run([exe, "trace", args.mesh, "--rays", str(work / f"{name}.rays"), "--out", str(hits)], check=True)
         ours = np.fromfile(hits, np.float32).reshape(-1, 4)
         same, ties, wrong = agreement(TRIS, o, d, ours, trace(scene, o, d))
-        print(f"  {name}: {len(o)} rays, agree {same}, ties/edge grazes {ties}, disagree {wrong}")
+        print(f"  {name}: {len(o)} rays, agree {same}, ties/grazes {ties}, disagree {wrong}")
         results["rows"].append({"workload": name, "rays": len(o), "agree": same, "ties_or_grazes": ties, "disagree": wrong})
 
     print("  ratio = rayscope / Embree throughput; build ratio = Embree commit time / rayscope build time (> 1: rayscope faster)")
