@@ -2,13 +2,14 @@
 """Compare rayscope with Embree 4 on the same rays, in one run.
 
 Usage (from the repository root; the script makes its own virtual environment in .venv):
-    cargo build --release && python3 bench/compare_embree.py MESH [--threads 1,2] [--runs 5]
+    cargo build --release && python3 bench/compare_embree.py MESH [--threads 1,2] [--runs 5] [--builds-only]
 
 Embree is driven through the PyPI package `embreex` (Embree 4.4, build quality HIGH), whose
 `run` loops over rays in Cython calling rtcIntersect1 on one thread. For several threads the
 script forks worker processes over a shared copy of the rays, each with its own scene (its
 build is not timed). rayscope's figures come from `rayscope bench --json` on the very rays
 written by `rayscope bench --write-workloads`; agreement is checked on `rayscope trace` output.
+Build times alternate between Embree and rayscope round by round (see `--build-rounds`).
 """
 import argparse
 import json
@@ -86,6 +87,13 @@ def embree_build_ms(tris_path, threads, runs):
     )
     out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout
     return float(out.strip())
+
+
+def rayscope_build_ms(exe, mesh, threads, layout, runs):
+    """Median build time reported by `rayscope bench` (a token workload: only the build counts)."""
+    out = subprocess.run([exe, "bench", mesh, "--json", "--threads", str(threads), "--runs", str(runs), "--layout", layout,
+                          "--workload", "primary", "--size", "8"], check=True, capture_output=True, text=True).stdout
+    return json.loads(out)["build_ms"]
 
 
 def median(xs):
@@ -169,6 +177,8 @@ def main():
     ap.add_argument("--rayscope", default=str(ROOT / "target/release/rayscope"))
     ap.add_argument("--threads", default=f"1,{os.cpu_count()}")
     ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--build-rounds", type=int, default=5, help="alternating Embree/rayscope build rounds")
+    ap.add_argument("--builds-only", action="store_true", help="skip agreement and traversal; time the builds")
     ap.add_argument("--layouts", default="bvh2,bvh4", help="rayscope BVH layouts to time")
     ap.add_argument("--json", action="store_true", help="print the results as JSON too")
     args = ap.parse_args()
@@ -191,7 +201,7 @@ def main():
 
     print(f"{Path(args.mesh).name}: {len(TRIS)} triangles; Embree 4 (embreex) vs rayscope bvh-sah, median of {args.runs} runs")
     results = {"mesh": Path(args.mesh).name, "triangles": len(TRIS), "rows": []}
-    for name in names:
+    for name in [] if args.builds_only else names:
         o, d = RAYS[name]
         hits = work / f"{name}.hits"
         subprocess.run([exe, "trace", args.mesh, "--rays", str(work / f"{name}.rays"), "--out", str(hits)], check=True)
@@ -200,10 +210,10 @@ def main():
         print(f"  {name}: {len(o)} rays, agree {same}, ties/grazes {ties}, disagree {wrong}")
         results["rows"].append({"workload": name, "rays": len(o), "agree": same, "ties_or_grazes": ties, "disagree": wrong})
 
-    print("  ratio = rayscope / Embree throughput; build ratio = Embree commit time / rayscope build time (> 1: rayscope faster)")
-    print(f"  {'threads':>7} {'layout':<6} {'workload':<8} {'Embree Mrays/s':>15} {'rayscope Mrays/s':>17} {'ratio':>7}")
-    for t in threads:
-        emb_build = embree_build_ms(work / "triangles.f32", t, args.runs)
+    if not args.builds_only:
+        print("  ratio = rayscope / Embree throughput")
+        print(f"  {'threads':>7} {'layout':<6} {'workload':<8} {'Embree Mrays/s':>15} {'rayscope Mrays/s':>17} {'ratio':>7}")
+    for t in [] if args.builds_only else threads:
         emb = {name: len(RAYS[name][0]) / embree_seconds(scene, pool, t, name, args.runs) / 1e6 for name in names}
         for layout in args.layouts.split(","):
             bench = json.loads(subprocess.run([exe, "bench", args.mesh, "--json", "--threads", str(t), "--runs", str(args.runs),
@@ -214,10 +224,24 @@ def main():
                 print(f"  {t:>7} {layout:<6} {name:<8} {emb[name]:>15.2f} {ours:>17.2f} {ours / emb[name]:>7.2f}")
                 results["rows"].append({"threads": t, "layout": layout, "workload": name, "embree_mrays_per_s": emb[name],
                                         "rayscope_mrays_per_s": ours, "ratio": ours / emb[name]})
-            print(f"  {t:>7} build: Embree commit {emb_build:.2f} ms, rayscope bvh-sah {bench['build_ms']:.2f} ms, "
-                  f"ratio {emb_build / bench['build_ms']:.2f}")
-            results["rows"].append({"threads": t, "embree_build_ms": emb_build, "rayscope_build_ms": bench["build_ms"],
-                                    "build_ratio": emb_build / bench["build_ms"]})
+
+    # Builds alternate between the two, round by round, so that a slow spell of the machine
+    # (shared virtual CPUs drift by 15% and more) falls on both and not on one side's samples.
+    print(f"  build ratio = Embree commit / rayscope build, median over {args.build_rounds} alternating rounds "
+          f"(each the median of {args.runs} builds); > 1: rayscope faster")
+    print(f"  {'threads':>7} {'layout':<6} {'Embree ms':>10} {'rayscope ms':>12} {'ratio':>6} {'ratio range':>12}")
+    for t in threads:
+        for layout in args.layouts.split(","):
+            rounds = []
+            for _ in range(args.build_rounds):
+                e = embree_build_ms(work / "triangles.f32", t, args.runs)
+                r = rayscope_build_ms(exe, args.mesh, t, layout, args.runs)
+                rounds.append((e, r, e / r))
+            e, r, ratio = (median([x[k] for x in rounds]) for k in range(3))
+            lo, hi = min(x[2] for x in rounds), max(x[2] for x in rounds)
+            print(f"  {t:>7} {layout:<6} {e:>10.2f} {r:>12.2f} {ratio:>6.2f} {f'{lo:.2f}-{hi:.2f}':>12}")
+            results["rows"].append({"threads": t, "layout": layout, "embree_build_ms": e, "rayscope_build_ms": r,
+                                    "build_ratio": ratio, "build_ratio_min": lo, "build_ratio_max": hi})
     if args.json:
         print(json.dumps(results, indent=2))
 
