@@ -7,6 +7,7 @@
 //! from, so the two answer queries identically.
 
 use bytemuck::{Pod, Zeroable};
+use rayon::prelude::*;
 
 use super::{Bvh, BvhNode};
 
@@ -62,38 +63,115 @@ pub struct Bvh4 {
 impl Bvh4 {
     /// Collapse a binary tree: each wide node takes a binary node's children and keeps opening
     /// the inner child with the largest surface area until it has four (the greedy collapse
-    /// of Wald, Benthin & Boulos, "Getting Rid of Packets", IRT 2008).
+    /// of Wald, Benthin & Boulos, "Getting Rid of Packets", IRT 2008). Wide nodes are laid out
+    /// depth first; large subtrees are collapsed in parallel, to the same layout.
     pub fn collapse(bvh: &Bvh) -> Self {
-        let mut out = Self::default();
-        if bvh.nodes.is_empty() {
-            return out;
-        }
         let src = &bvh.nodes;
-        let root = &src[0];
-        out.nodes.push(Bvh4Node::EMPTY);
+        let Some(root) = src.first() else {
+            return Self::default();
+        };
         if root.is_leaf() {
-            set_child(&mut out.nodes[0], 0, root, root.index);
-            return out;
+            let mut node = Bvh4Node::EMPTY;
+            set_child(&mut node, 0, root, root.index);
+            return Self { nodes: vec![node] };
         }
-        out.nodes.reserve(src.len() / 3);
-        let mut work = vec![(0usize, 0usize)]; // (binary node, wide node)
-        while let Some((b, w)) = work.pop() {
-            let (children, len) = open_children(src, b);
-            for (slot, &c) in children[..len].iter().enumerate() {
-                let node = &src[c];
-                let target = if node.is_leaf() {
-                    node.index
-                } else {
-                    out.nodes.push(Bvh4Node::EMPTY);
-                    let index = out.nodes.len() - 1;
-                    work.push((c, index));
-                    index as u32
-                };
-                set_child(&mut out.nodes[w], slot, node, target);
+        let part = collapse_part(src, 0);
+        let mut nodes = vec![Bvh4Node::EMPTY; part.len()];
+        part.write(&mut nodes, 0);
+        Self { nodes }
+    }
+}
+
+/// Binary subtrees of fewer nodes than this are collapsed on one thread.
+const PARALLEL_COLLAPSE: usize = 1 << 13;
+
+/// A wide subtree: collapsed on one thread (indices counted from its root), or a root whose
+/// inner children, by slot, were collapsed in parallel.
+enum Part {
+    Nodes(Vec<Bvh4Node>),
+    Join { root: Bvh4Node, children: Vec<(usize, Part)>, len: usize },
+}
+
+impl Part {
+    fn len(&self) -> usize {
+        match self {
+            Part::Nodes(nodes) => nodes.len(),
+            Part::Join { len, .. } => *len,
+        }
+    }
+
+    /// Write into `out` (exactly `self.len()` nodes) as if it started at node `base`.
+    fn write(self, out: &mut [Bvh4Node], base: u32) {
+        match self {
+            Part::Nodes(nodes) => {
+                // An inner slot never points at its subtree's root (0); leaves and empty
+                // slots keep their values.
+                for (o, mut n) in out.iter_mut().zip(nodes) {
+                    for k in 0..4 {
+                        if n.count[k] == 0 && n.child[k] > 0 {
+                            n.child[k] += base;
+                        }
+                    }
+                    *o = n;
+                }
+            }
+            Part::Join { mut root, children, .. } => {
+                let (first, mut rest) = out.split_first_mut().expect("a join has a root");
+                let mut offset = base + 1;
+                let mut jobs = Vec::with_capacity(children.len());
+                for (slot, part) in children {
+                    root.child[slot] = offset;
+                    let (mine, others) = std::mem::take(&mut rest).split_at_mut(part.len());
+                    offset += part.len() as u32;
+                    jobs.push((part, mine, root.child[slot]));
+                    rest = others;
+                }
+                *first = root;
+                jobs.into_par_iter().for_each(|(part, out, base)| part.write(out, base));
             }
         }
-        out
     }
+}
+
+/// The wide subtree made from inner binary node `b`.
+fn collapse_part(src: &[BvhNode], b: usize) -> Part {
+    let size = subtree_end(src, b) - b;
+    if size < PARALLEL_COLLAPSE || rayon::current_num_threads() == 1 {
+        let mut nodes = Vec::with_capacity(size / 3 + 1);
+        collapse_serial(src, b, &mut nodes);
+        return Part::Nodes(nodes);
+    }
+    let (children, len) = open_children(src, b);
+    let mut root = Bvh4Node::EMPTY;
+    for (slot, &c) in children[..len].iter().enumerate() {
+        set_child(&mut root, slot, &src[c], src[c].index); // inner targets are set when written
+    }
+    let inner: Vec<usize> = (0..len).filter(|&slot| !src[children[slot]].is_leaf()).collect();
+    let parts: Vec<(usize, Part)> =
+        inner.into_par_iter().map(|slot| (slot, collapse_part(src, children[slot]))).collect();
+    let len = 1 + parts.iter().map(|(_, p)| p.len()).sum::<usize>();
+    Part::Join { root, children: parts, len }
+}
+
+/// Depth first on this thread; returns the index of the wide node made from `b`.
+fn collapse_serial(src: &[BvhNode], b: usize, out: &mut Vec<Bvh4Node>) -> u32 {
+    let w = out.len();
+    out.push(Bvh4Node::EMPTY);
+    let (children, len) = open_children(src, b);
+    for (slot, &c) in children[..len].iter().enumerate() {
+        let node = &src[c];
+        let target = if node.is_leaf() { node.index } else { collapse_serial(src, c, out) };
+        set_child(&mut out[w], slot, node, target);
+    }
+    w as u32
+}
+
+/// One past the last binary node of `b`'s subtree (its rightmost leaf).
+fn subtree_end(src: &[BvhNode], mut b: usize) -> usize {
+    while !src[b].is_leaf() {
+        b = src[b].index as usize;
+    }
+    b + 1
 }
 
 /// The up to four binary nodes that become the children of the wide node made from inner node
@@ -129,4 +207,26 @@ fn set_child(wide: &mut Bvh4Node, slot: usize, node: &BvhNode, target: u32) {
     wide.hi_z[slot] = node.max[2];
     wide.child[slot] = target;
     wide.count[slot] = node.count;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::accel::bvh::{BuildParams, build};
+    use crate::mesh::scenes;
+
+    /// The parallel collapse lays nodes out exactly as the serial one: large enough a tree
+    /// that the top subtrees go to other threads.
+    #[test]
+    fn parallel_collapse_equals_serial() {
+        let (tris, _) = scenes::soup(60_000, 10.0, 3).triangles();
+        let boxes: Vec<_> = tris.iter().map(crate::Primitive::bounds).collect();
+        let bvh = build::build(&boxes, &BuildParams::default());
+        assert!(bvh.nodes.len() > 2 * PARALLEL_COLLAPSE, "the tree must reach the parallel path");
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(3).build().unwrap();
+        let parallel = pool.install(|| Bvh4::collapse(&bvh));
+        let mut serial = Vec::new();
+        collapse_serial(&bvh.nodes, 0, &mut serial);
+        assert_eq!(parallel.nodes, serial);
+    }
 }
