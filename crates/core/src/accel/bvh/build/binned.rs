@@ -151,10 +151,7 @@ fn fill_parallel<'a>(
             own
         })
         .reduce_with(|mut a, b| {
-            for (x, y) in a.buckets[..used].iter_mut().zip(&b.buckets[..used]) {
-                x.count += y.count;
-                x.bounds = x.bounds.union(y.bounds);
-            }
+            merge(&mut a.buckets[..used], &b.buckets[..used]);
             a
         });
     if let Some(merged) = merged {
@@ -201,13 +198,19 @@ fn fill<'a>(refs: &[PrimRef], map: &Mapping, axes: &[usize], all_axes: bool, scr
                 add(second, axis * bins + k1[axis], &pair[1]);
             }
         }
-        // Min and max are exact, so the merged buckets equal one set's: the tree is the same.
-        for (b, o) in buckets.iter_mut().zip(second.iter()) {
-            b.count += o.count;
-            b.bounds = b.bounds.union(o.bounds);
-        }
+        merge(buckets, second);
     }
     buckets
+}
+
+/// Add `from`'s buckets into `into`'s. Counts add and min and max do not round, so merged
+/// buckets equal those of one pass over all the references: the tree is the same.
+#[inline(always)]
+fn merge(into: &mut [Bucket], from: &[Bucket]) {
+    for (b, o) in into.iter_mut().zip(from) {
+        b.count += o.count;
+        b.bounds = b.bounds.union(o.bounds);
+    }
 }
 
 /// The boundary with the smallest SAH cost (without constants) as `(cost, axis, boundary)`:
