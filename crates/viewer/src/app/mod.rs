@@ -205,24 +205,23 @@ impl ViewerApp {
 
     /// Collect finished builds.
     fn poll_build(&mut self) {
-        if self.main.poll() {
-            self.selected = None;
-            self.inspection = None;
-            self.rendered_for = None;
-        }
-        if self.other.poll() {
-            self.rendered_for = None;
-        }
+        let done = (self.main.poll(), self.other.poll());
+        self.builds_done(done);
     }
 
     /// Wait for the builds in flight (tests, screenshots).
     pub fn finish_build(&mut self) {
-        if self.main.finish() {
+        let done = (self.main.finish(), self.other.finish());
+        self.builds_done(done);
+    }
+
+    /// A new main structure drops what was picked on the old one; either side re-renders.
+    fn builds_done(&mut self, (main, other): (bool, bool)) {
+        if main {
             self.selected = None;
             self.inspection = None;
-            self.rendered_for = None;
         }
-        if self.other.finish() {
+        if main || other {
             self.rendered_for = None;
         }
     }

@@ -112,15 +112,7 @@ fn structure_section(app: &mut ViewerApp, ui: &mut Ui) {
             let l = ui.label("K_I");
             ui.add(DragValue::new(&mut o.kd.c_isect).range(0.05..=10.0).speed(0.05)).labelled_by(l.id);
         });
-        let mut auto = o.kd.max_depth.is_none();
-        ui.checkbox(&mut auto, "depth 8 + 1.3·log2 N");
-        if auto {
-            o.kd.max_depth = None;
-        } else {
-            let mut d = o.kd.max_depth.unwrap_or(20);
-            ui.add(Slider::new(&mut d, 0..=48).text("max depth"));
-            o.kd.max_depth = Some(d);
-        }
+        max_depth(ui, &mut o.kd.max_depth, 20, 48);
     } else if s.accel == "grid" {
         let mut explicit = o.grid.resolution.is_some();
         ui.checkbox(&mut explicit, "explicit resolution");
@@ -139,15 +131,7 @@ fn structure_section(app: &mut ViewerApp, ui: &mut Ui) {
         }
     } else if s.accel == "octree" {
         ui.add(Slider::new(&mut o.octree.leaf_size, 1..=64).text("leaf size"));
-        let mut auto = o.octree.max_depth.is_none();
-        ui.checkbox(&mut auto, "depth 8 + 1.3·log2 N");
-        if auto {
-            o.octree.max_depth = None;
-        } else {
-            let mut d = o.octree.max_depth.unwrap_or(8);
-            ui.add(Slider::new(&mut d, 0..=16).text("max depth"));
-            o.octree.max_depth = Some(d);
-        }
+        max_depth(ui, &mut o.octree.max_depth, 8, 16);
     }
     ui.separator();
     ui.checkbox(&mut s.compare, "compare side by side with");
@@ -169,6 +153,20 @@ fn structure_section(app: &mut ViewerApp, ui: &mut Ui) {
         if let Some(e) = &side.build_error {
             ui.colored_label(egui::Color32::LIGHT_RED, e);
         }
+    }
+}
+
+/// A depth limit that is either the builder's automatic one (`None`) or a slider up to
+/// `limit`, starting at `default` when first chosen.
+fn max_depth(ui: &mut Ui, depth: &mut Option<usize>, default: usize, limit: usize) {
+    let mut auto = depth.is_none();
+    ui.checkbox(&mut auto, "depth 8 + 1.3·log2 N");
+    if auto {
+        *depth = None;
+    } else {
+        let mut d = depth.unwrap_or(default);
+        ui.add(Slider::new(&mut d, 0..=limit).text("max depth"));
+        *depth = Some(d);
     }
 }
 
