@@ -135,3 +135,30 @@ fn heatmap_png_carries_its_legend() {
     let plain = shade(&Frame::trace_cpu(cpu.accel(), camera), &all, Mode::HeatNodes, &heat);
     assert_eq!(differing(&plain, &png, 1), 0);
 }
+
+/// A frame traced band by band (as the viewer's render worker does) is the frame traced whole,
+/// shadow rays included, and its first rows are a frame of their own.
+#[test]
+fn frames_traced_in_bands_equal_whole_frames() {
+    let mesh = bunny();
+    let all = mesh.all_triangles();
+    let s = scale(&mesh);
+    let camera = PixelCamera::new(&Camera::standard(&mesh.vertex_bounds()), 97, 61);
+    for name in ["bvh-sah", "grid", "kd-sah"] {
+        let cpu = Structure::build(&mesh, name, &BuildOptions::default()).unwrap();
+        let whole = Frame::trace_cpu_shadowed(cpu.accel(), camera, &all, s, true);
+        let mut banded = Frame::untraced(camera);
+        let (mut y, mut rays) = (0, 0);
+        for band in [1, 7, 13, 40] {
+            rays += banded.trace_rows_cpu(cpu.accel(), y..y + band, &all, s, true);
+            y += band;
+        }
+        assert_eq!(y, camera.height);
+        assert!(banded == whole, "{name}: the banded frame differs");
+        assert_eq!(rays, 97 * 61 + whole.shadow_rays(&all, s).len(), "{name}: primary and shadow rays counted");
+        let top = banded.top_rows(20);
+        assert_eq!(top.camera.height, 20);
+        assert_eq!(top.samples[..], whole.samples[..20 * 97]);
+        assert_eq!(top.camera.ray(5, 19).direction, camera.ray(5, 19).direction, "same rays");
+    }
+}

@@ -65,7 +65,12 @@ impl PixelCamera {
 
     /// Every pixel's ray, index `y · width + x`.
     pub fn rays(&self) -> Vec<Ray> {
-        (0..self.height).flat_map(|y| (0..self.width).map(move |x| self.ray(x, y))).collect()
+        self.row_rays(0..self.height)
+    }
+
+    /// The rays of rows `rows`, index `(y - rows.start) · width + x`.
+    pub fn row_rays(&self, rows: std::ops::Range<u32>) -> Vec<Ray> {
+        rows.flat_map(|y| (0..self.width).map(move |x| self.ray(x, y))).collect()
     }
 }
 

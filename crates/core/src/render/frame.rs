@@ -1,5 +1,7 @@
 //! A traced frame: each pixel's hit and the work its ray cost, from whichever tracer ran it.
 
+use std::ops::Range;
+
 use crate::accel::{Accel, Hit, QueryStats};
 use crate::geometry::{Ray, Triangle};
 
@@ -52,17 +54,19 @@ impl Frame {
     /// off the surface (`1e-4 · scale` along the normal facing the viewer, as the workload's
     /// diffuse rays do). `triangles` is indexed by mesh primitive id. Returns (pixel, ray).
     pub fn shadow_rays(&self, triangles: &[Triangle], scale: f32) -> Vec<(usize, Ray)> {
+        self.shadow_rays_in(0..self.camera.height, triangles, scale)
+    }
+
+    /// [`Self::shadow_rays`] of the pixels in rows `rows` only.
+    pub fn shadow_rays_in(&self, rows: Range<u32>, triangles: &[Triangle], scale: f32) -> Vec<(usize, Ray)> {
         let light = light_direction(&self.camera);
-        let (w, h) = (self.camera.width, self.camera.height);
+        let w = self.camera.width;
         let mut out = Vec::new();
-        for y in 0..h {
+        for y in rows {
             for x in 0..w {
                 let i = (y * w + x) as usize;
-                let Some(hit) = self.samples[i].hit else { continue };
-                let ray = self.camera.ray(x, y);
-                let n = facing_normal(&triangles[hit.prim as usize], ray.direction);
-                if n.dot(light) > 0.0 {
-                    out.push((i, Ray::new(ray.at(hit.t) + n * (1e-4 * scale), light)));
+                if let Some(ray) = shadow_ray(&self.camera, x, y, &self.samples[i], triangles, scale, light) {
+                    out.push((i, ray));
                 }
             }
         }
@@ -72,9 +76,92 @@ impl Frame {
     /// Record which pixels' shadow rays (as from [`Self::shadow_rays`]) were blocked.
     pub fn set_shadows(&mut self, rays: &[(usize, Ray)], blocked: impl IntoIterator<Item = bool>) {
         self.shadowed = vec![false; self.samples.len()];
+        self.mark_shadows(rays, blocked);
+    }
+
+    /// [`Self::set_shadows`] for some pixels, leaving the others as they are (a frame traced
+    /// band by band).
+    pub fn mark_shadows(&mut self, rays: &[(usize, Ray)], blocked: impl IntoIterator<Item = bool>) {
+        self.shadowed.resize(self.samples.len(), false);
         for ((i, _), b) in rays.iter().zip(blocked) {
             self.shadowed[*i] = b;
         }
+    }
+
+    /// A frame with nothing traced yet (every pixel a miss with no work): filled band by band
+    /// by [`Self::trace_rows_cpu`] or another tracer.
+    pub fn untraced(camera: PixelCamera) -> Self {
+        Self::untraced_in(camera, Vec::new())
+    }
+
+    /// [`Self::untraced`] in the memory of `samples` (a finished frame's, handed back): a
+    /// viewer tracing frame after frame reuses its buffers instead of faulting in new ones.
+    pub fn untraced_in(camera: PixelCamera, mut samples: Vec<Sample>) -> Self {
+        let n = camera.width as usize * camera.height as usize;
+        samples.clear();
+        samples.resize(n, Sample::default());
+        Self { camera, samples, shadowed: Vec::new() }
+    }
+
+    /// Trace the pixels of rows `rows` on the CPU, counting work, and when `shadows` their
+    /// shadow rays: the same samples [`Self::trace_cpu_shadowed`] gives those rows. Returns
+    /// the rays traced, primary and shadow.
+    ///
+    /// Rows are traced in parallel straight into the frame, each ray made where it is traced:
+    /// no ray or result lists. On a 2-core VM those lists (some 70 MB for a 715x720 frame
+    /// with shadows) were faulted in page by page on every frame, which took longer than the
+    /// tracing.
+    pub fn trace_rows_cpu(
+        &mut self,
+        accel: &dyn Accel,
+        rows: Range<u32>,
+        triangles: &[Triangle],
+        scale: f32,
+        shadows: bool,
+    ) -> usize {
+        use rayon::prelude::*;
+        let camera = self.camera;
+        let w = camera.width as usize;
+        let span = rows.start as usize * w..rows.end as usize * w;
+        self.samples[span.clone()].par_chunks_mut(w).zip(rows.clone()).for_each(|(out, y)| {
+            for (x, slot) in out.iter_mut().enumerate() {
+                let mut s = QueryStats::default();
+                let hit = accel.closest_hit_counted(&camera.ray(x as u32, y), &mut s);
+                *slot = Sample::from_cpu(hit, &s);
+            }
+        });
+        let primary = span.len();
+        if !shadows {
+            return primary;
+        }
+        let light = light_direction(&camera);
+        self.shadowed.resize(self.samples.len(), false);
+        let samples = &self.samples[span.clone()];
+        let shadow: usize = (self.shadowed[span].par_chunks_mut(w).zip(samples.par_chunks(w)).zip(rows))
+            .map(|((out, row), y)| {
+                let mut traced = 0;
+                for (x, (blocked, sample)) in out.iter_mut().zip(row).enumerate() {
+                    *blocked = false;
+                    let Some(ray) = shadow_ray(&camera, x as u32, y, sample, triangles, scale, light) else {
+                        continue;
+                    };
+                    *blocked = accel.any_hit(&ray).is_some();
+                    traced += 1;
+                }
+                traced
+            })
+            .sum();
+        primary + shadow
+    }
+
+    /// The first `rows` rows as a frame of their own (same rays, an image `rows` high): what
+    /// a frame traced band by band can show so far.
+    pub fn top_rows(&self, rows: u32) -> Self {
+        let rows = rows.min(self.camera.height);
+        let n = (rows * self.camera.width) as usize;
+        let camera = PixelCamera { height: rows, ..self.camera };
+        let shadowed = self.shadowed.get(..n).map_or_else(Vec::new, <[bool]>::to_vec);
+        Self { camera, samples: self.samples[..n].to_vec(), shadowed }
     }
 
     /// [`Self::trace_cpu`], then, when `shadows`, [`Self::shade_cpu`]: the CPU twin of the GPU
@@ -100,6 +187,23 @@ impl Frame {
         let blocked = accel.any_hits(&plain).into_iter().map(|h| h.is_some());
         self.set_shadows(&rays, blocked);
     }
+}
+
+/// The shadow ray of pixel (x, y) whose camera ray found `sample`: from just off the hit
+/// towards `light`, if the hit surface faces the light (see [`Frame::shadow_rays`]).
+fn shadow_ray(
+    camera: &PixelCamera,
+    x: u32,
+    y: u32,
+    sample: &Sample,
+    triangles: &[Triangle],
+    scale: f32,
+    light: glam::Vec3,
+) -> Option<Ray> {
+    let hit = sample.hit?;
+    let ray = camera.ray(x, y);
+    let n = facing_normal(&triangles[hit.prim as usize], ray.direction);
+    (n.dot(light) > 0.0).then(|| Ray::new(ray.at(hit.t) + n * (1e-4 * scale), light))
 }
 
 /// The triangle's unit geometric normal, flipped to face against `dir` (towards the viewer).

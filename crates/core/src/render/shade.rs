@@ -3,6 +3,7 @@
 //! traversals do.
 
 use glam::Vec3;
+use rayon::prelude::*;
 
 use super::legend::draw_legend;
 use super::{Frame, Picture, facing_normal, light_direction};
@@ -139,9 +140,12 @@ pub fn shade(frame: &Frame, triangles: &[Triangle], mode: Mode, heat: &HeatOptio
     if let Some(values) = heat_values(frame, mode, heat) {
         let max = heat_max(&values, heat.scale);
         let mut pic = Picture::new(w, h + super::LEGEND_HEIGHT);
-        for (i, v) in values.iter().enumerate() {
-            pic.pixels[i] = heat.colormap.color(v / max);
-        }
+        let colormap = heat.colormap;
+        pic.pixels
+            .par_iter_mut()
+            .zip(values.par_iter())
+            .with_min_len(1024)
+            .for_each(|(p, v)| *p = colormap.color(v / max));
         let what = match mode {
             Mode::HeatNodes => "nodes/px",
             Mode::HeatPrims => "prims/px",
@@ -156,27 +160,30 @@ pub fn shade(frame: &Frame, triangles: &[Triangle], mode: Mode, heat: &HeatOptio
         draw_legend(&mut pic, h, heat.colormap, max, &format!("{what} mean {} {how}", fmt_number(mean)));
         return pic;
     }
+    // In parallel: a 715x720 frame took 8–25 ms to shade on one thread. The depth range is a
+    // min/max, the same in any order, so the picture is the serial one.
     let mut pic = Picture::new(w, h);
-    let depths: Vec<f32> = frame
-        .samples
-        .iter()
-        .enumerate()
-        .filter_map(|(i, s)| s.hit.map(|hit| hit.t * cam.ray(i as u32 % w, i as u32 / w).direction.length()))
-        .collect();
-    let near = depths.iter().copied().fold(f32::INFINITY, f32::min);
-    let far = depths.iter().copied().fold(0.0, f32::max);
+    let distance = |i: usize, t: f32| t * cam.ray(i as u32 % w, i as u32 / w).direction.length();
+    let (near, far) = if mode == Mode::Depth {
+        (frame.samples.par_iter().enumerate())
+            .filter_map(|(i, s)| s.hit.map(|hit| distance(i, hit.t)))
+            .fold(|| (f32::INFINITY, 0.0f32), |(a, b), d| (a.min(d), b.max(d)))
+            .reduce(|| (f32::INFINITY, 0.0), |(a, b), (c, d)| (a.min(c), b.max(d)))
+    } else {
+        (f32::INFINITY, 0.0)
+    };
     let light = light_direction(cam);
-    for (i, s) in frame.samples.iter().enumerate() {
+    pic.pixels.par_iter_mut().zip(frame.samples.par_iter()).enumerate().with_min_len(1024).for_each(|(i, (px, s))| {
         let Some(hit) = s.hit else {
-            pic.pixels[i] = BACKGROUND;
-            continue;
+            *px = BACKGROUND;
+            return;
         };
         let ray = cam.ray(i as u32 % w, i as u32 / w);
         let n = facing_normal(&triangles[hit.prim as usize], ray.direction);
-        pic.pixels[i] = match mode {
+        *px = match mode {
             Mode::Normals => rgb(n * 0.5 + 0.5),
             Mode::Depth => {
-                let d = hit.t * ray.direction.length();
+                let d = distance(i, hit.t);
                 let k = if far > near { (far - d) / (far - near) } else { 1.0 };
                 rgb(Vec3::splat(0.15 + 0.85 * k))
             }
@@ -188,7 +195,7 @@ pub fn shade(frame: &Frame, triangles: &[Triangle], mode: Mode, heat: &HeatOptio
                 rgb(base * (0.10 + 0.35 * n.dot(v).abs() + 0.6 * direct))
             }
         };
-    }
+    });
     pic
 }
 
