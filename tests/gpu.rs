@@ -117,6 +117,35 @@ fn gpu_equals_cpu_for_every_structure_on_troublesome_scenes() {
     }
 }
 
+/// Kernels are compiled once per device and structure kind: a second upload of the same kind
+/// (a rebuild with other parameters, as the viewer does on every change) compiles nothing.
+#[test]
+fn kernels_compile_once_per_device_and_kind() {
+    let ctx = context();
+    let mesh = model("teapot.ply");
+    let build = |name: &str, leaf: usize| {
+        let mut options = BuildOptions::default();
+        options.bvh.max_leaf_size = leaf;
+        Structure::build(&mesh, name, &options).unwrap()
+    };
+    let first = GpuAccel::new(&ctx, &build("bvh-sah", 8)).unwrap();
+    let compiled = ctx.kernels_compiled();
+    assert_eq!(compiled, 3, "rays, camera and points kernels of the BVH");
+    let second = GpuAccel::new(&ctx, &build("bvh-median", 2)).unwrap();
+    assert_eq!(ctx.kernels_compiled(), compiled, "a second BVH compiled kernels again");
+    GpuAccel::new(&ctx, &build("grid", 8)).unwrap();
+    assert_eq!(ctx.kernels_compiled(), compiled + 2, "the grid's rays and camera kernels, once");
+    // Both BVHs still answer with their own buffers through the shared pipelines.
+    let rays = PixelCamera::new(&Camera::standard(&mesh.vertex_bounds()), 64, 48).rays();
+    for (gpu, name, leaf) in [(&first, "bvh-sah", 8), (&second, "bvh-median", 2)] {
+        let cpu = build(name, leaf);
+        let want = cpu.accel().closest_hits(&rays);
+        let got = gpu.trace(&ctx, &rays, false).unwrap().hits;
+        let same = want.iter().zip(&got).filter(|(a, b)| a.map(|h| h.prim) == b.map(|h| h.prim)).count();
+        assert!(same * 1000 >= rays.len() * 999, "{name}: {same} of {} rays agree", rays.len());
+    }
+}
+
 /// Camera rays made on the device are the CPU's [`PixelCamera`] rays: the traced frames agree
 /// pixel by pixel as ray batches do.
 #[test]

@@ -1,47 +1,25 @@
-//! A structure on the device with its compiled kernels: the object callers trace with.
+//! A structure on the device with its kernels: the object callers trace with.
 
 use std::collections::HashMap;
+use std::sync::Arc;
 
 use rayscope_core::select::Structure;
 
 use crate::context::{GpuContext, GpuError};
-use crate::shaders::{self, ENTRIES, Entry, StructureKind};
+use crate::kernels::Kernel;
+use crate::shaders::{ENTRIES, Entry, StructureKind};
 use crate::structure::GpuStructure;
 
-/// A structure uploaded to the device, with one pipeline per entry point it supports.
+/// A structure uploaded to the device, with the kernel of each entry point it supports (compiled
+/// once per device and kind, see `kernels.rs`).
 pub struct GpuAccel {
     pub(crate) structure: GpuStructure,
     pub(crate) group0: wgpu::BindGroup,
-    pub(crate) pipelines: HashMap<Entry, (wgpu::ComputePipeline, wgpu::BindGroupLayout)>,
-}
-
-fn entry(binding: u32, ty: wgpu::BindingType) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry { binding, visibility: wgpu::ShaderStages::COMPUTE, ty, count: None }
-}
-
-fn storage(read_only: bool) -> wgpu::BindingType {
-    wgpu::BindingType::Buffer {
-        ty: wgpu::BufferBindingType::Storage { read_only },
-        has_dynamic_offset: false,
-        min_binding_size: None,
-    }
-}
-
-const UNIFORM: wgpu::BindingType = wgpu::BindingType::Buffer {
-    ty: wgpu::BufferBindingType::Uniform,
-    has_dynamic_offset: false,
-    min_binding_size: None,
-};
-
-/// Group 1 of an entry point: its inputs and outputs (see `shaders/entry_*.wgsl`).
-fn group1_entries(e: Entry) -> [wgpu::BindGroupLayoutEntry; 4] {
-    let input = if e == Entry::Camera { UNIFORM } else { storage(true) };
-    [entry(0, input), entry(1, storage(false)), entry(2, storage(false)), entry(3, UNIFORM)]
+    pub(crate) pipelines: HashMap<Entry, Arc<Kernel>>,
 }
 
 impl GpuAccel {
-    /// Upload `s` and compile its kernels. Shader errors (which validation in the tests
-    /// should rule out) come back as [`GpuError::Shader`], not panics.
+    /// Upload `s`; its kernels come from the context's cache (compiled on first use).
     pub fn new(ctx: &GpuContext, s: &Structure) -> Result<Self, GpuError> {
         let triangles = s.accel().stats().primitives;
         let structure = GpuStructure::upload(ctx, s).map_err(|e| match e {
@@ -51,54 +29,19 @@ impl GpuAccel {
             other => other,
         })?;
         let device = &ctx.device;
-        let group0_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("structure"),
-            entries: &[
-                entry(0, storage(true)),
-                entry(1, storage(true)),
-                entry(2, storage(true)),
-                entry(3, storage(true)),
-                entry(4, UNIFORM),
-            ],
-        });
         let bindings: Vec<wgpu::BindGroupEntry> = (structure.buffers.iter().enumerate())
             .map(|(i, b)| wgpu::BindGroupEntry { binding: i as u32, resource: b.as_entire_binding() })
             .collect();
         let group0 = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("structure"),
-            layout: &group0_layout,
+            layout: ctx.kernels.group0(device),
             entries: &bindings,
         });
         let mut pipelines = HashMap::new();
         for e in ENTRIES {
-            let Some((name, source)) = shaders::kernel(structure.kind, e) else { continue };
-            shaders::validate(&name, &source).map_err(GpuError::Shader)?;
-            let group1 = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some(&name),
-                entries: &group1_entries(e),
-            });
-            let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some(&name),
-                bind_group_layouts: &[Some(&group0_layout), Some(&group1)],
-                immediate_size: 0,
-            });
-            let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(&name),
-                source: wgpu::ShaderSource::Wgsl(source.into()),
-            });
-            let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(&name),
-                layout: Some(&layout),
-                module: &module,
-                entry_point: Some("main"),
-                compilation_options: Default::default(),
-                cache: None,
-            });
-            if let Some(err) = pollster::block_on(scope.pop()) {
-                return Err(GpuError::Shader(format!("{name}: {err}")));
+            if let Some(kernel) = ctx.kernels.get(device, structure.kind, e)? {
+                pipelines.insert(e, kernel);
             }
-            pipelines.insert(e, (pipeline, group1));
         }
         Ok(Self { structure, group0, pipelines })
     }

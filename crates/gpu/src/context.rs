@@ -58,6 +58,8 @@ pub struct GpuContext {
     pub limits: wgpu::Limits,
     /// True when the device times compute passes with timestamp queries.
     pub timestamps: bool,
+    /// Kernels compiled on this device, shared by every structure uploaded to it.
+    pub(crate) kernels: crate::kernels::KernelCache,
     /// The first error wgpu reported outside an error scope, or the device's loss: checked
     /// after every batch, so that it surfaces as a [`GpuError`] instead of wgpu's default panic.
     failure: Arc<Mutex<Option<String>>>,
@@ -103,7 +105,15 @@ impl GpuContext {
         device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| record(&slot, e.to_string())));
         let slot = failure.clone();
         device.set_device_lost_callback(move |reason, msg| record(&slot, format!("device lost ({reason:?}): {msg}")));
-        Ok(Self { device, queue, adapter_info: adapter.get_info(), limits, timestamps, failure })
+        Ok(Self {
+            device,
+            queue,
+            adapter_info: adapter.get_info(),
+            limits,
+            timestamps,
+            kernels: Default::default(),
+            failure,
+        })
     }
 
     /// The error recorded since the device was created, if any, as a [`GpuError::Device`].
@@ -112,6 +122,18 @@ impl GpuContext {
             Some(why) => Err(GpuError::Device(why)),
             None => Ok(()),
         }
+    }
+
+    /// True for a software adapter (lavapipe, llvmpipe, WARP): the CPU structures trace faster
+    /// than its kernels, so interactive use prefers them.
+    pub fn is_software(&self) -> bool {
+        self.adapter_info.device_type == wgpu::DeviceType::Cpu
+    }
+
+    /// How many kernels (structure kind × entry point) this device has compiled so far: each
+    /// is compiled once, on the first upload of its kind.
+    pub fn kernels_compiled(&self) -> usize {
+        self.kernels.compiled()
     }
 
     /// "name (backend, driver)" for logs and JSON.

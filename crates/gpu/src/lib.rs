@@ -15,6 +15,7 @@
 mod accel;
 mod buffers;
 pub mod context;
+mod kernels;
 pub mod layout;
 mod query;
 pub mod render;

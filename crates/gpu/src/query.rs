@@ -160,7 +160,8 @@ impl GpuAccel {
         n: usize,
     ) -> Result<Dispatched<T>, GpuError> {
         let device = &ctx.device;
-        let (pipeline, layout) = &self.pipelines[&entry];
+        let kernel = &self.pipelines[&entry];
+        let (pipeline, layout) = (&kernel.pipeline, &kernel.group1);
         let results = Output::new(ctx, "results", (n * size_of::<T>()) as u64)?;
         let counters = Output::new(ctx, "counters", (n * 8) as u64)?;
         let query_buf = uniform(ctx, "query", &query);
