@@ -378,11 +378,39 @@ pub struct ViewArgs {
     /// Window size, `N` or `WxH`.
     #[arg(long, default_value = "1280x800", value_parser = parse_size)]
     pub size: (u32, u32),
+    /// Orbit the camera for this many seconds through the real app loop, then stop, print the
+    /// timings as JSON (updates_per_s, frame_ms_p50/p95, ui_blocked_ms_max, trace_ms_p50,
+    /// still_frame_ms, tracer, …) and exit.
+    #[arg(long, value_name = "SECONDS", value_parser = parse_seconds)]
+    pub bench_orbit: Option<f64>,
+    /// Who traces the viewer's frames: auto (the GPU kernels on a real GPU, the CPU
+    /// structures on a software adapter), gpu or cpu.
+    #[arg(long, default_value = "auto", value_parser = ["auto", "gpu", "cpu"])]
+    pub tracer: String,
+    /// What paints the window: auto (OpenGL when the GPU is a software one, where it paints the
+    /// UI about 4x cheaper than wgpu; wgpu on a real GPU), wgpu or glow.
+    #[arg(long, default_value = "auto", value_parser = ["auto", "wgpu", "glow"])]
+    pub renderer: String,
+}
+
+fn parse_seconds(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(s) if s.is_finite() && s > 0.0 && s <= 3600.0 => Ok(s),
+        _ => Err(format!("'{text}' is not a number of seconds between 0 and 3600")),
+    }
 }
 
 impl ViewArgs {
     /// The viewer on the bundled bunny, as `rayscope` with no arguments opens it.
     pub fn default_bunny() -> Self {
-        Self { mesh: None, screenshot: None, frames: 10, size: (1280, 800) }
+        Self {
+            mesh: None,
+            screenshot: None,
+            frames: 10,
+            size: (1280, 800),
+            bench_orbit: None,
+            tracer: "auto".into(),
+            renderer: "auto".into(),
+        }
     }
 }

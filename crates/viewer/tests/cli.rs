@@ -338,33 +338,73 @@ fn render_rejects_bad_arguments_plainly() {
     }
 }
 
-/// The real window, under an Xvfb X server this test starts: `rayscope view --screenshot`
-/// draws the UI, saves a screenshot and exits. Without Xvfb installed this fails (CI installs
-/// it), never skips.
+/// An Xvfb X server on a display of this test process's own, stopped when dropped. Without
+/// Xvfb installed the test fails (CI installs it), never skips.
+struct Xvfb(std::process::Child, String);
+
+impl Xvfb {
+    fn start(offset: u32) -> Self {
+        let display = format!(":{}", 90 + offset + std::process::id() % 100 * 2);
+        let child = Command::new("Xvfb")
+            .args([display.as_str(), "-screen", "0", "1280x800x24", "-nolisten", "tcp"])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .expect("this test needs Xvfb (apt-get install xvfb)");
+        std::thread::sleep(std::time::Duration::from_millis(1500));
+        Self(child, display)
+    }
+}
+
+impl Drop for Xvfb {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+/// The real window: `rayscope view --screenshot` draws the UI (painted through OpenGL, as
+/// chosen on a software adapter), saves a screenshot and exits.
 #[test]
 fn viewer_opens_under_xvfb_and_saves_a_screenshot() {
-    let display = format!(":{}", 90 + std::process::id() % 100);
-    let mut xvfb = Command::new("Xvfb")
-        .args([display.as_str(), "-screen", "0", "1280x800x24", "-nolisten", "tcp"])
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .expect("this test needs Xvfb (apt-get install xvfb)");
-    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let x = Xvfb::start(0);
     let shot = scratch().join("viewer.png");
     let out = Command::new(env!("CARGO_BIN_EXE_rayscope"))
         .args(["view", "teapot", "--screenshot", shot.to_str().unwrap(), "--frames", "3", "--size", "900x600"])
-        .env("DISPLAY", &display)
+        .env("DISPLAY", &x.1)
         .output()
         .unwrap();
-    let _ = xvfb.kill();
-    let _ = xvfb.wait();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let (w, h, pixels) = png(&shot);
     assert_eq!((w, h), (900, 600));
     // The teapot is drawn: many pixels of the shaded surface's warm grey, not only UI colours.
-    let warm = pixels.iter().filter(|p| p[0] > 90 && p[0] > p[2] + 10).count();
+    let warm = pixels.iter().filter(|p| p[0] > 90 && p[0] as i32 > p[2] as i32 + 10).count();
     assert!(warm > 2000, "only {warm} shaded pixels in the screenshot");
+}
+
+/// `view --bench-orbit` orbits through the real window and prints its timings as JSON.
+#[test]
+fn viewer_bench_orbit_prints_its_timings() {
+    let x = Xvfb::start(1);
+    let out = Command::new(env!("CARGO_BIN_EXE_rayscope"))
+        .args(["view", "teapot", "--bench-orbit", "1", "--size", "1000x600"])
+        .env("DISPLAY", &x.1)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    for field in
+        ["updates_per_s", "frame_ms_p50", "frame_ms_p95", "ui_blocked_ms_max", "trace_ms_p50", "still_frame_ms"]
+    {
+        assert!(json[field].as_f64().is_some_and(|v| v > 0.0), "{field}: {json}");
+    }
+    assert!(json["images"].as_u64().unwrap() >= 2, "images shown while orbiting: {json}");
+    assert_eq!(json["tracer"], "cpu", "lavapipe is a software adapter: {json}");
+    assert_eq!(json["renderer"], "glow", "{json}");
+    assert!(json["image"][0].as_u64().unwrap() > 100, "{json}");
+    // Refused plainly: a bad duration.
+    let bad = Command::new(env!("CARGO_BIN_EXE_rayscope")).args(["view", "--bench-orbit=0"]).output().unwrap();
+    assert!(!bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("seconds"));
 }
 
 #[test]

@@ -3,7 +3,10 @@
 //!
 //! - `camera.rs`: orbit / pan / zoom / fly camera.
 //! - `scene.rs`: meshes, built-in scenes, builds on a worker thread.
-//! - `render.rs`: one traced and shaded frame.
+//! - `render.rs`: the tracer choice, what a frame depends on, one band of rows traced.
+//! - `worker.rs`: the render worker thread (generations, bands, partial frames).
+//! - `frames.rs`: asking the worker for frames and showing what it sends back.
+//! - `bench.rs`: `view --bench-orbit`, the camera orbited through the real app loop, timed.
 //! - `overlay.rs`: wireframes (BVH node boxes) projected over the image.
 //! - `inspect.rs`: the BVH node inspector (picking, SAH terms, bucket plot).
 //! - `ray_inspect.rs`: the ray inspector (a clicked ray's recorded steps, drawn and listed).
@@ -12,7 +15,9 @@
 //! - `side.rs`: one structure on screen (build, frame, texture); the compare view has two.
 //! - `viewport.rs`: the image(s), camera interaction, overlays, shared heat scale.
 
+mod bench;
 mod camera;
+mod frames;
 mod inspect;
 mod overlay;
 mod panels;
@@ -22,19 +27,26 @@ mod render;
 mod scene;
 mod side;
 mod viewport;
+mod worker;
 
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
 
 use rayscope_core::render::{HeatOptions, Mode};
 use rayscope_core::select::BuildOptions;
 use rayscope_gpu::{Backend, GpuContext};
 
+pub use bench::OrbitBench;
 pub use camera::OrbitCamera;
+pub use render::TracerChoice;
 use scene::Scene;
 use side::Side;
 
-/// What the user has chosen.
+/// What the user has chosen. Three kinds of fields: those that define the traced frame
+/// (structure, parameters, tracer, compare choice, downscale, the mode's need for shadow
+/// rays), those that only shade it (mode, heat options: the kept frame is shaded again) and
+/// overlays (node boxes, click mode, plots: drawn over the image, nothing traced or shaded).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Settings {
     /// Structure (`--accel` name).
@@ -61,6 +73,8 @@ pub struct Settings {
     pub click_inspects_ray: bool,
     /// Show the plots panel.
     pub show_plots: bool,
+    /// Who traces.
+    pub tracer: TracerChoice,
 }
 
 impl Default for Settings {
@@ -78,6 +92,7 @@ impl Default for Settings {
             compare_accel: "bvh-median".into(),
             click_inspects_ray: true,
             show_plots: false,
+            tracer: TracerChoice::Auto,
         }
     }
 }
@@ -95,9 +110,9 @@ pub struct ScreenshotRequest {
 /// The viewer application.
 pub struct ViewerApp {
     gpu: Option<Arc<GpuContext>>,
-    /// Which adapter traces, or why none does (shown in the stats panel).
+    /// Which adapter there is, or why none (shown in the stats panel).
     gpu_note: String,
-    scene: Scene,
+    scene: Arc<Scene>,
     mesh: Arc<rayscope_core::mesh::Mesh>,
     scene_name: String,
     path_input: String,
@@ -106,31 +121,63 @@ pub struct ViewerApp {
     main: Side,
     /// The structure it is compared with.
     other: Side,
+    /// What the panels show and edit.
     pub settings: Settings,
+    /// What builds and frames follow: `settings` once edits settle (see [`Self::apply_settings`]).
+    applied: Settings,
+    /// When `settings` last changed.
+    edited: (Settings, Instant),
     pub camera: OrbitCamera,
-    /// What the frames on screen were traced for.
-    rendered_for: Option<(OrbitCamera, Settings, [u32; 2])>,
+    /// Traces frames off the UI thread.
+    worker: worker::Worker,
+    /// The last request: what it traces, how it shades, its generation.
+    requested: Option<(render::TraceKey, render::ShadeKey, u64)>,
+    /// The generation of the finished frames on screen.
+    shown: u64,
+    /// True when they are a downscaled preview.
+    shown_preview: bool,
+    /// Finished frames shown so far (`--bench-orbit` counts them).
+    images_shown: u64,
     moving: bool,
     /// The pixel under the cursor, in the main image.
     hover: Option<[u32; 2]>,
     frame_count: u32,
     screenshot: Option<ScreenshotRequest>,
+    /// `view --bench-orbit`: the measurement in progress.
+    bench: Option<OrbitBench>,
     /// Show wall-clock figures as "…" (snapshot tests: they vary from run to run).
     hide_timings: bool,
     /// The BVH node under inspection.
     pub selected: Option<usize>,
     /// The ray under inspection.
     inspection: Option<ray_inspect::RayInspection>,
+    /// The bottom dock's open tab, if any.
+    dock: Option<panels::Dock>,
 }
 
+/// The default adapter for tracing (Vulkan: a real GPU, else lavapipe), or why there is none.
+pub fn open_gpu() -> Result<Arc<GpuContext>, String> {
+    GpuContext::new(Backend::Auto).map(Arc::new).map_err(|e| e.to_string())
+}
+
+/// Edits that take keyboard focus (a number typed into a field) apply after this pause, or
+/// when the field loses focus, not per keystroke.
+const EDIT_PAUSE: Duration = Duration::from_millis(400);
+
 impl ViewerApp {
-    /// Open `scene` (a file, `bunny`, `teapot` or a built-in scene name). Load errors are shown
-    /// in the window, with the bunny in its place.
-    pub fn new(scene: &str, screenshot: Option<ScreenshotRequest>) -> Self {
-        let (gpu, gpu_note) = match GpuContext::new(Backend::Auto) {
+    /// Open `scene` (a file, `bunny`, `teapot` or a built-in scene name), tracing with `gpu`
+    /// (from [`open_gpu`]) or, when there is none, on the CPU. Load errors are shown in the
+    /// window, with the bunny in its place. The render worker wakes `ctx`.
+    pub fn new(
+        ctx: &egui::Context,
+        scene: &str,
+        screenshot: Option<ScreenshotRequest>,
+        gpu: Result<Arc<GpuContext>, String>,
+    ) -> Self {
+        let (gpu, gpu_note) = match gpu {
             Ok(ctx) => {
                 let note = ctx.describe();
-                (Some(Arc::new(ctx)), note)
+                (Some(ctx), note)
             }
             Err(e) => (None, format!("{e}; tracing on the CPU")),
         };
@@ -144,25 +191,51 @@ impl ViewerApp {
             gpu,
             gpu_note,
             mesh: Arc::new(mesh),
-            scene: scene_obj,
+            scene: Arc::new(scene_obj),
             scene_name: scene.to_string(),
             path_input: String::new(),
             load_error,
             main: Side::default(),
             other: Side::default(),
             settings: Settings::default(),
+            applied: Settings::default(),
+            edited: (Settings::default(), Instant::now()),
             camera,
-            rendered_for: None,
+            worker: worker::Worker::start(ctx.clone()),
+            requested: None,
+            shown: 0,
+            shown_preview: false,
+            images_shown: 0,
             moving: false,
             hover: None,
             frame_count: 0,
             screenshot,
+            bench: None,
             hide_timings: false,
             selected: None,
             inspection: None,
+            dock: None,
         };
         app.rebuild_if_needed();
         app
+    }
+
+    /// Start with `tracer` (`view --tracer`).
+    pub fn with_tracer(mut self, tracer: TracerChoice) -> Self {
+        self.settings.tracer = tracer;
+        self.applied.tracer = tracer;
+        self.edited.0 = self.settings.clone();
+        // The build started for the default tracer may not fit: the next frame builds anew.
+        self.main.reset();
+        self.rebuild_if_needed();
+        self
+    }
+
+    /// Measure an orbit of `seconds` (`view --bench-orbit`); the result is printed and the
+    /// window closes.
+    pub fn with_bench(mut self, bench: OrbitBench) -> Self {
+        self.bench = Some(bench);
+        self
     }
 
     /// A wall-clock figure for display.
@@ -174,27 +247,53 @@ impl ViewerApp {
     pub fn open(&mut self, name: &str) {
         match scene::load(name) {
             Ok(mesh) => {
-                self.scene = Scene::new(mesh.clone());
+                self.scene = Arc::new(Scene::new(mesh.clone()));
                 self.mesh = Arc::new(mesh);
                 self.scene_name = name.to_string();
                 self.camera = OrbitCamera::standard(&self.scene.bounds);
                 self.load_error = None;
                 self.main.reset();
                 self.other.reset();
-                self.rendered_for = None;
+                self.requested = None;
                 self.selected = None;
+                self.inspection = None;
                 self.rebuild_if_needed();
             }
             Err(e) => self.load_error = Some(e),
         }
     }
 
-    /// Start the builds whose structure or parameters changed.
+    /// The tracer the applied settings mean here.
+    fn tracer(&self) -> render::Tracer {
+        self.applied.tracer.resolve(self.gpu.as_deref())
+    }
+
+    /// Follow `settings` once they settle: at once, unless a text field has keyboard focus, in
+    /// which case after [`EDIT_PAUSE`] without change (typing "64" builds once, not for "6").
+    fn apply_settings(&mut self, ctx: &egui::Context) {
+        if self.settings != self.edited.0 {
+            self.edited = (self.settings.clone(), Instant::now());
+        }
+        let paused = self.edited.1.elapsed() >= EDIT_PAUSE;
+        if self.applied != self.settings {
+            if !ctx.egui_wants_keyboard_input() || paused {
+                self.applied = self.settings.clone();
+            } else {
+                ctx.request_repaint_after(EDIT_PAUSE);
+            }
+        }
+    }
+
+    /// Start the builds whose structure, parameters or tracer changed.
     fn rebuild_if_needed(&mut self) {
-        let s = &self.settings;
-        self.main.rebuild_if_needed(&self.mesh, &s.accel, s.options, self.gpu.clone());
+        let s = &self.applied;
+        let tracer = self.tracer();
+        // The four-wide collapse is read by the CPU traversal only: not built for the GPU.
+        let options = BuildOptions { wide: s.options.wide && tracer == render::Tracer::Cpu, ..s.options };
+        let key = |name: &str| (name.to_string(), options, tracer);
+        self.main.rebuild_if_needed(&self.mesh, key(&s.accel), self.gpu.clone());
         if s.compare {
-            self.other.rebuild_if_needed(&self.mesh, &s.compare_accel, s.options, self.gpu.clone());
+            self.other.rebuild_if_needed(&self.mesh, key(&s.compare_accel), self.gpu.clone());
         }
     }
 
@@ -209,20 +308,24 @@ impl ViewerApp {
         self.builds_done(done);
     }
 
-    /// Wait for the builds in flight (tests, screenshots).
+    /// Wait for the builds in flight (tests, screenshots), including those their results
+    /// start (a parameter changed while one ran).
     pub fn finish_build(&mut self) {
-        let done = (self.main.finish(), self.other.finish());
-        self.builds_done(done);
+        loop {
+            let done = (self.main.finish(), self.other.finish());
+            self.builds_done(done);
+            self.rebuild_if_needed();
+            if !self.building() {
+                break;
+            }
+        }
     }
 
-    /// A new main structure drops what was picked on the old one; either side re-renders.
-    fn builds_done(&mut self, (main, other): (bool, bool)) {
+    /// A new main structure drops what was picked on the old one.
+    fn builds_done(&mut self, (main, _other): (bool, bool)) {
         if main {
             self.selected = None;
             self.inspection = None;
-        }
-        if main || other {
-            self.rendered_for = None;
         }
     }
 }
@@ -230,26 +333,25 @@ impl ViewerApp {
 impl eframe::App for ViewerApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
+        let started = Instant::now();
+        self.bench_step(&ctx);
+        self.receive_frames(&ctx);
         self.poll_build();
         if self.building() {
-            ctx.request_repaint_after(std::time::Duration::from_millis(50));
+            ctx.request_repaint_after(Duration::from_millis(50));
         }
         self.handle_dropped_files(&ctx);
-        if self.settings.show_plots {
-            egui::Panel::bottom("plots").show(ui, |ui| plots::panel(self, ui));
-        }
-        if let (Some(insp), Some(built)) = (&self.inspection, &self.main.built) {
-            egui::Panel::bottom("ray").show(ui, |ui| ray_inspect::panel(ui, &built.structure, insp));
-        }
-        if let (Some(node), Some((bvh, topo))) = (self.selected, inspect::bvh_of(self.main.built.as_ref())) {
-            egui::Panel::bottom("inspector").show(ui, |ui| inspect::panel(ui, bvh, topo, node));
-        }
+        panels::dock(self, ui);
         panels::controls(self, ui);
         panels::stats(self, ui);
-        egui::CentralPanel::default().show(ui, |ui| self.viewport(ui));
+        // No panel fill under the image: the viewport paints its own background where no image
+        // covers it (each layer drawn costs a full pass over its pixels on a software adapter).
+        egui::CentralPanel::default().frame(egui::Frame::NONE).show(ui, |ui| self.viewport(ui));
+        self.apply_settings(&ctx);
         self.rebuild_if_needed();
         self.frame_count += 1;
         self.take_screenshot(&ctx);
+        self.bench_record(started);
     }
 }
 
@@ -263,9 +365,11 @@ impl ViewerApp {
 
     fn take_screenshot(&mut self, ctx: &egui::Context) {
         let Some(req) = &self.screenshot else { return };
-        if self.building() {
-            // A screenshot shows the finished structure, not the "building" notice.
+        if self.building() || !self.frames_current() {
+            // A screenshot shows the finished structure and frame, not a notice or a frame
+            // in progress (only here does the UI thread wait for them).
             self.finish_build();
+            self.finish_render(ctx, Duration::from_secs(600));
             ctx.request_repaint();
             return;
         }

@@ -1,14 +1,80 @@
-//! The side panels: scene, structure and build parameters, render mode and heat scale,
-//! overlays and camera on the left; statistics and the cursor readout on the right.
+//! The panels: scene, structure and build parameters, render mode and heat scale, tracer,
+//! overlays and camera on the left; statistics and the cursor readout on the right; the
+//! bottom dock (ray steps, node inspector, plots), one tab at a time, closable.
 
 use egui::{ComboBox, DragValue, Slider, Ui};
 use rayscope_core::render::{Colormap, HeatScale, Mode};
 use rayscope_core::select::ACCEL_NAMES;
 
-use super::ViewerApp;
-use super::render::Rendered;
+use super::render::{Rendered, Tracer, TracerChoice};
 use super::scene::BUILTIN;
 use super::side::Side;
+use super::{ViewerApp, inspect, plots, ray_inspect};
+
+/// The bottom dock's tabs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Dock {
+    /// The inspected ray's steps.
+    Ray,
+    /// The selected BVH node.
+    Node,
+    /// Histograms and cost by depth.
+    Plots,
+}
+
+/// The bottom dock: the tabs that have something to show, the open one below them, a close
+/// button. Opening a ray, a node or the plots opens their tab; closing hides the dock.
+pub fn dock(app: &mut ViewerApp, ui: &mut Ui) {
+    if app.settings.show_plots && app.dock.is_none() {
+        app.dock = Some(Dock::Plots);
+    }
+    let node = app.selected.zip(inspect::bvh_of(app.main.built.as_deref()).map(|_| ()));
+    let tabs: Vec<(Dock, &str)> = [
+        app.inspection.as_ref().map(|_| (Dock::Ray, "ray steps")),
+        node.map(|_| (Dock::Node, "node inspector")),
+        app.settings.show_plots.then_some((Dock::Plots, "plots")),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    let Some(open) = app.dock.filter(|d| tabs.iter().any(|(t, _)| t == d)) else {
+        app.dock = None;
+        return;
+    };
+    egui::Panel::bottom("dock").resizable(true).default_size(240.0).show(ui, |ui| {
+        ui.horizontal(|ui| {
+            for (tab, label) in &tabs {
+                if ui.selectable_label(open == *tab, *label).clicked() {
+                    app.dock = Some(*tab);
+                }
+            }
+            ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                if ui.button("close").clicked() {
+                    match open {
+                        Dock::Ray => app.inspection = None,
+                        Dock::Node => app.selected = None,
+                        Dock::Plots => app.settings.show_plots = false,
+                    }
+                    app.dock = tabs.iter().map(|t| t.0).find(|t| *t != open);
+                }
+            });
+        });
+        ui.separator();
+        match open {
+            Dock::Ray => {
+                if let (Some(insp), Some(built)) = (&app.inspection, &app.main.built) {
+                    ray_inspect::panel(ui, &built.structure, insp);
+                }
+            }
+            Dock::Node => {
+                if let (Some(node), Some((bvh, topo))) = (app.selected, inspect::bvh_of(app.main.built.as_deref())) {
+                    inspect::panel(ui, bvh, topo, node);
+                }
+            }
+            Dock::Plots => plots::panel(app, ui),
+        }
+    });
+}
 
 const MODES: [(Mode, &str); 6] = [
     (Mode::Shaded, "shaded"),
@@ -37,7 +103,7 @@ pub fn controls(app: &mut ViewerApp, ui: &mut Ui) {
 fn scene_section(app: &mut ViewerApp, ui: &mut Ui) {
     ui.heading("Scene");
     let mut chosen = None;
-    ComboBox::from_label("scene").selected_text(app.scene_name.clone()).show_ui(ui, |ui| {
+    ComboBox::from_label("scene").selected_text(short_name(&app.scene_name)).truncate().show_ui(ui, |ui| {
         for name in BUILTIN {
             if ui.selectable_label(app.scene_name == name, name).clicked() {
                 chosen = Some(name.to_string());
@@ -71,7 +137,9 @@ fn scene_section(app: &mut ViewerApp, ui: &mut Ui) {
         ui.colored_label(egui::Color32::LIGHT_RED, e);
     }
     let m = &app.scene.mesh;
-    ui.label(format!("{}: {} triangles ({} dropped)", m.name, m.faces.len(), m.faces.len() - m.kept.len()));
+    let dropped = m.faces.len() - m.kept.len();
+    let text = format!("{}: {} triangles ({dropped} dropped)", short_name(&m.name), m.faces.len());
+    ui.add(egui::Label::new(text).truncate()).on_hover_text(&m.name);
     ui.horizontal(|ui| {
         if ui.button("Frame model").clicked() {
             app.camera.frame(&app.scene.bounds);
@@ -144,13 +212,13 @@ fn structure_section(app: &mut ViewerApp, ui: &mut Ui) {
         ui.small("same camera, same parameters; heatmaps share one scale");
     }
     for side in [&app.main, &app.other] {
-        if let Some(job) = &side.job {
+        if let Some(job) = side.building() {
             ui.horizontal(|ui| {
                 ui.spinner();
                 ui.label(format!("building {} … {:.1} s", job.name, job.started.elapsed().as_secs_f32()));
             });
         }
-        if let Some(e) = &side.build_error {
+        if let Some((e, _)) = &side.build_error {
             ui.colored_label(egui::Color32::LIGHT_RED, e);
         }
     }
@@ -209,20 +277,43 @@ fn mode_section(app: &mut ViewerApp, ui: &mut Ui) {
         }
     }
     ui.add(Slider::new(&mut s.moving_downscale, 1..=6).text("downscale while moving"));
-    ui.checkbox(&mut s.show_plots, "plots: cost and leaf histograms, cost by depth");
+    ui.horizontal(|ui| {
+        ui.label("tracer");
+        for (choice, label) in [(TracerChoice::Auto, "auto"), (TracerChoice::Gpu, "GPU"), (TracerChoice::Cpu, "CPU")] {
+            ui.selectable_value(&mut s.tracer, choice, label);
+        }
+    });
+    ui.small("auto: the GPU kernels on a real GPU, the CPU structures on a software adapter");
+    if ui.checkbox(&mut s.show_plots, "plots: cost and leaf histograms, cost by depth").changed() && s.show_plots {
+        app.dock = Some(Dock::Plots);
+    }
 }
 
 fn overlay_section(app: &mut ViewerApp, ui: &mut Ui) {
     ui.heading("Overlays");
     let s = &mut app.settings;
+    let is_bvh = s.accel.starts_with("bvh");
+    if !is_bvh {
+        // Node picking is for BVHs; elsewhere a click inspects the ray.
+        s.click_inspects_ray = true;
+    }
     ui.label("a click on the image:");
     ui.radio_value(&mut s.click_inspects_ray, true, "inspects its ray");
-    ui.radio_value(&mut s.click_inspects_ray, false, "picks a BVH node");
-    let is_bvh = s.accel.starts_with("bvh");
+    ui.add_enabled_ui(is_bvh, |ui| {
+        ui.radio_value(&mut s.click_inspects_ray, false, "picks a BVH node")
+            .on_disabled_hover_text("BVH structures only");
+    });
+    if s.click_inspects_ray {
+        app.selected = None;
+    } else {
+        app.inspection = None;
+    }
     ui.add_enabled(is_bvh, egui::Checkbox::new(&mut s.show_boxes, "BVH node boxes"));
     if is_bvh && s.show_boxes {
-        let depth = app.main.built.as_ref().map_or(0, |b| b.stats.depth as u32);
-        ui.add(Slider::new(&mut s.box_depth, 0..=depth.max(1)).text("depth"));
+        // The range of the tree on screen; while a new one builds, the slider keeps its value.
+        let depth = app.main.built.as_ref().filter(|b| b.topology.is_some()).map_or(0, |b| b.stats.depth as u32);
+        let top = depth.max(s.box_depth).max(1);
+        ui.add(Slider::new(&mut s.box_depth, 0..=top).text("depth"));
         ui.checkbox(&mut s.boxes_up_to, "all levels up to it");
     }
 }
@@ -230,9 +321,11 @@ fn overlay_section(app: &mut ViewerApp, ui: &mut Ui) {
 /// The right panel: structure statistics, the last frame, the pixel under the cursor. In
 /// compare mode the two structures' figures stand side by side.
 pub fn stats(app: &mut ViewerApp, ui: &mut Ui) {
-    egui::Panel::right("stats").default_size(250.0).show(ui, |ui| {
+    // Its own panel id in compare mode: the two-column width is not kept after leaving it.
+    let id = if app.applied.compare { "stats-compare" } else { "stats" };
+    egui::Panel::right(id).default_size(250.0).show(ui, |ui| {
         ui.heading("Statistics");
-        let sides: Vec<&Side> = if app.settings.compare { vec![&app.main, &app.other] } else { vec![&app.main] };
+        let sides: Vec<&Side> = if app.applied.compare { vec![&app.main, &app.other] } else { vec![&app.main] };
         let t = |text: String| app.timing(text);
         egui::Grid::new("stats-grid").num_columns(1 + sides.len()).striped(true).show(ui, |ui| {
             let mut row = |k: &str, f: &dyn Fn(&Side) -> Option<String>| {
@@ -249,7 +342,7 @@ pub fn stats(app: &mut ViewerApp, ui: &mut Ui) {
             row("leaves", &|s| {
                 s.built.as_ref().map(|b| format!("{} ({} empty)", b.stats.leaves, b.stats.empty_leaves))
             });
-            row("depth", &|s| s.built.as_ref().map(|b| b.stats.depth.to_string()));
+            row("depth", &|s| s.built.as_ref().filter(|b| b.name != "grid").map(|b| b.stats.depth.to_string()));
             row("refs per prim", &|s| {
                 s.built
                     .as_ref()
@@ -263,12 +356,23 @@ pub fn stats(app: &mut ViewerApp, ui: &mut Ui) {
         });
         if let Some(r) = &app.main.rendered {
             let ms = app.timing(format!("{:.1} ms", r.ms));
-            ui.label(format!("{}x{} traced in {ms}", r.frame.camera.width, r.frame.camera.height));
+            let (w, h) = (r.frame.camera.width, r.frame.camera.height);
+            ui.label(format!("{w}x{h} traced in {ms}: {} rays, primary and shadow", r.rays));
         }
+        let tracer = match app.tracer() {
+            Tracer::Cpu => format!("tracer: CPU structures, {} threads", rayon::current_num_threads()),
+            Tracer::Gpu => "tracer: GPU kernels".to_string(),
+        };
+        ui.label(tracer);
         ui.small(&app.gpu_note);
         ui.separator();
         ui.heading("Under the cursor");
-        if let (Some([x, y]), Some(r)) = (app.hover, &app.main.rendered) {
+        // The hover pixel may be from a frame of another size (a new one just arrived).
+        let hovered = app
+            .hover
+            .zip(app.main.rendered.as_ref())
+            .filter(|([x, y], r)| *x < r.frame.camera.width && *y < r.frame.camera.height);
+        if let Some(([x, y], r)) = hovered {
             let cam = &r.frame.camera;
             let s = r.frame.samples[(y * cam.width + x) as usize];
             ui.label(format!("pixel {x}, {y}"));
@@ -288,4 +392,10 @@ pub fn stats(app: &mut ViewerApp, ui: &mut Ui) {
 /// Mean of a per-pixel count over a frame.
 fn mean(r: &Rendered, f: fn(&rayscope_core::render::Sample) -> u32) -> f64 {
     r.frame.samples.iter().map(|s| f(s) as f64).sum::<f64>() / r.frame.samples.len().max(1) as f64
+}
+
+/// A scene's name as the panel shows it: a file's name without its folders (the full path is
+/// in the hover text), so a long path cannot break the panel's layout.
+fn short_name(name: &str) -> String {
+    std::path::Path::new(name).file_name().map_or_else(|| name.to_string(), |f| f.to_string_lossy().into_owned())
 }

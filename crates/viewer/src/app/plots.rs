@@ -58,7 +58,7 @@ pub fn panel(app: &ViewerApp, ui: &mut Ui) {
         });
         ui.vertical(|ui| {
             ui.set_width(width);
-            match app.main.built.as_ref() {
+            match app.main.built.as_deref() {
                 Some(b @ super::scene::Built { structure: Structure::Bvh(bvh), topology: Some(topo), .. }) => {
                     let by_depth = sah_cost_by_depth(bvh.bvh(), topo);
                     ui.label(format!("SAH cost by depth (total {:.2})", b.stats.sah_cost.unwrap_or(0.0)));

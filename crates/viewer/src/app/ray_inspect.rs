@@ -161,7 +161,8 @@ pub fn panel(ui: &mut Ui, s: &Structure, insp: &RayInspection) {
         f.prims,
         f.hit.map_or("no hit".into(), |h| format!("triangle {}", h.prim))
     ));
-    egui::ScrollArea::vertical().max_height(120.0).auto_shrink([false, true]).show(ui, |ui| {
+    // The steps fill the dock (resizable), scrolling past its height.
+    egui::ScrollArea::vertical().auto_shrink([false, false]).show(ui, |ui| {
         for (k, step) in insp.rec.steps.iter().enumerate() {
             let text = match *step {
                 Step::Visit(i) => match s {

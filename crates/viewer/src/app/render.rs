@@ -1,49 +1,152 @@
-//! One frame of the viewer's image: traced on the GPU when the structure is there, else on the
-//! CPU; shaded by the core crate (by the caller, so that two frames can share a heat scale).
+//! What a frame on screen is made of and how its rows are traced: the tracer (the GPU
+//! kernels or the CPU structures), the keys that say when a frame must be traced again or only
+//! shaded again, and one band of rows traced by either tracer. The render worker
+//! (`worker.rs`) drives these off the UI thread.
 
-use std::time::Instant;
+use std::ops::Range;
+use std::sync::Arc;
 
-use rayscope_core::render::{Frame, Picture, PixelCamera};
+use rayscope_core::geometry::Ray;
+use rayscope_core::render::{Frame, HeatOptions, Mode, Picture, PixelCamera, Sample};
 use rayscope_gpu::GpuContext;
 
 use super::scene::{Built, Scene};
 
+/// Who the user asked to trace.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum TracerChoice {
+    /// The GPU kernels on a real GPU, the CPU structures on a software adapter (lavapipe traces
+    /// ~18x slower than the CPU structures on the same cores) or without an adapter.
+    #[default]
+    Auto,
+    /// The GPU kernels (the CPU when there is no adapter).
+    Gpu,
+    /// The CPU structures, on every core.
+    Cpu,
+}
+
+/// Who traces.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Tracer {
+    /// The WGSL kernels on the device.
+    Gpu,
+    /// The CPU structures (rayon, all cores).
+    Cpu,
+}
+
+impl TracerChoice {
+    /// The tracer this choice means on `gpu`.
+    pub fn resolve(self, gpu: Option<&GpuContext>) -> Tracer {
+        match (self, gpu) {
+            (_, None) | (TracerChoice::Cpu, _) => Tracer::Cpu,
+            (TracerChoice::Gpu, Some(_)) => Tracer::Gpu,
+            (TracerChoice::Auto, Some(ctx)) if ctx.is_software() => Tracer::Cpu,
+            (TracerChoice::Auto, Some(_)) => Tracer::Gpu,
+        }
+    }
+}
+
+/// Everything a traced frame depends on: a frame is traced again only when this changes.
+/// Colour maps, heat scales and overlays are not in it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TraceKey {
+    /// The camera at the traced resolution.
+    pub camera: PixelCamera,
+    /// The builds traced (their serial numbers: main, then the compared one or 0).
+    pub builds: [u64; 2],
+    /// Shadow rays traced too (the shaded mode).
+    pub shadows: bool,
+    /// Who traced.
+    pub tracer: Tracer,
+}
+
+impl TraceKey {
+    /// True when a frame traced for `self` can be shown for `wanted` after shading again:
+    /// same rays and structures, and shadows if `wanted` needs them.
+    pub fn serves(&self, wanted: &TraceKey) -> bool {
+        self.camera == wanted.camera
+            && self.builds == wanted.builds
+            && self.tracer == wanted.tracer
+            && (self.shadows || !wanted.shadows)
+    }
+}
+
+/// Everything shading depends on: changing it shades the kept frame again, without tracing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShadeKey {
+    /// The image mode.
+    pub mode: Mode,
+    /// Colour map, scale and cost weights of the heatmaps.
+    pub heat: HeatOptions,
+}
+
 /// A traced and shaded frame with how it was made.
 pub struct Rendered {
     /// Per-pixel hits and counters.
-    pub frame: Frame,
+    pub frame: Arc<Frame>,
     /// The shaded image (heatmaps include the legend band).
     pub picture: Picture,
     /// "gpu" or "cpu".
     pub device: &'static str,
     /// Time to trace (primary and shadow rays), ms.
     pub ms: f64,
+    /// Rays traced: primary and shadow.
+    pub rays: usize,
+    /// What it was traced for.
+    pub key: TraceKey,
 }
 
 impl Rendered {
-    /// Primary rays per second of this frame, in millions.
+    /// Rays (primary and shadow) per second of this frame, in millions.
     pub fn mrays_per_s(&self) -> f64 {
-        self.frame.samples.len() as f64 / (self.ms * 1e-3).max(1e-9) / 1e6
+        self.rays as f64 / (self.ms * 1e-3).max(1e-9) / 1e6
     }
 }
 
-/// Trace `camera` through `built` (with shadow rays when `shadows`): the frame, the device
-/// and the time in ms.
-pub fn trace(
-    ctx: Option<&GpuContext>,
-    scene: &Scene,
+/// Trace rows `rows` of `frame` through `built` with `tracer` (falling back to the CPU where
+/// the device cannot), with shadow rays when `shadows`. Returns the rays traced and the device
+/// that traced them.
+pub fn trace_rows(
+    tracer: Tracer,
+    gpu: Option<&GpuContext>,
     built: &Built,
-    camera: &PixelCamera,
+    scene: &Scene,
+    frame: &mut Frame,
+    rows: Range<u32>,
     shadows: bool,
-) -> (Frame, &'static str, f64) {
-    let start = Instant::now();
-    let ms = || start.elapsed().as_secs_f64() * 1e3;
-    if let (Some(ctx), Ok(gpu)) = (ctx, &built.gpu)
-        && let Ok((frame, _)) =
-            rayscope_gpu::render::trace_frame(ctx, gpu, &scene.triangles, scene.scale, camera, shadows)
+) -> (usize, &'static str) {
+    if tracer == Tracer::Gpu
+        && let (Some(ctx), Ok(accel)) = (gpu, &built.gpu)
+        && let Ok(rays) = trace_rows_gpu(ctx, accel, scene, frame, rows.clone(), shadows)
     {
-        return (frame, "gpu", ms());
+        return (rays, "gpu");
     }
     let accel = built.structure.accel();
-    (Frame::trace_cpu_shadowed(accel, *camera, &scene.triangles, scene.scale, shadows), "cpu", ms())
+    (frame.trace_rows_cpu(accel, rows, &scene.triangles, scene.scale, shadows), "cpu")
+}
+
+/// The GPU twin of `Frame::trace_rows_cpu`: the band's camera rays (the same f32 formula as
+/// the device's camera kernel) traced by the kernels, then its shadow rays (any hit).
+fn trace_rows_gpu(
+    ctx: &GpuContext,
+    accel: &rayscope_gpu::GpuAccel,
+    scene: &Scene,
+    frame: &mut Frame,
+    rows: Range<u32>,
+    shadows: bool,
+) -> Result<usize, rayscope_gpu::GpuError> {
+    let rays = frame.camera.row_rays(rows.clone());
+    let traced = accel.trace(ctx, &rays, false)?;
+    let first = (rows.start * frame.camera.width) as usize;
+    for (slot, (hit, c)) in frame.samples[first..].iter_mut().zip(traced.hits.iter().zip(&traced.counters)) {
+        *slot = Sample { hit: *hit, nodes: c[0], prims: c[1] };
+    }
+    if !shadows {
+        return Ok(rays.len());
+    }
+    let shadow = frame.shadow_rays_in(rows, &scene.triangles, scene.scale);
+    let plain: Vec<Ray> = shadow.iter().map(|r| r.1).collect();
+    let blocked = accel.trace(ctx, &plain, true)?;
+    frame.mark_shadows(&shadow, blocked.hits.iter().map(|h| h.is_some()));
+    Ok(rays.len() + plain.len())
 }

@@ -3,6 +3,7 @@
 //! change, so the window never waits for a build.
 
 use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, channel};
 use std::time::Instant;
 
@@ -52,6 +53,8 @@ impl Scene {
 /// A finished build: the CPU structure, its statistics, and its copy on the GPU (when there is
 /// one).
 pub struct Built {
+    /// A number no other build has: what a traced frame records of the structure it shows.
+    pub serial: u64,
     /// Structure name (`--accel`).
     pub name: String,
     /// The CPU structure.
@@ -76,8 +79,11 @@ pub struct Job {
 }
 
 impl Job {
-    /// Start building `name` with `options` over `mesh`, uploading to `gpu` if given.
+    /// Start building `name` with `options` over `mesh`, uploading to `gpu` if given (only
+    /// when the GPU traces: a CPU tracer never reads the device's copy).
     pub fn start(mesh: Arc<Mesh>, name: &str, options: BuildOptions, gpu: Option<Arc<GpuContext>>) -> Self {
+        static SERIAL: AtomicU64 = AtomicU64::new(1);
+        let serial = SERIAL.fetch_add(1, Ordering::Relaxed);
         let (tx, done) = channel();
         let owned = name.to_string();
         std::thread::spawn(move || {
@@ -86,14 +92,14 @@ impl Job {
                 let stats = structure.accel().stats();
                 let gpu = match &gpu {
                     Some(ctx) => GpuAccel::new(ctx, &structure).map_err(|e| e.to_string()),
-                    None => Err("no GPU adapter".to_string()),
+                    None => Err("not uploaded: the CPU traces".to_string()),
                 };
                 let topology = match &structure {
                     Structure::Bvh(b) => Some(Topology::of(&b.bvh().nodes)),
                     _ => None,
                 };
                 let total_ms = start.elapsed().as_secs_f64() * 1e3;
-                Built { name: owned, structure, stats, gpu, total_ms, topology }
+                Built { serial, name: owned, structure, stats, gpu, total_ms, topology }
             });
             let _ = tx.send(result);
         });

@@ -9,14 +9,27 @@ use rayscope_core::render::Mode;
 use super::{OrbitCamera, ViewerApp};
 
 fn harness() -> Harness<'static, ViewerApp> {
-    let mut h = Harness::builder().with_size(egui::vec2(1100.0, 700.0)).wgpu().build_eframe(|_| {
-        let mut app = ViewerApp::new("bunny", None);
+    // The render worker wakes the UI when a frame arrives: a step or two more than a
+    // synchronous app needs to settle.
+    let builder = Harness::builder().with_size(egui::vec2(1100.0, 700.0)).with_max_steps(32);
+    let mut h = builder.wgpu().build_eframe(|cc| {
+        let mut app = ViewerApp::new(&cc.egui_ctx, "bunny", None, super::open_gpu());
         app.hide_timings = true;
         app.finish_build();
         app
     });
-    h.run();
+    frames(&mut h);
     h
+}
+
+/// Draw a frame (which asks the render worker for the image), wait until the worker's frame
+/// is in, and draw it.
+fn frames(h: &mut Harness<'static, ViewerApp>) {
+    h.run();
+    let ctx = h.ctx.clone();
+    h.state_mut().finish_render(&ctx, std::time::Duration::from_secs(120));
+    assert!(h.state().frames_current(), "the worker delivered the frame asked for");
+    h.run();
 }
 
 /// The middle of the image area (between the side panels): the bunny's body.
@@ -35,25 +48,208 @@ fn click(h: &mut Harness<'static, ViewerApp>, pos: egui::Pos2) {
         modifiers: egui::Modifiers::NONE,
     };
     h.event(up);
-    h.run();
+    // A press long enough to count as a drag moves the camera a little: wait for its frame.
+    frames(h);
 }
 
-/// Let a build started by the last interaction finish, then draw until idle.
+/// Let a build started by the last interaction finish, then its frame.
 fn settle(h: &mut Harness<'static, ViewerApp>) {
     h.run_steps(2);
     h.state_mut().finish_build();
-    h.run();
+    frames(h);
 }
 
 #[test]
-fn opens_on_the_bunny_with_the_gpu_ray_caster() {
+fn opens_on_the_bunny_traced_by_the_cpu_on_a_software_adapter() {
     let mut h = harness();
     let app = h.state();
     let r = app.main.rendered.as_ref().expect("a frame was traced");
-    assert_eq!(r.device, "gpu", "{}", app.gpu_note);
+    // lavapipe is a software adapter: auto picks the CPU structures, and builds no upload.
+    assert!(app.gpu.as_ref().is_some_and(|g| g.is_software()), "{}", app.gpu_note);
+    assert_eq!(r.device, "cpu", "{}", app.gpu_note);
+    assert!(app.main.built.as_ref().unwrap().gpu.is_err(), "nothing uploaded for a CPU tracer");
     assert!(r.frame.samples.iter().filter(|s| s.hit.is_some()).count() > 1000, "the bunny is in view");
     assert_eq!(app.main.built.as_ref().map(|b| b.name.as_str()), Some("bvh-sah"));
+    h.get_by_label_contains("tracer: CPU structures");
     h.snapshot("viewer_bunny_shaded");
+}
+
+#[test]
+fn the_gpu_tracer_gives_the_cpu_tracers_picture() {
+    let mut h = harness();
+    let cpu = h.state().main.rendered.as_ref().unwrap().picture.clone();
+    h.get_by_label("GPU").click();
+    settle(&mut h);
+    let app = h.state();
+    let r = app.main.rendered.as_ref().unwrap();
+    assert_eq!(r.device, "gpu");
+    assert!(app.main.built.as_ref().unwrap().gpu.is_ok(), "uploaded for the GPU tracer");
+    assert_eq!((r.picture.width, r.picture.height), (cpu.width, cpu.height));
+    let differ = r.picture.pixels.iter().zip(&cpu.pixels).filter(|(a, b)| a != b).count();
+    // As tests/render.rs allows: a few grazing rays may round differently on the device.
+    assert!(differ * 500 <= cpu.pixels.len(), "{differ} pixels differ between the GPU and CPU tracers");
+    h.get_by_label_contains("tracer: GPU kernels");
+    h.get_by_label("CPU").click();
+    settle(&mut h);
+    assert_eq!(h.state().main.rendered.as_ref().unwrap().device, "cpu");
+}
+
+#[test]
+fn overlays_never_trace_and_shading_options_only_shade() {
+    let mut h = harness();
+    let counts = |h: &Harness<'static, ViewerApp>| (h.state().worker.traces, h.state().worker.reshades);
+    let start = counts(&h);
+    // Overlays: node boxes, their depth, click mode, plots.
+    h.get_by_label("BVH node boxes").click();
+    settle(&mut h);
+    h.state_mut().settings.box_depth = 5;
+    settle(&mut h);
+    h.get_by_label("picks a BVH node").click();
+    settle(&mut h);
+    h.get_by_label("inspects its ray").click();
+    settle(&mut h);
+    // (The plots dock is left out: it takes room from the image, which is then traced at its
+    // new size.)
+    assert_eq!(counts(&h), start, "overlay settings traced or shaded again");
+    // Shading only: shaded -> normals -> shaded shade the kept frame (its shadow rays stay).
+    let mode = |h: &mut Harness<'static, ViewerApp>, label: &str| {
+        h.get_by_label("mode").click();
+        h.run_steps(2);
+        h.get_by_label(label).click();
+        settle(h);
+    };
+    mode(&mut h, "normals");
+    mode(&mut h, "shaded");
+    assert_eq!(counts(&h), (start.0, start.1 + 2), "mode changes traced again");
+    // A heatmap's legend band takes rows from the image: one trace at the new size; then the
+    // colour map, the measure and the scale only shade.
+    mode(&mut h, "heat: nodes");
+    assert_eq!(counts(&h), (start.0 + 1, start.1 + 2));
+    h.get_by_label("viridis").click();
+    settle(&mut h);
+    mode(&mut h, "heat: primitives");
+    h.get_by_label("fixed scale").click();
+    settle(&mut h);
+    assert_eq!(counts(&h), (start.0 + 1, start.1 + 5), "heat options traced again");
+    let r = h.state().main.rendered.as_ref().unwrap();
+    let k = r.frame.samples.iter().position(|s| s.prims > 0).unwrap();
+    let want = rayscope_core::render::Colormap::Viridis.color(r.frame.samples[k].prims as f32 / 50.0);
+    assert_eq!(r.picture.pixels[k], want, "shaded again with the new map, measure and scale");
+    // The camera moving traces.
+    h.state_mut().camera.orbit(30.0, 0.0);
+    frames(&mut h);
+    assert_eq!(counts(&h).0, start.0 + 2);
+}
+
+#[test]
+fn frames_come_from_the_worker_and_stale_ones_are_dropped() {
+    let mut h = harness();
+    let shown = h.state().images_shown;
+    // Stall the worker, as a slow frame would: the UI keeps drawing and taking input.
+    let gate = h.state().worker.gate.clone();
+    let stall = gate.lock().unwrap();
+    let mut generations = Vec::new();
+    for _ in 0..3 {
+        h.state_mut().camera.orbit(40.0, 0.0);
+        h.run();
+        generations.push(h.state().requested.as_ref().unwrap().2);
+    }
+    h.get_by_label("BVH node boxes").click();
+    h.run();
+    assert!(h.state().settings.show_boxes, "input handled while a frame is traced");
+    assert!(!h.state().frames_current(), "the stalled frame is not on screen yet");
+    assert_eq!(h.state().images_shown, shown);
+    drop(stall);
+    frames(&mut h);
+    let app = h.state();
+    assert_eq!(app.shown, *generations.last().unwrap(), "the newest request is on screen");
+    assert_eq!(app.images_shown, shown + 1, "superseded frames were abandoned or dropped, never shown");
+    let camera = rayscope_core::render::PixelCamera::new(
+        &app.camera.camera(),
+        app.main.rendered.as_ref().unwrap().frame.camera.width,
+        app.main.rendered.as_ref().unwrap().frame.camera.height,
+    );
+    assert_eq!(app.main.rendered.as_ref().unwrap().frame.camera, camera, "traced for the final camera");
+}
+
+#[test]
+fn a_slow_frame_shows_its_rows_as_it_goes() {
+    let mut h = harness();
+    // A frame slower than the publishing interval (the worker stalled before its first band,
+    // as a troublesome scene's frame would take that long) shows its finished rows first.
+    let gate = h.state().worker.gate.clone();
+    let stall = gate.lock().unwrap();
+    h.state_mut().camera.orbit(25.0, 0.0);
+    h.run();
+    std::thread::sleep(std::time::Duration::from_millis(400));
+    drop(stall);
+    let ctx = h.ctx.clone();
+    let mut updates = Vec::new();
+    while !h.state().frames_current() {
+        let u = h.state().worker.wait(std::time::Duration::from_secs(120)).expect("the worker answers");
+        updates.push((u.complete, u.rows_done));
+        h.state_mut().take_update(&ctx, u);
+        if !updates.last().unwrap().0 {
+            h.run();
+            let (texture, height) = h.state().main.partial.as_ref().expect("the rows done are drawn");
+            assert!(texture.size()[1] < *height as usize, "only the rows done");
+        }
+    }
+    let full = h.state().main.rendered.as_ref().unwrap().frame.camera.height;
+    assert!(matches!(updates[0], (false, rows) if rows < full), "a partial frame first: {updates:?}");
+    assert_eq!(updates.last(), Some(&(true, full)));
+    h.run();
+    assert!(h.state().main.partial.is_none(), "the finished frame replaces the partial one");
+}
+
+#[test]
+fn panels_close_and_node_picking_is_for_bvhs_only() {
+    let mut h = harness();
+    click(&mut h, CENTRE);
+    assert!(h.state().inspection.is_some());
+    h.get_by_label("ray steps");
+    h.get_by_label("close").click();
+    h.run();
+    assert!(h.state().inspection.is_none(), "the ray panel closed");
+    assert!(h.query_by_label("ray steps").is_none());
+    // A new inspection is dropped when the camera moves.
+    click(&mut h, CENTRE);
+    assert!(h.state().inspection.is_some());
+    h.drag_at(CENTRE);
+    h.run_steps(1);
+    h.hover_at(CENTRE + egui::vec2(40.0, 0.0));
+    h.run_steps(1);
+    assert!(h.state().inspection.is_none(), "the inspection belongs to the old view");
+    let up = egui::Event::PointerButton {
+        pos: CENTRE + egui::vec2(40.0, 0.0),
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: egui::Modifiers::NONE,
+    };
+    h.event(up);
+    frames(&mut h);
+    // Node picking on a k-d tree falls back to ray inspection.
+    h.get_by_label("picks a BVH node").click();
+    h.run();
+    assert!(!h.state().settings.click_inspects_ray);
+    h.get_by_label("structure").click();
+    h.run_steps(2);
+    h.get_by_label("kd-sah").click();
+    settle(&mut h);
+    assert!(h.state().settings.click_inspects_ray, "node picking is for BVHs");
+}
+
+#[test]
+fn typed_numbers_apply_after_a_pause_not_per_keystroke() {
+    let mut h = harness();
+    h.get_by_label("file").focus();
+    h.run_steps(1);
+    h.state_mut().settings.options.bvh.max_leaf_size = 6;
+    h.run_steps(1);
+    assert_eq!(h.state().applied.options.bvh.max_leaf_size, 8, "not while a field has focus");
+    std::thread::sleep(super::EDIT_PAUSE);
+    h.run_steps(1);
+    assert_eq!(h.state().applied.options.bvh.max_leaf_size, 6, "after the pause");
 }
 
 #[test]
@@ -162,10 +358,10 @@ fn clicking_a_pixel_inspects_its_ray_for_each_structure() {
             c.target = at;
             c.distance *= 0.35;
             c.orbit(130.0, -30.0);
-            h.run();
+            frames(&mut h);
             h.snapshot(snapshot);
             h.state_mut().camera = camera;
-            h.run();
+            frames(&mut h);
         }
     }
 }
@@ -218,10 +414,13 @@ fn camera_controls_move_the_view() {
     h.hover_at(pos + egui::vec2(60.0, 0.0));
     h.run_steps(1);
     // While the camera moves, frames are traced at a third of the resolution.
+    let ctx = h.ctx.clone();
+    h.state_mut().finish_render(&ctx, std::time::Duration::from_secs(60));
     let moving = h.state().main.rendered.as_ref().unwrap().frame.camera.width;
     assert_eq!(moving, full / 3, "low resolution while moving");
     h.event(button(false, pos + egui::vec2(60.0, 0.0)));
     h.run_steps(2);
+    frames(&mut h);
     assert_eq!(h.state().main.rendered.as_ref().unwrap().frame.camera.width, full, "full resolution when still");
     let panned = h.state().camera;
     assert!((panned.target - start.target).length() > 1e-3, "pan moves the target");

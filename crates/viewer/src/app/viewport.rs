@@ -2,11 +2,9 @@
 //! scale), the camera's mouse and key handling, the overlays and the node picking.
 
 use egui::{Color32, Rect, Sense, Ui};
-use rayscope_core::render::shade::{heat_max, heat_values};
-use rayscope_core::render::{HeatScale, LEGEND_HEIGHT, PixelCamera, shade};
+use rayscope_core::render::LEGEND_HEIGHT;
 
 use super::ray_inspect::{self, RayInspection};
-use super::render::{Rendered, trace};
 use super::{ViewerApp, inspect, overlay};
 
 impl ViewerApp {
@@ -28,11 +26,14 @@ impl ViewerApp {
             vec![rect]
         };
         let ppp = ui.ctx().pixels_per_point();
-        let legend = if self.settings.mode.is_heatmap() { LEGEND_HEIGHT as f32 } else { 0.0 };
+        let legend = if self.applied.mode.is_heatmap() { LEGEND_HEIGHT as f32 } else { 0.0 };
         let size = [((rects[0].width() * ppp) as u32).max(1), ((rects[0].height() * ppp - legend).max(1.0)) as u32];
-        self.refresh(ui.ctx(), size);
+        self.request_frames(size);
         let painter = ui.painter_at(rect);
-        painter.rect_filled(rect, 0.0, Color32::from_rgb(28, 30, 36));
+        let covered = !self.settings.compare && self.main.texture.is_some();
+        if !covered {
+            painter.rect_filled(rect, 0.0, Color32::from_rgb(28, 30, 36));
+        }
         self.hover = None;
         for (k, r) in rects.iter().enumerate() {
             let Some(image_rect) = self.draw_side(&painter, *r, k) else { continue };
@@ -44,18 +45,28 @@ impl ViewerApp {
             let font = egui::FontId::proportional(18.0);
             painter.text(rect.center(), egui::Align2::CENTER_CENTER, "building…", font, Color32::WHITE);
         }
+        if let Some((partial, h)) = &self.main.partial {
+            // A slow frame says how far it got (it is drawn as it goes).
+            let font = egui::FontId::proportional(13.0);
+            let pos = rect.left_bottom() + egui::vec2(8.0, -6.0);
+            let text = format!("tracing: {} of {h} rows", partial.size()[1]);
+            painter.text(pos, egui::Align2::LEFT_BOTTOM, text, font, Color32::LIGHT_GRAY);
+        }
     }
 
     /// Orbit, pan, zoom and fly.
     fn camera_input(&mut self, ui: &Ui, response: &egui::Response, rect: Rect) {
-        self.moving = false;
-        if response.dragged_by(egui::PointerButton::Primary) {
-            let d = response.drag_delta();
+        // `--bench-orbit` moves the camera as a drag would.
+        self.moving = self.bench.as_ref().is_some_and(|b| b.orbiting());
+        // A drag that holds still is not a move: the view refines to full resolution.
+        let d = response.drag_delta();
+        if response.dragged_by(egui::PointerButton::Primary) && d != egui::Vec2::ZERO {
             self.camera.orbit(d.x, d.y);
             self.moving = true;
         }
-        if response.dragged_by(egui::PointerButton::Secondary) || response.dragged_by(egui::PointerButton::Middle) {
-            let d = response.drag_delta();
+        let panning =
+            response.dragged_by(egui::PointerButton::Secondary) || response.dragged_by(egui::PointerButton::Middle);
+        if panning && d != egui::Vec2::ZERO {
             self.camera.pan(d.x, d.y, rect.height());
             self.moving = true;
         }
@@ -76,42 +87,10 @@ impl ViewerApp {
             self.moving = true;
         }
         if self.moving {
+            // What was inspected belongs to the old view.
+            self.inspection = None;
             ui.ctx().request_repaint();
         }
-    }
-
-    /// Trace new frames when the camera, settings or size changed. In compare mode a heatmap's
-    /// scale is computed over both frames, so equal colours mean equal cost.
-    fn refresh(&mut self, ctx: &egui::Context, size: [u32; 2]) {
-        let scale = if self.moving { self.settings.moving_downscale.max(1) } else { 1 };
-        let px = [(size[0] / scale).max(1), (size[1] / scale).max(1)];
-        let key = (self.camera, self.settings.clone(), px);
-        let compare = self.settings.compare;
-        if self.rendered_for.as_ref() == Some(&key) || self.main.built.is_none() {
-            return;
-        }
-        if compare && self.other.built.is_none() {
-            return;
-        }
-        let camera = PixelCamera::new(&self.camera.camera(), px[0], px[1]);
-        let mode = self.settings.mode;
-        let mut traced = Vec::new();
-        for side in [Some(&self.main), compare.then_some(&self.other)].into_iter().flatten() {
-            let built = side.built.as_ref().expect("checked above");
-            traced.push(trace(self.gpu.as_deref(), &self.scene, built, &camera, mode.needs_shadows()));
-        }
-        let mut heat = self.settings.heat;
-        if traced.len() > 1
-            && let Some(values) = traced.iter().map(|t| heat_values(&t.0, mode, &heat)).collect::<Option<Vec<_>>>()
-        {
-            heat.scale = HeatScale::Shared(heat_max(&values.concat(), heat.scale));
-        }
-        let sides = [&mut self.main, &mut self.other];
-        for ((frame, device, ms), side) in traced.into_iter().zip(sides) {
-            let picture = shade(&frame, &self.scene.triangles, mode, &heat);
-            side.show(ctx, Rendered { frame, picture, device, ms }, scale > 1);
-        }
-        self.rendered_for = Some(key);
     }
 
     /// Draw side `k`'s image into `rect`; returns the image's rectangle (without the legend).
@@ -120,13 +99,19 @@ impl ViewerApp {
         let (tex, r) = (side.texture.as_ref()?, side.rendered.as_ref()?);
         let uv = Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
         painter.image(tex.id(), rect, uv, Color32::WHITE);
+        let image_h = rect.height() * r.frame.camera.height as f32 / r.picture.height as f32;
+        if let Some((partial, full_h)) = &side.partial {
+            // The rows of the frame in progress, over the finished frame.
+            let rows = partial.size()[1] as f32;
+            let part = Rect::from_min_size(rect.min, egui::vec2(rect.width(), image_h * rows / *full_h as f32));
+            painter.image(partial.id(), part, uv, Color32::WHITE);
+        }
         if self.settings.compare
             && let Some(b) = &side.built
         {
             let font = egui::FontId::proportional(15.0);
             painter.text(rect.min + egui::vec2(8.0, 6.0), egui::Align2::LEFT_TOP, &b.name, font, Color32::WHITE);
         }
-        let image_h = rect.height() * r.frame.camera.height as f32 / r.picture.height as f32;
         Some(Rect::from_min_size(rect.min, egui::vec2(rect.width(), image_h)))
     }
 
@@ -141,7 +126,7 @@ impl ViewerApp {
         });
         let projector = overlay::Projector::new(cam, image_rect);
         if self.settings.show_boxes
-            && let Some((bvh, topo)) = inspect::bvh_of(self.main.built.as_ref())
+            && let Some((bvh, topo)) = inspect::bvh_of(self.main.built.as_deref())
         {
             let max = topo.depth.iter().copied().max().unwrap_or(0);
             let d = self.settings.box_depth;
@@ -158,16 +143,18 @@ impl ViewerApp {
         {
             let sample = r.frame.samples[(y * cam.width + x) as usize];
             self.inspection = Some(RayInspection::new(&built.structure, cam.ray(x, y), [x, y], sample));
+            self.dock = Some(super::panels::Dock::Ray);
         }
         if let (Some(insp), Some(built)) = (&self.inspection, &self.main.built) {
             ray_inspect::draw(painter, &projector, &built.structure, insp);
         }
-        if let Some((bvh, topo)) = inspect::bvh_of(self.main.built.as_ref()) {
+        if let Some((bvh, topo)) = inspect::bvh_of(self.main.built.as_deref()) {
             if response.clicked()
                 && !self.settings.click_inspects_ray
                 && let Some([x, y]) = self.hover
             {
                 self.selected = inspect::pick(bvh, &cam.ray(x, y), self.settings.box_depth);
+                self.dock = self.selected.map(|_| super::panels::Dock::Node);
             }
             if let Some(node) = self.selected {
                 let node = inspect::step(bvh, topo, node, ui);

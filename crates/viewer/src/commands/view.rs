@@ -2,12 +2,26 @@
 
 use std::sync::{Arc, Mutex};
 
-use crate::app::{ScreenshotRequest, ViewerApp};
+use crate::app::{OrbitBench, ScreenshotRequest, TracerChoice, ViewerApp, open_gpu};
 use crate::args::ViewArgs;
 
 /// True when a window can be opened here (an X11 display; eframe is built for X11).
 pub fn has_display() -> bool {
     std::env::var_os("DISPLAY").is_some_and(|d| !d.is_empty())
+}
+
+/// Which of eframe's renderers paints the window. Profiled on lavapipe (2 cores, 1280x720, the
+/// bunny): egui's wgpu renderer spent 43–53 ms of CPU per frame in the software rasterizer,
+/// its OpenGL one on Mesa's llvmpipe 12 ms for the same UI. So on a software adapter the
+/// window is painted through OpenGL; compute never runs on GL (a Mesa GL driver miscompiled a
+/// traversal loop here): the ray tracing uses its own Vulkan device or the CPU.
+fn renderer(choice: &str, software: bool) -> eframe::Renderer {
+    match choice {
+        "glow" => eframe::Renderer::Glow,
+        "wgpu" => eframe::Renderer::Wgpu,
+        _ if software => eframe::Renderer::Glow,
+        _ => eframe::Renderer::Wgpu,
+    }
 }
 
 /// Run the viewer until its window closes.
@@ -17,6 +31,26 @@ pub fn run(args: &ViewArgs) -> Result<(), String> {
                     or use `rayscope render` for images"
             .into());
     }
+    let gpu = open_gpu();
+    let software = gpu.as_ref().map_or(true, |g| g.is_software());
+    let first = renderer(&args.renderer, software);
+    match open(args, first, gpu.clone()) {
+        // OpenGL may be missing where Vulkan is not (no libEGL / Mesa GL driver): say so, paint
+        // through wgpu instead.
+        Err(e) if first == eframe::Renderer::Glow && args.renderer == "auto" => {
+            eprintln!("rayscope: OpenGL painting unavailable ({e}); painting with wgpu");
+            open(args, eframe::Renderer::Wgpu, gpu)
+        }
+        r => r,
+    }
+}
+
+/// Open the window with `renderer` and run it; print what `--bench-orbit` measured.
+fn open(
+    args: &ViewArgs,
+    renderer: eframe::Renderer,
+    gpu: Result<Arc<rayscope_gpu::GpuContext>, String>,
+) -> Result<(), String> {
     let scene = args.mesh.clone().unwrap_or_else(|| "bunny".into());
     let done = Arc::new(Mutex::new(None));
     let screenshot =
@@ -25,11 +59,41 @@ pub fn run(args: &ViewArgs) -> Result<(), String> {
         viewport: egui::ViewportBuilder::default()
             .with_title("rayscope")
             .with_inner_size([args.size.0 as f32, args.size.1 as f32]),
-        renderer: eframe::Renderer::Wgpu,
+        renderer,
+        // The viewer's images are 8-bit already: nothing to dither, and on a software adapter
+        // every per-pixel instruction counts.
+        dithering: false,
         ..Default::default()
     };
-    eframe::run_native("rayscope", options, Box::new(move |_cc| Ok(Box::new(ViewerApp::new(&scene, screenshot)))))
-        .map_err(|e| format!("cannot open the viewer window: {e}"))?;
+    let tracer = match args.tracer.as_str() {
+        "gpu" => TracerChoice::Gpu,
+        "cpu" => TracerChoice::Cpu,
+        _ => TracerChoice::Auto,
+    };
+    let bench = args.bench_orbit.map(|s| OrbitBench::new(s, renderer_name(renderer)));
+    let result = bench.as_ref().map(|b| b.result.clone());
+    eframe::run_native(
+        "rayscope",
+        options,
+        Box::new(move |cc| {
+            let mut app = ViewerApp::new(&cc.egui_ctx, &scene, screenshot, gpu);
+            if tracer != TracerChoice::Auto {
+                app = app.with_tracer(tracer);
+            }
+            if let Some(b) = bench {
+                app = app.with_bench(b);
+            }
+            Ok(Box::new(app))
+        }),
+    )
+    .map_err(|e| format!("cannot open the viewer window: {e}"))?;
+    if let Some(result) = result {
+        let json = result.lock().map_err(|e| e.to_string())?.take();
+        return match json {
+            Some(text) => crate::commands::emit(&format!("{text}\n")),
+            None => Err("the window closed before the orbit was measured".into()),
+        };
+    }
     if args.screenshot.is_some() {
         return match done.lock().map_err(|e| e.to_string())?.take() {
             Some(r) => r,
@@ -37,4 +101,11 @@ pub fn run(args: &ViewArgs) -> Result<(), String> {
         };
     }
     Ok(())
+}
+
+fn renderer_name(r: eframe::Renderer) -> &'static str {
+    match r {
+        eframe::Renderer::Glow => "glow",
+        _ => "wgpu",
+    }
 }
