@@ -510,3 +510,40 @@ fn heat_scale_and_structure_parameters_take_effect() {
     assert_eq!(h.state().main.built.as_ref().unwrap().stats.nodes, 16 * 16 * 16);
     h.snapshot("viewer_grid_16_viridis_fixed");
 }
+
+#[test]
+fn long_paths_grid_depth_and_ray_counts_read_plainly() {
+    let mut h = harness();
+    // A file deep in long folders: the panel names the file, the path is in the hover text.
+    let dir =
+        std::env::temp_dir().join(format!("rayscope-{}-{}", "a-very-long-folder-name-".repeat(6), std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("teapot.glb");
+    std::fs::copy(models().join("teapot.glb"), &file).unwrap();
+    h.state_mut().open(file.to_str().unwrap());
+    settle(&mut h);
+    h.get_by_label_contains("teapot.glb: 992 triangles");
+    assert!(h.query_by_label_contains("a-very-long-folder-name").is_none(), "the path is not in the panel");
+    // The shaded frame counts its shadow rays with its primary rays.
+    let r = h.state().main.rendered.as_ref().unwrap();
+    let pixels = r.frame.samples.len();
+    let shadow = r.frame.shadow_rays(&h.state().scene.triangles, h.state().scene.scale).len();
+    assert!(shadow > 0);
+    assert_eq!(r.rays, pixels + shadow, "primary and shadow rays");
+    // The depth slider keeps its value while a new scene's tree builds (there is no tree to
+    // take its range from yet).
+    h.get_by_label("BVH node boxes").click();
+    h.run();
+    h.state_mut().settings.box_depth = 9;
+    h.state_mut().open("bunny");
+    assert!(h.state().main.built.is_none());
+    h.run_steps(3);
+    assert_eq!(h.state().settings.box_depth, 9, "kept while the tree builds");
+    settle(&mut h);
+    h.get_by_label("structure").click();
+    h.run_steps(2);
+    h.get_by_label("grid").click();
+    settle(&mut h);
+    assert!(h.state().main.built.as_ref().is_some_and(|b| b.name == "grid"));
+    let _ = std::fs::remove_dir_all(dir);
+}
