@@ -95,7 +95,8 @@ impl ViewerApp {
                 }
                 side.show(ctx, r);
             }
-        } else {
+        } else if update.generation == self.worker.wanted() {
+            // Rows of a frame in progress, unless a newer frame was asked for since.
             for (r, side) in update.sides.iter().zip(sides) {
                 side.show_partial(ctx, r, update.rows_done, r.key.camera.height);
             }

@@ -117,6 +117,8 @@ pub struct ViewerApp {
     scene_name: String,
     path_input: String,
     load_error: Option<String>,
+    /// A scene being opened.
+    loading: Option<scene::Loading>,
     /// The structure chosen.
     main: Side,
     /// The structure it is compared with.
@@ -195,6 +197,7 @@ impl ViewerApp {
             scene_name: scene.to_string(),
             path_input: String::new(),
             load_error,
+            loading: None,
             main: Side::default(),
             other: Side::default(),
             settings: Settings::default(),
@@ -243,9 +246,30 @@ impl ViewerApp {
         if self.hide_timings { "…".into() } else { text }
     }
 
-    /// Replace the scene.
+    /// Replace the scene: loaded off the UI thread, shown once loaded (a load error is shown
+    /// in the window and the scene stays).
     pub fn open(&mut self, name: &str) {
-        match scene::load(name) {
+        self.loading = Some(scene::Loading::start(name));
+    }
+
+    /// Take the scene loaded, if it is.
+    fn poll_load(&mut self) {
+        if let Some(result) = self.loading.as_ref().and_then(scene::Loading::poll) {
+            let name = self.loading.take().expect("polled above").name;
+            self.opened(&name, result);
+        }
+    }
+
+    /// Wait for the scene being opened, if any (tests and screenshots).
+    pub fn finish_load(&mut self) {
+        if let Some(loading) = self.loading.take() {
+            let result = loading.wait();
+            self.opened(&loading.name, result);
+        }
+    }
+
+    fn opened(&mut self, name: &str, result: Result<rayscope_core::mesh::Mesh, String>) {
+        match result {
             Ok(mesh) => {
                 self.scene = Arc::new(Scene::new(mesh.clone()));
                 self.mesh = Arc::new(mesh);
@@ -297,9 +321,9 @@ impl ViewerApp {
         }
     }
 
-    /// True while a build runs.
+    /// True while a scene loads or a build runs.
     fn building(&self) -> bool {
-        self.main.job.is_some() || self.other.job.is_some()
+        self.loading.is_some() || self.main.job.is_some() || self.other.job.is_some()
     }
 
     /// Collect finished builds.
@@ -311,6 +335,7 @@ impl ViewerApp {
     /// Wait for the builds in flight (tests, screenshots), including those their results
     /// start (a parameter changed while one ran).
     pub fn finish_build(&mut self) {
+        self.finish_load();
         loop {
             let done = (self.main.finish(), self.other.finish());
             self.builds_done(done);
@@ -336,6 +361,7 @@ impl eframe::App for ViewerApp {
         let started = Instant::now();
         self.bench_step(&ctx);
         self.receive_frames(&ctx);
+        self.poll_load();
         self.poll_build();
         if self.building() {
             ctx.request_repaint_after(Duration::from_millis(50));

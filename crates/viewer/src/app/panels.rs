@@ -133,6 +133,12 @@ fn scene_section(app: &mut ViewerApp, ui: &mut Ui) {
     if let Some(name) = chosen {
         app.open(&name);
     }
+    if let Some(loading) = &app.loading {
+        ui.horizontal(|ui| {
+            ui.spinner();
+            ui.add(egui::Label::new(format!("loading {}…", short_name(&loading.name))).truncate());
+        });
+    }
     if let Some(e) = &app.load_error {
         ui.colored_label(egui::Color32::LIGHT_RED, e);
     }

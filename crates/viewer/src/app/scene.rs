@@ -29,6 +29,36 @@ pub fn load(name: &str) -> Result<Mesh, String> {
     }
 }
 
+/// A scene being loaded on a thread of its own (a large file takes a parse the window must not
+/// wait for).
+pub struct Loading {
+    /// What is being opened.
+    pub name: String,
+    done: Receiver<Result<Mesh, String>>,
+}
+
+impl Loading {
+    /// Start loading `name` (see [`load`]).
+    pub fn start(name: &str) -> Self {
+        let (tx, done) = channel();
+        let owned = name.to_string();
+        std::thread::spawn(move || {
+            let _ = tx.send(load(&owned));
+        });
+        Self { name: name.to_string(), done }
+    }
+
+    /// The result, once loaded.
+    pub fn poll(&self) -> Option<Result<Mesh, String>> {
+        self.done.try_recv().ok()
+    }
+
+    /// Wait for the result (tests and screenshots).
+    pub fn wait(&self) -> Result<Mesh, String> {
+        self.done.recv().map_err(|_| format!("{}: the loading thread stopped", self.name))?
+    }
+}
+
 /// A mesh and what the renderer needs of it.
 pub struct Scene {
     /// The mesh as loaded.

@@ -536,6 +536,7 @@ fn long_paths_grid_depth_and_ray_counts_read_plainly() {
     h.run();
     h.state_mut().settings.box_depth = 9;
     h.state_mut().open("bunny");
+    h.state_mut().finish_load();
     assert!(h.state().main.built.is_none());
     h.run_steps(3);
     assert_eq!(h.state().settings.box_depth, 9, "kept while the tree builds");

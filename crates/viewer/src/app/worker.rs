@@ -206,7 +206,9 @@ fn run(
             ms += side_ms;
         }
         let per_row = ms / rows.len() as f64;
-        band = ((BAND_MS / per_row.max(1e-3)) as u32).clamp(1, h);
+        // Aim at BAND_MS, growing at most twofold: empty sky above a slow model must not
+        // make one band of the whole frame (the worker looks for newer requests between bands).
+        band = ((BAND_MS / per_row.max(1e-3)) as u32).clamp(1, (2 * band).max(4)).min(h);
         y = rows.end;
         if y < h && last_publish.elapsed() >= PUBLISH_EVERY {
             last_publish = Instant::now();
