@@ -1,10 +1,11 @@
 //! Images on the GPU: the camera frame and its shadow rays traced on the device, shaded by the
 //! core crate's shading (the same step the CPU renderer uses), saved as PNG.
 
+use std::ops::Range;
 use std::path::Path;
 
 use rayscope_core::geometry::Triangle;
-use rayscope_core::render::{Frame, HeatOptions, Mode, Picture, PixelCamera, shade};
+use rayscope_core::render::{Frame, HeatOptions, Mode, Picture, PixelCamera, Sample, shade};
 
 use crate::accel::GpuAccel;
 use crate::context::{GpuContext, GpuError};
@@ -38,12 +39,49 @@ pub fn trace_frame(
 ) -> Result<(Frame, Timing), GpuError> {
     let (mut frame, timing) = accel.trace_camera(ctx, camera)?;
     if shadows {
-        let rays = frame.shadow_rays(triangles, scale);
-        let plain: Vec<_> = rays.iter().map(|r| r.1).collect();
-        let blocked = accel.trace(ctx, &plain, true)?;
-        frame.set_shadows(&rays, blocked.hits.iter().map(|h| h.is_some()));
+        trace_shadows(ctx, accel, triangles, scale, &mut frame, 0..camera.height)?;
     }
     Ok((frame, timing))
+}
+
+/// Rows `rows` of `frame` traced on the device, and when `shadows` their shadow rays: the GPU
+/// twin of core's `Frame::trace_rows_cpu`, for a frame traced band by band (the viewer). The
+/// camera rays are made on the host with the formula the camera kernel repeats. Returns the
+/// rays traced, primary and shadow.
+pub fn trace_rows(
+    ctx: &GpuContext,
+    accel: &GpuAccel,
+    triangles: &[Triangle],
+    scale: f32,
+    frame: &mut Frame,
+    rows: Range<u32>,
+    shadows: bool,
+) -> Result<usize, GpuError> {
+    let rays = frame.camera.row_rays(rows.clone());
+    let traced = accel.trace(ctx, &rays, false)?;
+    let first = (rows.start * frame.camera.width) as usize;
+    for (slot, (hit, c)) in frame.samples[first..].iter_mut().zip(traced.hits.iter().zip(&traced.counters)) {
+        *slot = Sample { hit: *hit, nodes: c[0], prims: c[1] };
+    }
+    let shadow = if shadows { trace_shadows(ctx, accel, triangles, scale, frame, rows)? } else { 0 };
+    Ok(rays.len() + shadow)
+}
+
+/// The shadow rays of rows `rows` traced on the device (any hit) and marked in the frame;
+/// returns how many there were.
+fn trace_shadows(
+    ctx: &GpuContext,
+    accel: &GpuAccel,
+    triangles: &[Triangle],
+    scale: f32,
+    frame: &mut Frame,
+    rows: Range<u32>,
+) -> Result<usize, GpuError> {
+    let rays = frame.shadow_rays_in(rows, triangles, scale);
+    let plain: Vec<_> = rays.iter().map(|r| r.1).collect();
+    let blocked = accel.trace(ctx, &plain, true)?;
+    frame.mark_shadows(&rays, blocked.hits.iter().map(|h| h.is_some()));
+    Ok(plain.len())
 }
 
 /// Write a picture as an 8-bit RGBA PNG.

@@ -45,6 +45,8 @@ pub struct OrbitBench {
     images_at_start: u64,
     trace_ms: Vec<f64>,
     last_shown: u64,
+    /// The orbit's figures, once it is over (the stop's are added at the end).
+    orbit: serde_json::Value,
     /// What paints the window ("glow" or "wgpu").
     renderer: &'static str,
     /// The JSON object, once measured.
@@ -66,6 +68,7 @@ impl OrbitBench {
             images_at_start: 0,
             trace_ms: Vec::new(),
             last_shown: 0,
+            orbit: serde_json::Value::Null,
             result: Arc::new(Mutex::new(None)),
         }
     }
@@ -150,7 +153,7 @@ impl ViewerApp {
 
     fn bench_orbit_done(&mut self, images: u64, seconds: f64) {
         let Some(b) = &mut self.bench else { return };
-        let json = serde_json::json!({
+        b.orbit = serde_json::json!({
             "updates_per_s": images as f64 / seconds,
             "images": images,
             "orbit_s": seconds,
@@ -160,7 +163,6 @@ impl ViewerApp {
             "ui_ms_p50": percentile(&b.ui_ms, 50.0),
             "trace_ms_p50": percentile(&b.trace_ms, 50.0),
         });
-        *b.result.lock().expect("bench result") = Some(json.to_string());
     }
 
     fn bench_finish(&mut self, ctx: &egui::Context, still_ms: Option<f64>) {
@@ -172,8 +174,7 @@ impl ViewerApp {
         let still_trace = self.main.rendered.as_ref().map(|r| r.ms);
         let built = self.main.built.as_ref().map(|b| (b.name.clone(), b.stats.primitives));
         let Some(b) = &mut self.bench else { return };
-        let mut json: serde_json::Value =
-            serde_json::from_str(b.result.lock().expect("bench result").as_deref().unwrap_or("{}")).unwrap_or_default();
+        let json = &mut b.orbit;
         json["ui_blocked_ms_max"] = b.blocked_ms.into();
         json["frame_ms_max"] = b.frame_ms_max.into();
         json["still_frame_ms"] = still_ms.into();

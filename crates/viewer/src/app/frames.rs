@@ -16,15 +16,11 @@ impl ViewerApp {
     /// area), unless it is the one last asked for. A changed camera, size, structure or tracer
     /// traces; a changed mode or heat option only shades the frames on screen again.
     pub(super) fn request_frames(&mut self, size: [u32; 2]) {
-        let compare = self.applied.compare;
         let Some(main) = self.main.built.clone() else { return };
-        let other = if compare {
-            match self.other.built.clone() {
-                Some(b) => Some(b),
-                None => return,
-            }
-        } else {
-            None
+        let other = match (self.applied.compare, self.other.built.clone()) {
+            (false, _) => None,
+            (true, Some(b)) => Some(b),
+            (true, None) => return,
         };
         let scale = if self.moving { self.applied.moving_downscale.max(1) } else { 1 };
         let px = [(size[0] / scale).max(1), (size[1] / scale).max(1)];
@@ -61,8 +57,7 @@ impl ViewerApp {
     /// The finished frames on screen, if they were traced for what `key` asks (they can then be
     /// shaded again instead of traced).
     fn frames_serving(&self, key: &TraceKey) -> Option<Vec<(Arc<Frame>, Made)>> {
-        let sides = if self.applied.compare { vec![&self.main, &self.other] } else { vec![&self.main] };
-        sides
+        self.sides()
             .into_iter()
             .map(|s| {
                 let r = s.rendered.as_ref().filter(|r| r.key.serves(key))?;
@@ -98,7 +93,7 @@ impl ViewerApp {
         } else if update.generation == self.worker.wanted() {
             // Rows of a frame in progress, unless a newer frame was asked for since.
             for (r, side) in update.sides.iter().zip(sides) {
-                side.show_partial(ctx, r, update.rows_done, r.key.camera.height);
+                side.show_partial(ctx, r, r.key.camera.height);
             }
         }
     }

@@ -113,7 +113,6 @@ pub struct ViewerApp {
     /// Which adapter there is, or why none (shown in the stats panel).
     gpu_note: String,
     scene: Arc<Scene>,
-    mesh: Arc<rayscope_core::mesh::Mesh>,
     scene_name: String,
     path_input: String,
     load_error: Option<String>,
@@ -187,12 +186,11 @@ impl ViewerApp {
             Ok(m) => (m, None),
             Err(e) => (scene::load("bunny").unwrap_or_else(|_| rayscope_core::mesh::scenes::empty()), Some(e)),
         };
-        let scene_obj = Scene::new(mesh.clone());
+        let scene_obj = Scene::new(mesh);
         let camera = OrbitCamera::standard(&scene_obj.bounds);
         let mut app = Self {
             gpu,
             gpu_note,
-            mesh: Arc::new(mesh),
             scene: Arc::new(scene_obj),
             scene_name: scene.to_string(),
             path_input: String::new(),
@@ -268,11 +266,10 @@ impl ViewerApp {
         }
     }
 
-    fn opened(&mut self, name: &str, result: Result<rayscope_core::mesh::Mesh, String>) {
+    fn opened(&mut self, name: &str, result: Result<Scene, String>) {
         match result {
-            Ok(mesh) => {
-                self.scene = Arc::new(Scene::new(mesh.clone()));
-                self.mesh = Arc::new(mesh);
+            Ok(scene) => {
+                self.scene = Arc::new(scene);
                 self.scene_name = name.to_string();
                 self.camera = OrbitCamera::standard(&self.scene.bounds);
                 self.load_error = None;
@@ -315,10 +312,15 @@ impl ViewerApp {
         // The four-wide collapse is read by the CPU traversal only: not built for the GPU.
         let options = BuildOptions { wide: s.options.wide && tracer == render::Tracer::Cpu, ..s.options };
         let key = |name: &str| (name.to_string(), options, tracer);
-        self.main.rebuild_if_needed(&self.mesh, key(&s.accel), self.gpu.clone());
+        self.main.rebuild_if_needed(&self.scene, key(&s.accel), self.gpu.clone());
         if s.compare {
-            self.other.rebuild_if_needed(&self.mesh, key(&s.compare_accel), self.gpu.clone());
+            self.other.rebuild_if_needed(&self.scene, key(&s.compare_accel), self.gpu.clone());
         }
+    }
+
+    /// The structures on screen: the main one, and the compared one in compare mode.
+    fn sides(&self) -> Vec<&Side> {
+        if self.applied.compare { vec![&self.main, &self.other] } else { vec![&self.main] }
     }
 
     /// True while a scene loads or a build runs.
@@ -328,8 +330,9 @@ impl ViewerApp {
 
     /// Collect finished builds.
     fn poll_build(&mut self) {
-        let done = (self.main.poll(), self.other.poll());
-        self.builds_done(done);
+        let main = self.main.poll();
+        self.other.poll();
+        self.builds_done(main);
     }
 
     /// Wait for the builds in flight (tests, screenshots), including those their results
@@ -337,8 +340,9 @@ impl ViewerApp {
     pub fn finish_build(&mut self) {
         self.finish_load();
         loop {
-            let done = (self.main.finish(), self.other.finish());
-            self.builds_done(done);
+            let main = self.main.finish();
+            self.other.finish();
+            self.builds_done(main);
             self.rebuild_if_needed();
             if !self.building() {
                 break;
@@ -347,7 +351,7 @@ impl ViewerApp {
     }
 
     /// A new main structure drops what was picked on the old one.
-    fn builds_done(&mut self, (main, _other): (bool, bool)) {
+    fn builds_done(&mut self, main: bool) {
         if main {
             self.selected = None;
             self.inspection = None;

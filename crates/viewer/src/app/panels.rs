@@ -331,7 +331,7 @@ pub fn stats(app: &mut ViewerApp, ui: &mut Ui) {
     let id = if app.applied.compare { "stats-compare" } else { "stats" };
     egui::Panel::right(id).default_size(250.0).show(ui, |ui| {
         ui.heading("Statistics");
-        let sides: Vec<&Side> = if app.applied.compare { vec![&app.main, &app.other] } else { vec![&app.main] };
+        let sides: Vec<&Side> = app.sides();
         let t = |text: String| app.timing(text);
         egui::Grid::new("stats-grid").num_columns(1 + sides.len()).striped(true).show(ui, |ui| {
             let mut row = |k: &str, f: &dyn Fn(&Side) -> Option<String>| {

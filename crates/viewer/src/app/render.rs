@@ -6,8 +6,7 @@
 use std::ops::Range;
 use std::sync::Arc;
 
-use rayscope_core::geometry::Ray;
-use rayscope_core::render::{Frame, HeatOptions, Mode, Picture, PixelCamera, Sample};
+use rayscope_core::render::{Frame, HeatOptions, Mode, Picture, PixelCamera};
 use rayscope_gpu::GpuContext;
 
 use super::scene::{Built, Scene};
@@ -117,36 +116,11 @@ pub fn trace_rows(
 ) -> (usize, &'static str) {
     if tracer == Tracer::Gpu
         && let (Some(ctx), Ok(accel)) = (gpu, &built.gpu)
-        && let Ok(rays) = trace_rows_gpu(ctx, accel, scene, frame, rows.clone(), shadows)
+        && let Ok(rays) =
+            rayscope_gpu::render::trace_rows(ctx, accel, &scene.triangles, scene.scale, frame, rows.clone(), shadows)
     {
         return (rays, "gpu");
     }
     let accel = built.structure.accel();
     (frame.trace_rows_cpu(accel, rows, &scene.triangles, scene.scale, shadows), "cpu")
-}
-
-/// The GPU twin of `Frame::trace_rows_cpu`: the band's camera rays (the same f32 formula as
-/// the device's camera kernel) traced by the kernels, then its shadow rays (any hit).
-fn trace_rows_gpu(
-    ctx: &GpuContext,
-    accel: &rayscope_gpu::GpuAccel,
-    scene: &Scene,
-    frame: &mut Frame,
-    rows: Range<u32>,
-    shadows: bool,
-) -> Result<usize, rayscope_gpu::GpuError> {
-    let rays = frame.camera.row_rays(rows.clone());
-    let traced = accel.trace(ctx, &rays, false)?;
-    let first = (rows.start * frame.camera.width) as usize;
-    for (slot, (hit, c)) in frame.samples[first..].iter_mut().zip(traced.hits.iter().zip(&traced.counters)) {
-        *slot = Sample { hit: *hit, nodes: c[0], prims: c[1] };
-    }
-    if !shadows {
-        return Ok(rays.len());
-    }
-    let shadow = frame.shadow_rays_in(rows, &scene.triangles, scene.scale);
-    let plain: Vec<Ray> = shadow.iter().map(|r| r.1).collect();
-    let blocked = accel.trace(ctx, &plain, true)?;
-    frame.mark_shadows(&shadow, blocked.hits.iter().map(|h| h.is_some()));
-    Ok(rays.len() + plain.len())
 }

@@ -29,12 +29,12 @@ pub fn load(name: &str) -> Result<Mesh, String> {
     }
 }
 
-/// A scene being loaded on a thread of its own (a large file takes a parse the window must not
-/// wait for).
+/// A scene being loaded on a thread of its own (a large file takes a parse, and its triangle
+/// list a pass, that the window must not wait for).
 pub struct Loading {
     /// What is being opened.
     pub name: String,
-    done: Receiver<Result<Mesh, String>>,
+    done: Receiver<Result<Scene, String>>,
 }
 
 impl Loading {
@@ -43,18 +43,18 @@ impl Loading {
         let (tx, done) = channel();
         let owned = name.to_string();
         std::thread::spawn(move || {
-            let _ = tx.send(load(&owned));
+            let _ = tx.send(load(&owned).map(Scene::new));
         });
         Self { name: name.to_string(), done }
     }
 
     /// The result, once loaded.
-    pub fn poll(&self) -> Option<Result<Mesh, String>> {
+    pub fn poll(&self) -> Option<Result<Scene, String>> {
         self.done.try_recv().ok()
     }
 
     /// Wait for the result (tests and screenshots).
-    pub fn wait(&self) -> Result<Mesh, String> {
+    pub fn wait(&self) -> Result<Scene, String> {
         self.done.recv().map_err(|_| format!("{}: the loading thread stopped", self.name))?
     }
 }
@@ -109,16 +109,16 @@ pub struct Job {
 }
 
 impl Job {
-    /// Start building `name` with `options` over `mesh`, uploading to `gpu` if given (only
-    /// when the GPU traces: a CPU tracer never reads the device's copy).
-    pub fn start(mesh: Arc<Mesh>, name: &str, options: BuildOptions, gpu: Option<Arc<GpuContext>>) -> Self {
+    /// Start building `name` with `options` over the scene's mesh, uploading to `gpu` if given
+    /// (only when the GPU traces: a CPU tracer never reads the device's copy).
+    pub fn start(scene: Arc<Scene>, name: &str, options: BuildOptions, gpu: Option<Arc<GpuContext>>) -> Self {
         static SERIAL: AtomicU64 = AtomicU64::new(1);
         let serial = SERIAL.fetch_add(1, Ordering::Relaxed);
         let (tx, done) = channel();
         let owned = name.to_string();
         std::thread::spawn(move || {
             let start = Instant::now();
-            let result = Structure::build(&mesh, &owned, &options).map(|structure| {
+            let result = Structure::build(&scene.mesh, &owned, &options).map(|structure| {
                 let stats = structure.accel().stats();
                 let gpu = match &gpu {
                     Some(ctx) => GpuAccel::new(ctx, &structure).map_err(|e| e.to_string()),

@@ -5,12 +5,11 @@
 use std::sync::Arc;
 
 use egui::{ColorImage, TextureHandle, TextureOptions};
-use rayscope_core::mesh::Mesh;
 use rayscope_core::select::BuildOptions;
 use rayscope_gpu::GpuContext;
 
 use super::render::{Rendered, Tracer};
-use super::scene::{Built, Job};
+use super::scene::{Built, Job, Scene};
 
 /// What a build is for: structure name, parameters, and who traces it (a GPU tracer needs the
 /// upload, a CPU one does not).
@@ -38,14 +37,14 @@ pub struct Side {
 impl Side {
     /// Start a build when the key changed since the last one, unless one is in flight (the
     /// newest key is built when it finishes, so dragging a parameter never stacks builds).
-    pub fn rebuild_if_needed(&mut self, mesh: &Arc<Mesh>, wanted: BuildKey, gpu: Option<Arc<GpuContext>>) {
+    pub fn rebuild_if_needed(&mut self, scene: &Arc<Scene>, wanted: BuildKey, gpu: Option<Arc<GpuContext>>) {
         if self.job.is_some() {
             return;
         }
         if self.built_key.as_ref() != Some(&wanted) && self.last_failed() != Some(&wanted) {
             let (name, options, tracer) = &wanted;
             let device = if *tracer == Tracer::Gpu { gpu } else { None };
-            self.job = Some((Job::start(mesh.clone(), name, *options, device), wanted));
+            self.job = Some((Job::start(scene.clone(), name, *options, device), wanted));
         }
     }
 
@@ -54,7 +53,7 @@ impl Side {
         self.build_error.as_ref().map(|(_, k)| k)
     }
 
-    /// The name of the build in flight.
+    /// The build in flight.
     pub fn building(&self) -> Option<&Job> {
         self.job.as_ref().map(|j| &j.0)
     }
@@ -112,9 +111,10 @@ impl Side {
         self.partial = None;
     }
 
-    /// Show the first `rows` rows of a frame in progress over the last finished one.
-    pub fn show_partial(&mut self, ctx: &egui::Context, rendered: &Rendered, rows: u32, height: u32) {
-        let image = color_image(&rendered.picture, rows);
+    /// Show the rows done of a frame in progress (`rendered`, their frame) over the last
+    /// finished one; the full frame is `height` rows.
+    pub fn show_partial(&mut self, ctx: &egui::Context, rendered: &Rendered, height: u32) {
+        let image = color_image(&rendered.picture, rendered.frame.camera.height);
         match &mut self.partial {
             Some((t, h)) => {
                 t.set(image, TextureOptions::NEAREST);

@@ -187,7 +187,7 @@ fn a_slow_frame_shows_its_rows_as_it_goes() {
     let mut updates = Vec::new();
     while !h.state().frames_current() {
         let u = h.state().worker.wait(std::time::Duration::from_secs(120)).expect("the worker answers");
-        updates.push((u.complete, u.rows_done));
+        updates.push((u.complete, u.rows_done()));
         h.state_mut().take_update(&ctx, u);
         if !updates.last().unwrap().0 {
             h.run();

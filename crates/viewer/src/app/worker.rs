@@ -57,8 +57,6 @@ pub struct Update {
     pub generation: u64,
     /// One per side.
     pub sides: Vec<Rendered>,
-    /// Rows traced so far (the picture's height while partial).
-    pub rows_done: u32,
     /// True when the whole frame is done.
     pub complete: bool,
     /// A downscaled frame while the camera moves (shown with nearest-pixel filtering).
@@ -68,6 +66,14 @@ pub struct Update {
 /// Buffers handed back: a few frames' worth at most.
 type Spare = Arc<Mutex<Vec<Vec<Sample>>>>;
 const SPARE_BUFFERS: usize = 4;
+
+impl Update {
+    /// Rows traced so far: the height of its frames (the whole frame's when complete).
+    #[cfg(test)]
+    pub fn rows_done(&self) -> u32 {
+        self.sides.first().map_or(0, |r| r.frame.camera.height)
+    }
+}
 
 /// The handle the UI keeps.
 pub struct Worker {
@@ -170,8 +176,7 @@ fn run(
     let start = Instant::now();
     if let Some(traced) = &req.reshade {
         let sides = shade_all(req, traced.iter().map(|t| t.0.clone()).collect(), traced.iter().map(|t| t.1).collect());
-        let rows = req.key.camera.height;
-        return publish(Update { generation, sides, rows_done: rows, complete: true, preview: req.preview });
+        return publish(Update { generation, sides, complete: true, preview: req.preview });
     }
     let camera = req.key.camera;
     let n = camera.width as usize * camera.height as usize;
@@ -214,13 +219,13 @@ fn run(
             last_publish = Instant::now();
             let partial = frames.iter().map(|f| Arc::new(f.top_rows(y))).collect();
             let sides = shade_all(req, partial, done.clone());
-            if !publish(Update { generation, sides, rows_done: y, complete: false, preview: req.preview }) {
+            if !publish(Update { generation, sides, complete: false, preview: req.preview }) {
                 return false;
             }
         }
     }
     let sides = shade_all(req, frames.into_iter().map(Arc::new).collect(), done);
-    publish(Update { generation, sides, rows_done: h, complete: true, preview: req.preview })
+    publish(Update { generation, sides, complete: true, preview: req.preview })
 }
 
 /// Shade each side's frame; in compare mode a heatmap's scale is computed over both frames,
