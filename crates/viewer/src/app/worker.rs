@@ -59,7 +59,7 @@ pub struct Update {
     pub sides: Vec<Rendered>,
     /// True when the whole frame is done.
     pub complete: bool,
-    /// A downscaled frame while the camera moves (shown with nearest-pixel filtering).
+    /// A downscaled frame while the camera moves.
     pub preview: bool,
 }
 
