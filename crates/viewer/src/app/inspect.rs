@@ -6,7 +6,7 @@
 
 use egui::{Color32, Stroke, Ui};
 use egui_plot::{HLine, Legend, Line, Plot, Points};
-use rayscope_core::accel::bvh::BvhAccel;
+use rayscope_core::accel::bvh::{Builder, BvhAccel};
 use rayscope_core::accel::bvh::inspect::{BucketSweep, SahTerms, Topology};
 use rayscope_core::geometry::{Aabb, Ray, Triangle};
 use rayscope_core::select::Structure;
@@ -111,7 +111,19 @@ pub fn panel(ui: &mut Ui, bvh: &BvhAccel<Triangle>, topo: &Topology, node: usize
         let boxes: Vec<Aabb> = bvh.primitives()[first..first + count].iter().map(Triangle::bounds).collect();
         let sweep = BucketSweep::of(&boxes, params);
         let actual = SahTerms::of_node(nodes, topo, node, params).map(|t| t.cost());
-        bucket_plot(ui, &sweep, actual);
+        ui.vertical(|ui| {
+            bucket_plot(ui, &sweep, actual);
+            ui.label(sweep.explain(params));
+            if params.builder != Builder::BinnedSah {
+                ui.small(format!(
+                    "this tree was built by {}: the plot shows what binned SAH would choose here",
+                    params.builder.label()
+                ));
+            }
+            let axis = sweep.best.map_or(sweep.axes[0], |b| b.0);
+            let counts: Vec<String> = sweep.counts[axis].iter().map(u32::to_string).collect();
+            ui.small(format!("primitives per {} bucket: {}", ["x", "y", "z"][axis], counts.join(" ")));
+        });
     });
 }
 
@@ -119,22 +131,37 @@ pub fn panel(ui: &mut Ui, bvh: &BvhAccel<Triangle>, topo: &Topology, node: usize
 /// centre bounds (0 to 1), the cheapest marked, with the leaf cost and this node's own split.
 fn bucket_plot(ui: &mut Ui, sweep: &BucketSweep, actual: Option<f64>) {
     let colors = [Color32::from_rgb(230, 80, 80), Color32::from_rgb(80, 200, 80), Color32::from_rgb(90, 140, 255)];
-    let legend = Legend::default().position(egui_plot::Corner::RightTop).background_alpha(0.6);
-    Plot::new("buckets").height(170.0).legend(legend).allow_scroll(false).show(ui, |plot| {
-        for (axis, name) in ["x", "y", "z"].into_iter().enumerate() {
-            let points: Vec<[f64; 2]> = (sweep.costs[axis].iter().enumerate())
-                .filter_map(|(k, c)| c.map(|c| [(k + 1) as f64 / sweep.bins as f64, c]))
-                .collect();
-            plot.line(Line::new(format!("{name} planes"), points.clone()).color(colors[axis]));
-            plot.points(Points::new(format!("{name} planes"), points).color(colors[axis]).radius(2.0));
-        }
-        if let Some((axis, k, c)) = sweep.best {
-            let at = [(k + 1) as f64 / sweep.bins as f64, c];
-            plot.points(Points::new("cheapest", vec![at]).color(colors[axis]).radius(7.0).filled(false));
-        }
-        plot.hline(HLine::new("leaf N·C_isect", sweep.leaf_cost).color(Color32::GRAY));
-        if let Some(a) = actual {
-            plot.hline(HLine::new("this split", a).color(Color32::YELLOW));
-        }
-    });
+    // The legend sits outside the curves' usual place (costs rise towards both ends).
+    let legend = Legend::default().position(egui_plot::Corner::LeftBottom).background_alpha(0.8);
+    let top = sweep.costs.iter().flatten().flatten().fold(sweep.leaf_cost, |m, &c| m.max(c));
+    Plot::new("buckets")
+        .height(170.0)
+        .width(460.0)
+        .legend(legend)
+        .allow_scroll(false)
+        .x_axis_label("plane position across the centre bounds")
+        .y_axis_label("SAH cost")
+        .include_y(0.0)
+        .include_y(top * 1.1)
+        .include_x(0.0)
+        .include_x(1.0)
+        .show(ui, |plot| {
+            for (axis, name) in ["x", "y", "z"].into_iter().enumerate() {
+                let points: Vec<[f64; 2]> = (sweep.costs[axis].iter().enumerate())
+                    .filter_map(|(k, c)| c.map(|c| [(k + 1) as f64 / sweep.bins as f64, c]))
+                    .collect();
+                let tried = if sweep.axes.contains(&axis) { "" } else { " (not tried)" };
+                let label = format!("{name} planes{tried}");
+                plot.line(Line::new(label.clone(), points.clone()).color(colors[axis]));
+                plot.points(Points::new(label, points).color(colors[axis]).radius(2.0));
+            }
+            if let Some((axis, k, c)) = sweep.best {
+                let at = [(k + 1) as f64 / sweep.bins as f64, c];
+                plot.points(Points::new("cheapest", vec![at]).color(colors[axis]).radius(7.0).filled(false));
+            }
+            plot.hline(HLine::new("leaf N·C_isect", sweep.leaf_cost).color(Color32::GRAY));
+            if let Some(a) = actual {
+                plot.hline(HLine::new("this split", a).color(Color32::YELLOW));
+            }
+        });
 }

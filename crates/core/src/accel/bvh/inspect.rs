@@ -1,14 +1,9 @@
 //! Looking inside a built BVH: the topology a viewer walks (parents, depths, subtree ranges),
-//! the SAH terms of a node's split, and the binned SAH cost of every candidate plane of a node
-//! (the bucket plot of Wald 2007, Fig. 2), computed plainly from primitive boxes.
-//!
-//! The sweep here is a reference, not the builder: it evaluates every one of the B − 1 planes
-//! per axis, empty buckets included, in f64. A test checks that its cheapest plane gives the
-//! partition the builder (`build/binned.rs`) chose.
-
-use crate::geometry::Aabb;
+//! the SAH terms of a node's split, and (in `buckets.rs`) the binned SAH cost of every
+//! candidate plane of a node.
 
 use super::{BuildParams, Bvh, BvhNode};
+pub use super::buckets::{BucketSweep, Decision};
 
 /// Parent, depth and subtree extent of every node of a flat BVH2.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -112,80 +107,11 @@ impl SahTerms {
     }
 }
 
-/// The binned SAH cost of every bucket boundary of one node, per axis.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct BucketSweep {
-    /// Buckets per axis.
-    pub bins: usize,
-    /// The primitives' centre bounds (buckets divide it).
-    pub centers: Aabb,
-    /// `costs[axis][k]`: SAH cost of the plane between buckets `k` and `k + 1` (position
-    /// `centers.min + (k + 1)/bins · extent`); `None` where one side would be empty or the axis
-    /// has no extent.
-    pub costs: [Vec<Option<f64>>; 3],
-    /// The cheapest plane: (axis, boundary k, cost); the first minimum in axis order, then
-    /// from the upper end of the axis (the builder's order).
-    pub best: Option<(usize, usize, f64)>,
-    /// Cost of a leaf: `N · C_isect`.
-    pub leaf_cost: f64,
-}
-
-impl BucketSweep {
-    /// Sweep the primitive boxes of one node with the builder's settings (bucket count limited
-    /// to the node size as the builder does).
-    pub fn of(boxes: &[Aabb], params: &BuildParams) -> Self {
-        let n = boxes.len();
-        let bins = params.bins.min(n.max(4)).max(2);
-        let centers = boxes.iter().fold(Aabb::EMPTY, |a, b| a.grow(b.centroid()));
-        let node_area = boxes.iter().fold(Aabb::EMPTY, |a, b| a.union(*b)).surface_area().max(f32::MIN_POSITIVE) as f64;
-        let mut sweep = Self { bins, centers, leaf_cost: n as f64 * params.c_isect as f64, ..Default::default() };
-        for axis in 0..3 {
-            let extent = centers.max[axis] - centers.min[axis];
-            if n == 0 || extent <= 0.0 {
-                sweep.costs[axis] = vec![None; bins - 1];
-                continue;
-            }
-            let scale = bins as f32 * (1.0 - 1e-6) / extent;
-            let mut count = vec![0u32; bins];
-            let mut bounds = vec![Aabb::EMPTY; bins];
-            for b in boxes {
-                let k = (((b.centroid()[axis] - centers.min[axis]) * scale) as usize).min(bins - 1);
-                count[k] += 1;
-                bounds[k] = bounds[k].union(*b);
-            }
-            sweep.costs[axis] = (1..bins)
-                .map(|k| {
-                    let (nl, nr) = (count[..k].iter().sum::<u32>(), count[k..].iter().sum::<u32>());
-                    let area = |r: &[Aabb]| r.iter().fold(Aabb::EMPTY, |a, b| a.union(*b)).surface_area() as f64;
-                    (nl > 0 && nr > 0).then(|| {
-                        params.c_trav as f64
-                            + (area(&bounds[..k]) * nl as f64 + area(&bounds[k..]) * nr as f64) / node_area
-                                * params.c_isect as f64
-                    })
-                })
-                .collect();
-            for k in (0..bins - 1).rev() {
-                if let Some(c) = sweep.costs[axis][k]
-                    && sweep.best.is_none_or(|(.., best)| c < best)
-                {
-                    sweep.best = Some((axis, k, c));
-                }
-            }
-        }
-        sweep
-    }
-
-    /// The plane's position along its axis.
-    pub fn position(&self, axis: usize, k: usize) -> f32 {
-        let (lo, hi) = (self.centers.min[axis], self.centers.max[axis]);
-        lo + (k + 1) as f32 / self.bins as f32 * (hi - lo)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::accel::bvh::BvhAccel;
+    use crate::geometry::Aabb;
     use crate::mesh::scenes;
 
     #[test]

@@ -8,6 +8,7 @@
 //! primitives, reordered once into leaf order.
 
 mod accel;
+mod buckets;
 pub mod build;
 pub mod inspect;
 mod node;

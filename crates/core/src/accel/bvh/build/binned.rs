@@ -47,10 +47,7 @@ struct Mapping {
 impl Mapping {
     #[inline(always)]
     fn new(params: &BuildParams, n: usize, centers: &Bounds) -> Self {
-        // A node of n primitives fills at most n buckets, and near the leaves the per-bucket
-        // work outweighs the per-primitive work: below 2B primitives, n/2 buckets (at least
-        // 4). Measured on the dragon (202k triangles): 6% faster for a SAH cost 0.006% higher.
-        let bins = params.bins.min((n / 2).max(4));
+        let bins = params.bins_for(n);
         let extent = centers.extent();
         // The largest centre lands in the last bucket, not one past it. An extent so small
         // that the scale overflows gets none: everything stays in bucket 0 on that axis.

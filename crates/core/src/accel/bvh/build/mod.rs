@@ -99,6 +99,15 @@ impl BuildParams {
     pub fn with_builder(builder: Builder) -> Self {
         Self { builder, ..Self::default() }
     }
+
+    /// Buckets the binned builder uses per axis for a node of `n` primitives. A node of n
+    /// primitives fills at most n buckets, and near the leaves the per-bucket work outweighs
+    /// the per-primitive work: below 2B primitives, n/2 buckets (at least 4). Measured on the
+    /// dragon (202k triangles): 6% faster for a SAH cost 0.006% higher. The bucket plot uses
+    /// this too, so that it shows the planes the builder chose from.
+    pub fn bins_for(&self, n: usize) -> usize {
+        self.bins.min((n / 2).max(4))
+    }
 }
 
 /// Below this depth a strategy's split is used; at and beyond it every node is split at the
