@@ -7,6 +7,7 @@ use rayscope_core::accel::bvh::{BuildParams, Builder, BvhAccel};
 use rayscope_core::accel::grid::{Grid, GridParams};
 use rayscope_core::accel::kdtree::{KdParams, KdSplit, KdTree};
 use rayscope_core::accel::octree::{Octree, OctreeParams};
+use rayscope_core::accel::{Cull, NodeRef, QueryStats, Recorder, Step, Stop};
 use rayscope_core::geometry::WatertightTriangle;
 use rayscope_core::mesh::scenes;
 use rayscope_core::workload;
@@ -78,33 +79,145 @@ proptest! {
     }
 }
 
-/// The recording counter sees the same query as the plain one: same answer, same counts, and
-/// one step per node visited, primitive tested and cell walked.
+/// The recording counter sees the same query as the plain one, for every structure and layout
+/// and all three queries: same answer, same counts, one step per count, and steps that tell a
+/// consistent story (one stop, at the end; culled nodes never entered; pruned nodes entered
+/// beyond the best hit; the last improving primitive hit is the answer).
 #[test]
-fn recorded_queries_match_counted_ones_for_every_structure() {
-    use rayscope_core::accel::{QueryStats, Recorder, Step};
+fn recorded_queries_match_counted_ones_for_every_structure_and_layout() {
     use rayscope_core::select::{ACCEL_NAMES, BuildOptions, build};
-    let mesh = scenes::soup(400, 0.3, 11);
-    let rays = workload::random_rays(&mesh.vertex_bounds(), 300, 12);
-    for name in ACCEL_NAMES {
-        let accel = build(&mesh, name, &BuildOptions::default()).unwrap();
-        let (mut culls, mut visits) = (0, 0);
-        for ray in &rays {
-            let mut stats = QueryStats::default();
-            let hit = accel.closest_hit_counted(ray, &mut stats);
-            let mut rec = Recorder::default();
-            assert_eq!(accel.closest_hit_recorded(ray, &mut rec), hit, "{name}");
-            assert_eq!(rec.stats, stats, "{name}");
-            let count = |f: fn(&Step) -> bool| rec.steps.iter().filter(|s| f(s)).count() as u32;
-            assert_eq!(count(|s| matches!(s, Step::Visit(_))), stats.nodes_visited, "{name}");
-            assert_eq!(count(|s| matches!(s, Step::Prim(_))), stats.prims_tested, "{name}");
-            assert_eq!(count(|s| matches!(s, Step::Cell(_))), stats.cells_walked, "{name}");
-            culls += count(|s| matches!(s, Step::Cull(_)));
-            visits += stats.nodes_visited + stats.cells_walked;
+    let scenes = [scenes::soup(400, 0.3, 11), scenes::all_centroids_equal(60, 3), scenes::flat_grid(6)];
+    for mesh in &scenes {
+        let bounds = mesh.vertex_bounds();
+        let rays = workload::random_rays(&bounds, 200, 12);
+        let points = workload::random_points(&bounds, 60, 13);
+        let mut names: Vec<(&str, bool)> = ACCEL_NAMES.iter().map(|&n| (n, false)).collect();
+        names.extend([("bvh-sah", true), ("bvh-median", true), ("brute", false)]);
+        for (name, wide) in names {
+            let accel = build(mesh, name, &BuildOptions { wide, ..BuildOptions::default() }).unwrap();
+            let label = format!("{name}{}", if wide { " bvh4" } else { "" });
+            let (mut culls, mut visits) = (0, 0);
+            for ray in &rays {
+                for any in [false, true] {
+                    let mut stats = QueryStats::default();
+                    let mut rec = Recorder::default();
+                    let (hit, recorded) = if any {
+                        (accel.any_hit_counted(ray, &mut stats), accel.any_hit_recorded(ray, &mut rec))
+                    } else {
+                        (accel.closest_hit_counted(ray, &mut stats), accel.closest_hit_recorded(ray, &mut rec))
+                    };
+                    assert_eq!(recorded, hit, "{label}");
+                    assert_eq!(rec.stats, stats, "{label}");
+                    check_steps(&rec, &label);
+                    let improving: Vec<f32> = rec
+                        .steps
+                        .iter()
+                        .filter_map(|s| match s {
+                            Step::Prim { t, .. } => *t,
+                            _ => None,
+                        })
+                        .collect();
+                    assert!(improving.windows(2).all(|w| w[1] <= w[0]), "{label}: hits only improve");
+                    if !any {
+                        assert_eq!(improving.last().copied(), hit.map(|h| h.t), "{label}");
+                    }
+                    match rec.steps.last() {
+                        Some(Step::Stop(Stop::AnyHit)) => assert!(any && hit.is_some(), "{label}"),
+                        Some(Step::Stop(Stop::HitInside { t, exit })) => {
+                            assert!(!any && t <= exit && Some(*t) == hit.map(|h| h.t), "{label}")
+                        }
+                        _ => {}
+                    }
+                    culls += rec.steps.iter().filter(|s| matches!(s, Step::Cull { .. })).count();
+                    visits += stats.nodes_visited + stats.cells_walked;
+                }
+            }
+            for &p in &points {
+                let mut stats = QueryStats::default();
+                let mut rec = Recorder::default();
+                let hit = accel.closest_point_counted(p, &mut stats);
+                assert_eq!(accel.closest_point_recorded(p, &mut rec), hit, "{label}");
+                assert_eq!(rec.stats, stats, "{label}");
+                check_steps(&rec, &label);
+            }
+            if name != "brute" {
+                assert!(visits > 0, "{label}");
+            }
+            if mesh.triangles().0.len() > 100 && (name.starts_with("bvh") || name == "octree") {
+                assert!(culls > 0, "{label} records culled nodes");
+            }
         }
-        assert!(visits > 0, "{name}");
-        if name.starts_with("bvh") || *name == "octree" {
-            assert!(culls > 0, "{name} records culled nodes");
+    }
+}
+
+/// One step per count, one stop at the end, culled nodes never entered, reasons that hold.
+fn check_steps(rec: &Recorder, label: &str) {
+    let count = |f: &dyn Fn(&Step) -> bool| rec.steps.iter().filter(|s| f(s)).count() as u32;
+    let st = &rec.stats;
+    assert_eq!(count(&|s| matches!(s, Step::Box { .. } | Step::BoxDistance { .. })), st.boxes_tested, "{label}");
+    let cell = |n: &NodeRef| matches!(n, NodeRef::Cell(_));
+    assert_eq!(count(&|s| matches!(s, Step::Visit { node, .. } if !cell(node))), st.nodes_visited, "{label}");
+    assert_eq!(
+        count(&|s| matches!(s, Step::Cell(_)) || matches!(s, Step::Visit { node, .. } if cell(node))),
+        st.cells_walked,
+        "{label}"
+    );
+    assert_eq!(count(&|s| matches!(s, Step::Prim { .. } | Step::PrimDistance { .. })), st.prims_tested, "{label}");
+    assert_eq!(count(&|s| matches!(s, Step::Repeat { .. })), st.duplicates_skipped, "{label}");
+    assert_eq!(count(&|s| matches!(s, Step::Stop(_))), 1, "{label}: one stop");
+    assert!(matches!(rec.steps.last(), Some(Step::Stop(_))), "{label}: the stop comes last");
+    let mut visited = std::collections::HashSet::new();
+    let mut culled = std::collections::HashSet::new();
+    for step in &rec.steps {
+        match *step {
+            Step::Visit { node, .. } => {
+                assert!(!culled.contains(&node), "{label}: {node:?} entered after it was culled");
+                visited.insert(node);
+            }
+            Step::Cull { node, why } => {
+                assert!(!visited.contains(&node), "{label}: {node:?} culled after it was entered");
+                culled.insert(node);
+                match why {
+                    Cull::Beyond { enter, best } => assert!(enter > best, "{label}"),
+                    Cull::Farther { d2, best } => assert!(d2 >= best, "{label}"),
+                    Cull::Missed => {}
+                }
+            }
+            _ => {}
+        }
+    }
+}
+
+/// The explanation of a recording has a line per step, ends on the answer, and on the space
+/// partitions shows the hit-in-leaf rule: some hits are found beyond their leaf and deferred.
+#[test]
+fn explanations_follow_the_recording() {
+    use rayscope_core::accel::explain::{Query, explain};
+    use rayscope_core::select::{BuildOptions, Structure};
+    let mesh = scenes::soup(300, 0.5, 21);
+    let rays = workload::random_rays(&mesh.vertex_bounds(), 300, 22);
+    for (name, wide) in [("bvh-sah", false), ("bvh-sah", true), ("kd-sah", false), ("grid", false), ("octree", false)] {
+        let s = Structure::build(&mesh, name, &BuildOptions { wide, ..BuildOptions::default() }).unwrap();
+        let mut deferred = 0;
+        for ray in &rays {
+            let mut rec = Recorder::default();
+            let hit = s.accel().closest_hit_recorded(ray, &mut rec);
+            let lines = explain(&rec.steps, s.inspect(), Query::Ray(*ray));
+            assert_eq!(lines.len(), rec.steps.len(), "{name}");
+            let last = lines.last().unwrap();
+            assert_eq!(last.best, hit.map_or(f32::INFINITY, |h| h.t), "{name}");
+            assert!(last.text.starts_with("stop"), "{name}: {}", last.text);
+            deferred += lines.iter().filter(|l| l.deferred).count();
+            for (step, line) in rec.steps.iter().zip(&lines) {
+                if let Step::Visit { node, .. } | Step::Box { node, .. } = step {
+                    assert!(s.inspect().node_box(*node).is_some() || line.text.contains("empty"), "{name}: {node}");
+                }
+            }
+        }
+        if name.starts_with("bvh") {
+            assert_eq!(deferred, 0, "{name}: a BVH has no leaf intervals");
+        } else {
+            assert!(deferred > 0, "{name}: some hit lies beyond its first leaf");
         }
     }
 }

@@ -4,7 +4,7 @@ use crate::accel::bvh::{BuildParams, Builder, BvhAccel};
 use crate::accel::grid::{Grid, GridParams};
 use crate::accel::kdtree::{KdParams, KdSplit, KdTree};
 use crate::accel::octree::{Octree, OctreeParams};
-use crate::accel::{Accel, brute::BruteForce};
+use crate::accel::{Accel, Inspect, brute::BruteForce};
 use crate::geometry::{Triangle, WatertightTriangle};
 use crate::mesh::Mesh;
 
@@ -118,6 +118,16 @@ impl Structure {
                 Structure::Bvh(if options.wide { bvh.with_wide_layout() } else { bvh })
             }
         })
+    }
+
+    /// The structure's answers about the nodes and primitives a recording names.
+    pub fn inspect(&self) -> &dyn Inspect {
+        match self {
+            Structure::Bvh(s) => s,
+            Structure::KdTree(s) => s,
+            Structure::Grid(s) => s,
+            Structure::Octree(s) => s,
+        }
     }
 
     /// The structure behind the common query interface.

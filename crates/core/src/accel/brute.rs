@@ -2,7 +2,7 @@
 
 use glam::Vec3;
 
-use super::{AccelStats, Counter, Hit, PointHit, Traversal};
+use super::{AccelStats, Counter, Hit, PointHit, Stop, Traversal};
 use crate::Primitive;
 use crate::geometry::Ray;
 
@@ -33,32 +33,36 @@ impl<P: Primitive> Traversal for BruteForce<P> {
         let data = P::prepare(ray);
         let mut best: Option<Hit> = None;
         let mut t_max = ray.t_max;
-        for (p, &id) in self.prims.iter().zip(&self.ids) {
-            c.prim();
-            if let Some((t, uv)) = p.intersect(&data, ray, t_max) {
+        for (slot, (p, &id)) in self.prims.iter().zip(&self.ids).enumerate() {
+            let hit = p.intersect(&data, ray, t_max);
+            c.prim(slot as u32, hit.map(|h| h.0));
+            if let Some((t, uv)) = hit {
                 // Ties keep the first primitive found in list order.
                 if best.is_none_or(|b| t < b.t) {
                     best = Some(Hit { t, prim: id, uv });
                     t_max = t;
                 }
                 if ANY {
-                    break;
+                    c.stop(Stop::AnyHit);
+                    return best;
                 }
             }
         }
+        c.stop(Stop::Exhausted);
         best
     }
 
     fn closest_point_with<C: Counter>(&self, q: Vec3, c: &mut C) -> Option<PointHit> {
         let mut best: Option<PointHit> = None;
-        for (p, &id) in self.prims.iter().zip(&self.ids) {
-            c.prim();
+        for (slot, (p, &id)) in self.prims.iter().zip(&self.ids).enumerate() {
             let point = p.closest_point(q);
             let distance = point.distance(q);
+            c.prim_distance(slot as u32, distance * distance);
             if best.is_none_or(|b| distance < b.distance) {
                 best = Some(PointHit { point, distance, prim: id });
             }
         }
+        c.stop(Stop::Exhausted);
         best
     }
 

@@ -55,11 +55,12 @@ impl<'a, P: Primitive> RayCandidates<'a, P> {
     pub fn test<C: Counter>(&mut self, list: &[u32], ray: &Ray, any: bool, c: &mut C) {
         for &p in list {
             if self.mailbox.seen(p) {
-                c.duplicate();
+                c.repeat(p);
                 continue;
             }
-            c.prim_at(p);
-            if let Some((t, uv)) = self.prims[p as usize].intersect(&self.data, ray, self.best_t) {
+            let hit = self.prims[p as usize].intersect(&self.data, ray, self.best_t);
+            c.prim(p, hit.map(|h| h.0));
+            if let Some((t, uv)) = hit {
                 self.best_t = t;
                 self.best = Some((p, uv));
                 if any {
@@ -94,12 +95,12 @@ impl<'a, P: Primitive> PointCandidates<'a, P> {
     pub fn test<C: Counter>(&mut self, list: &[u32], p: Vec3, c: &mut C) {
         for &i in list {
             if self.mailbox.seen(i) {
-                c.duplicate();
+                c.repeat(i);
                 continue;
             }
-            c.prim();
             let q = self.prims[i as usize].closest_point(p);
             let d2 = q.distance_squared(p);
+            c.prim_distance(i, d2);
             if d2 < self.best_d2 {
                 self.best_d2 = d2;
                 self.best = Some((i, q));

@@ -7,11 +7,18 @@
 pub mod brute;
 pub mod bvh;
 mod candidates;
+mod counter;
+pub mod explain;
 pub mod grid;
+mod inspect;
 pub mod kdtree;
 pub mod octree;
 mod query;
+mod record;
 mod stats;
 
-pub use query::{Accel, Counter, Hit, NoCount, PointHit, QueryStats, Recorder, Step, Traversal, WorkTotals};
+pub use counter::{Counter, Cull, NoCount, NodeRef, QueryStats, Stop, WorkTotals};
+pub use inspect::{Inspect, NodeKind};
+pub use query::{Accel, Hit, PointHit, Traversal};
+pub use record::{Recorder, Step};
 pub use stats::AccelStats;

@@ -1,10 +1,10 @@
-//! The one query interface every structure answers, and its per-query work counters.
+//! The one query interface every structure answers.
 
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
-use serde::Serialize;
 
-use super::AccelStats;
+use super::counter::{Counter, NoCount, QueryStats};
+use super::{AccelStats, Recorder};
 use crate::geometry::Ray;
 
 /// The nearest (or, for any-hit queries, some) intersection of a ray.
@@ -27,205 +27,6 @@ pub struct PointHit {
     pub distance: f32,
     /// Index of the primitive it lies on, as in [`Hit::prim`].
     pub prim: u32,
-}
-
-/// Work done by one query (or summed over many).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
-pub struct QueryStats {
-    /// Nodes (BVH, k-d tree, octree) whose contents were examined.
-    pub nodes_visited: u32,
-    /// Bounding boxes tested against the ray (or measured against the point).
-    pub boxes_tested: u32,
-    /// Primitive intersection (or closest-point) tests.
-    pub prims_tested: u32,
-    /// Grid cells walked.
-    pub cells_walked: u32,
-    /// Primitive tests skipped because the primitive was already tested (mailboxing).
-    pub duplicates_skipped: u32,
-}
-
-impl std::ops::AddAssign for QueryStats {
-    fn add_assign(&mut self, o: Self) {
-        self.nodes_visited += o.nodes_visited;
-        self.boxes_tested += o.boxes_tested;
-        self.prims_tested += o.prims_tested;
-        self.cells_walked += o.cells_walked;
-        self.duplicates_skipped += o.duplicates_skipped;
-    }
-}
-
-/// Work summed over many queries, in 64 bits (per-query counts are 32-bit; a million
-/// brute-force queries on a large mesh overflow that).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
-pub struct WorkTotals {
-    /// Queries summed.
-    pub queries: u64,
-    /// Nodes visited.
-    pub nodes_visited: u64,
-    /// Boxes tested.
-    pub boxes_tested: u64,
-    /// Primitives tested.
-    pub prims_tested: u64,
-    /// Cells walked.
-    pub cells_walked: u64,
-    /// Repeated tests skipped.
-    pub duplicates_skipped: u64,
-}
-
-impl WorkTotals {
-    /// Totals of these per-query counts.
-    pub fn of<'a>(stats: impl IntoIterator<Item = &'a QueryStats>) -> Self {
-        let mut t = Self::default();
-        for s in stats {
-            t.queries += 1;
-            t.nodes_visited += s.nodes_visited as u64;
-            t.boxes_tested += s.boxes_tested as u64;
-            t.prims_tested += s.prims_tested as u64;
-            t.cells_walked += s.cells_walked as u64;
-            t.duplicates_skipped += s.duplicates_skipped as u64;
-        }
-        t
-    }
-
-    /// `total / queries` (0 for no queries).
-    pub fn mean(&self, total: u64) -> f64 {
-        if self.queries == 0 { 0.0 } else { total as f64 / self.queries as f64 }
-    }
-}
-
-/// Where a traversal reports its work. Implemented by [`QueryStats`] and by [`NoCount`], whose
-/// empty inline methods compile away, so a query with counters off pays nothing for them.
-pub trait Counter {
-    /// A node was visited.
-    fn node(&mut self);
-    /// `n` boxes were tested.
-    fn boxes(&mut self, n: u32);
-    /// A primitive was tested.
-    fn prim(&mut self);
-    /// A grid cell was walked.
-    fn cell(&mut self);
-    /// A repeated primitive test was skipped.
-    fn duplicate(&mut self);
-
-    /// Node `index` was visited: [`Self::node`], with the node for a [`Recorder`].
-    #[inline(always)]
-    fn visit(&mut self, index: u32) {
-        let _ = index;
-        self.node();
-    }
-    /// Node `index` was culled: its box was missed, or it was entered beyond the best hit.
-    #[inline(always)]
-    fn cull(&mut self, index: u32) {
-        let _ = index;
-    }
-    /// The structure's primitive `slot` was tested: [`Self::prim`], with the primitive.
-    #[inline(always)]
-    fn prim_at(&mut self, slot: u32) {
-        let _ = slot;
-        self.prim();
-    }
-    /// Grid cell `cell` was walked: [`Self::cell`], with the cell.
-    #[inline(always)]
-    fn cell_at(&mut self, cell: [u32; 3]) {
-        let _ = cell;
-        self.cell();
-    }
-}
-
-/// One step of a recorded query, in order.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Step {
-    /// A node (BVH, k-d tree, octree) was visited.
-    Visit(u32),
-    /// A node was culled (box missed, or entered beyond the best hit).
-    Cull(u32),
-    /// A primitive was tested: its slot in the structure's own primitive array.
-    Prim(u32),
-    /// A grid cell was walked.
-    Cell([u32; 3]),
-}
-
-/// A counter that also records every step, for showing what one query did (the viewer's ray
-/// inspector). Its counts equal those of [`QueryStats`] for the same query.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Recorder {
-    /// The counts.
-    pub stats: QueryStats,
-    /// The steps, in order.
-    pub steps: Vec<Step>,
-}
-
-impl Counter for Recorder {
-    fn node(&mut self) {
-        self.stats.node();
-    }
-    fn boxes(&mut self, n: u32) {
-        self.stats.boxes(n);
-    }
-    fn prim(&mut self) {
-        self.stats.prim();
-    }
-    fn cell(&mut self) {
-        self.stats.cell();
-    }
-    fn duplicate(&mut self) {
-        self.stats.duplicate();
-    }
-    fn visit(&mut self, index: u32) {
-        self.stats.node();
-        self.steps.push(Step::Visit(index));
-    }
-    fn cull(&mut self, index: u32) {
-        self.steps.push(Step::Cull(index));
-    }
-    fn prim_at(&mut self, slot: u32) {
-        self.stats.prim();
-        self.steps.push(Step::Prim(slot));
-    }
-    fn cell_at(&mut self, cell: [u32; 3]) {
-        self.stats.cell();
-        self.steps.push(Step::Cell(cell));
-    }
-}
-
-/// The counter that counts nothing.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct NoCount;
-
-impl Counter for NoCount {
-    #[inline(always)]
-    fn node(&mut self) {}
-    #[inline(always)]
-    fn boxes(&mut self, _: u32) {}
-    #[inline(always)]
-    fn prim(&mut self) {}
-    #[inline(always)]
-    fn cell(&mut self) {}
-    #[inline(always)]
-    fn duplicate(&mut self) {}
-}
-
-impl Counter for QueryStats {
-    #[inline(always)]
-    fn node(&mut self) {
-        self.nodes_visited += 1;
-    }
-    #[inline(always)]
-    fn boxes(&mut self, n: u32) {
-        self.boxes_tested += n;
-    }
-    #[inline(always)]
-    fn prim(&mut self) {
-        self.prims_tested += 1;
-    }
-    #[inline(always)]
-    fn cell(&mut self) {
-        self.cells_walked += 1;
-    }
-    #[inline(always)]
-    fn duplicate(&mut self) {
-        self.duplicates_skipped += 1;
-    }
 }
 
 /// What a structure implements: the three queries, generic over the counter so that the counted
@@ -260,10 +61,14 @@ pub trait Accel: Send + Sync {
     fn any_hit_counted(&self, ray: &Ray, stats: &mut QueryStats) -> Option<Hit>;
     /// [`Self::closest_hit`], recording every step into `rec`.
     fn closest_hit_recorded(&self, ray: &Ray, rec: &mut Recorder) -> Option<Hit>;
+    /// [`Self::any_hit`], recording every step into `rec`.
+    fn any_hit_recorded(&self, ray: &Ray, rec: &mut Recorder) -> Option<Hit>;
     /// Closest point of the mesh to `p`.
     fn closest_point(&self, p: Vec3) -> Option<PointHit>;
     /// [`Self::closest_point`], adding its work to `stats`.
     fn closest_point_counted(&self, p: Vec3, stats: &mut QueryStats) -> Option<PointHit>;
+    /// [`Self::closest_point`], recording every step into `rec`.
+    fn closest_point_recorded(&self, p: Vec3, rec: &mut Recorder) -> Option<PointHit>;
 
     /// [`Self::closest_hit`] for every ray, in parallel.
     fn closest_hits(&self, rays: &[Ray]) -> Vec<Option<Hit>> {
@@ -332,10 +137,16 @@ impl<T: Traversal> Accel for T {
     fn any_hit_counted(&self, ray: &Ray, stats: &mut QueryStats) -> Option<Hit> {
         self.ray_query::<_, true>(ray, stats)
     }
+    fn any_hit_recorded(&self, ray: &Ray, rec: &mut Recorder) -> Option<Hit> {
+        self.ray_query::<_, true>(ray, rec)
+    }
     fn closest_point(&self, p: Vec3) -> Option<PointHit> {
         self.closest_point_with(p, &mut NoCount)
     }
     fn closest_point_counted(&self, p: Vec3, stats: &mut QueryStats) -> Option<PointHit> {
         self.closest_point_with(p, stats)
+    }
+    fn closest_point_recorded(&self, p: Vec3, rec: &mut Recorder) -> Option<PointHit> {
+        self.closest_point_with(p, rec)
     }
 }

@@ -189,6 +189,15 @@ impl Frame {
     }
 }
 
+impl Frame {
+    /// The shadow ray the shaded mode traces for pixel (x, y), if it traces one (the pixel
+    /// hit a surface facing the light), for showing it on its own.
+    pub fn shadow_ray_of(&self, x: u32, y: u32, triangles: &[Triangle], scale: f32) -> Option<Ray> {
+        let sample = self.samples.get((y * self.camera.width + x) as usize)?;
+        shadow_ray(&self.camera, x, y, sample, triangles, scale, light_direction(&self.camera))
+    }
+}
+
 /// The shadow ray of pixel (x, y) whose camera ray found `sample`: from just off the hit
 /// towards `light`, if the hit surface faces the light (see [`Frame::shadow_rays`]).
 fn shadow_ray(

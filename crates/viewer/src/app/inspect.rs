@@ -5,9 +5,9 @@
 //! marked).
 
 use egui::{Color32, Stroke, Ui};
-use egui_plot::{HLine, Legend, Line, Plot, Points};
-use rayscope_core::accel::bvh::{Builder, BvhAccel};
+use egui_plot::{HLine, Line, Plot, Points};
 use rayscope_core::accel::bvh::inspect::{BucketSweep, SahTerms, Topology};
+use rayscope_core::accel::bvh::{Builder, BvhAccel};
 use rayscope_core::geometry::{Aabb, Ray, Triangle};
 use rayscope_core::select::Structure;
 
@@ -131,13 +131,20 @@ pub fn panel(ui: &mut Ui, bvh: &BvhAccel<Triangle>, topo: &Topology, node: usize
 /// centre bounds (0 to 1), the cheapest marked, with the leaf cost and this node's own split.
 fn bucket_plot(ui: &mut Ui, sweep: &BucketSweep, actual: Option<f64>) {
     let colors = [Color32::from_rgb(230, 80, 80), Color32::from_rgb(80, 200, 80), Color32::from_rgb(90, 140, 255)];
-    // The legend sits outside the curves' usual place (costs rise towards both ends).
-    let legend = Legend::default().position(egui_plot::Corner::LeftBottom).background_alpha(0.8);
+    // The key is a row under the plot: a legend inside it would cover the curves.
+    ui.horizontal(|ui| {
+        for (axis, name) in ["x", "y", "z"].into_iter().enumerate() {
+            let tried = if sweep.axes.contains(&axis) { "" } else { " (not tried)" };
+            ui.colored_label(colors[axis], format!("— {name} planes{tried}"));
+        }
+        ui.colored_label(Color32::GRAY, "— leaf N·C_isect");
+        ui.colored_label(Color32::YELLOW, "— this split");
+        ui.label("circled: the cheapest plane");
+    });
     let top = sweep.costs.iter().flatten().flatten().fold(sweep.leaf_cost, |m, &c| m.max(c));
     Plot::new("buckets")
         .height(170.0)
         .width(460.0)
-        .legend(legend)
         .allow_scroll(false)
         .x_axis_label("plane position across the centre bounds")
         .y_axis_label("SAH cost")
@@ -150,8 +157,7 @@ fn bucket_plot(ui: &mut Ui, sweep: &BucketSweep, actual: Option<f64>) {
                 let points: Vec<[f64; 2]> = (sweep.costs[axis].iter().enumerate())
                     .filter_map(|(k, c)| c.map(|c| [(k + 1) as f64 / sweep.bins as f64, c]))
                     .collect();
-                let tried = if sweep.axes.contains(&axis) { "" } else { " (not tried)" };
-                let label = format!("{name} planes{tried}");
+                let label = format!("{name} planes");
                 plot.line(Line::new(label.clone(), points.clone()).color(colors[axis]));
                 plot.points(Points::new(label, points).color(colors[axis]).radius(2.0));
             }

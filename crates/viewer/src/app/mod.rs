@@ -9,7 +9,8 @@
 //! - `bench.rs`: `view --bench-orbit`, the camera orbited through the real app loop, timed.
 //! - `overlay.rs`: wireframes (BVH node boxes) projected over the image.
 //! - `inspect.rs`: the BVH node inspector (picking, SAH terms, bucket plot).
-//! - `ray_inspect.rs`: the ray inspector (a clicked ray's recorded steps, drawn and listed).
+//! - `ray_inspect.rs`, `ray_panel.rs`: the ray inspector (a clicked ray's recorded steps, drawn
+//!   step by step over the image, and explained in the panel).
 //! - `plots.rs`: histograms of per-pixel cost and leaf sizes, SAH cost per depth.
 //! - `panels.rs`: the side panels (controls, statistics, cursor readout).
 //! - `side.rs`: one structure on screen (build, frame, texture); the compare view has two.
@@ -22,7 +23,9 @@ mod inspect;
 mod overlay;
 mod panels;
 mod plots;
+mod point_inspect;
 mod ray_inspect;
+mod ray_panel;
 mod render;
 mod scene;
 mod side;
@@ -69,8 +72,11 @@ pub struct Settings {
     pub compare: bool,
     /// The second structure (with the same build parameters).
     pub compare_accel: String,
-    /// A click on the image inspects its ray (else it picks a BVH node).
-    pub click_inspects_ray: bool,
+    /// What a click on the image does.
+    pub click: ClickAction,
+    /// Closest-point clicks: the query point lies this far in front of the clicked surface,
+    /// as a fraction of the scene's size.
+    pub point_offset: f32,
     /// Show the plots panel.
     pub show_plots: bool,
     /// Who traces.
@@ -90,11 +96,23 @@ impl Default for Settings {
             moving_downscale: 3,
             compare: false,
             compare_accel: "bvh-median".into(),
-            click_inspects_ray: true,
+            click: ClickAction::Ray,
+            point_offset: 0.08,
             show_plots: false,
             tracer: TracerChoice::Auto,
         }
     }
+}
+
+/// What a click on the image does.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ClickAction {
+    /// Record the pixel's ray and show its steps.
+    Ray,
+    /// Pick the BVH node the ray enters at the overlay's depth (BVHs only).
+    Node,
+    /// Place a query point in front of the surface and show its closest-point search.
+    Point,
 }
 
 /// Save a screenshot of the real UI after some frames, then close (`rayscope view --screenshot`).
@@ -152,6 +170,8 @@ pub struct ViewerApp {
     pub selected: Option<usize>,
     /// The ray under inspection.
     inspection: Option<ray_inspect::RayInspection>,
+    /// The closest-point query under inspection.
+    point_inspection: Option<point_inspect::PointInspection>,
     /// The bottom dock's open tab, if any.
     dock: Option<panels::Dock>,
 }
@@ -215,6 +235,7 @@ impl ViewerApp {
             hide_timings: false,
             selected: None,
             inspection: None,
+            point_inspection: None,
             dock: None,
         };
         app.rebuild_if_needed();
@@ -278,6 +299,7 @@ impl ViewerApp {
                 self.requested = None;
                 self.selected = None;
                 self.inspection = None;
+                self.point_inspection = None;
                 self.rebuild_if_needed();
             }
             Err(e) => self.load_error = Some(e),
@@ -355,6 +377,7 @@ impl ViewerApp {
         if main {
             self.selected = None;
             self.inspection = None;
+            self.point_inspection = None;
         }
     }
 }
@@ -423,3 +446,5 @@ impl ViewerApp {
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_teaching;

@@ -50,6 +50,17 @@ impl Projector {
         }
         Some([self.screen(va), self.screen(vb)])
     }
+
+    /// A sphere's outline on screen, approximated by a circle: its centre and radius in
+    /// points (`None` behind the eye).
+    pub fn sphere(&self, centre: Vec3, radius: f32) -> Option<(Pos2, f32)> {
+        let v = self.view(centre);
+        if v.z < NEAR {
+            return None;
+        }
+        let (c, edge) = (self.screen(v), self.screen(v + Vec3::X * radius));
+        Some((c, (edge - c).length()))
+    }
 }
 
 /// The twelve edges of a box.

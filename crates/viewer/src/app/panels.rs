@@ -9,7 +9,7 @@ use rayscope_core::select::ACCEL_NAMES;
 use super::render::{Rendered, Tracer, TracerChoice};
 use super::scene::BUILTIN;
 use super::side::Side;
-use super::{ViewerApp, inspect, plots, ray_inspect};
+use super::{ClickAction, ViewerApp, inspect, plots, point_inspect, ray_panel};
 
 /// The bottom dock's tabs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -20,6 +20,8 @@ pub enum Dock {
     Node,
     /// Histograms and cost by depth.
     Plots,
+    /// The closest-point query's steps.
+    Point,
 }
 
 /// The bottom dock: the tabs that have something to show, the open one below them, a close
@@ -31,6 +33,7 @@ pub fn dock(app: &mut ViewerApp, ui: &mut Ui) {
     let node = app.selected.zip(inspect::bvh_of(app.main.built.as_deref()).map(|_| ()));
     let tabs: Vec<(Dock, &str)> = [
         app.inspection.as_ref().map(|_| (Dock::Ray, "ray steps")),
+        app.point_inspection.as_ref().map(|_| (Dock::Point, "closest point")),
         node.map(|_| (Dock::Node, "node inspector")),
         app.settings.show_plots.then_some((Dock::Plots, "plots")),
     ]
@@ -54,6 +57,7 @@ pub fn dock(app: &mut ViewerApp, ui: &mut Ui) {
                         Dock::Ray => app.inspection = None,
                         Dock::Node => app.selected = None,
                         Dock::Plots => app.settings.show_plots = false,
+                        Dock::Point => app.point_inspection = None,
                     }
                     app.dock = tabs.iter().map(|t| t.0).find(|t| *t != open);
                 }
@@ -62,8 +66,8 @@ pub fn dock(app: &mut ViewerApp, ui: &mut Ui) {
         ui.separator();
         match open {
             Dock::Ray => {
-                if let (Some(insp), Some(built)) = (&app.inspection, &app.main.built) {
-                    ray_inspect::panel(ui, &built.structure, insp);
+                if let (Some(insp), Some(built)) = (&mut app.inspection, &app.main.built) {
+                    ray_panel::panel(ui, &built.structure, insp);
                 }
             }
             Dock::Node => {
@@ -72,6 +76,11 @@ pub fn dock(app: &mut ViewerApp, ui: &mut Ui) {
                 }
             }
             Dock::Plots => plots::panel(app, ui),
+            Dock::Point => {
+                if let Some(insp) = &mut app.point_inspection {
+                    point_inspect::panel(ui, insp);
+                }
+            }
         }
     });
 }
@@ -299,19 +308,28 @@ fn overlay_section(app: &mut ViewerApp, ui: &mut Ui) {
     ui.heading("Overlays");
     let s = &mut app.settings;
     let is_bvh = s.accel.starts_with("bvh");
-    if !is_bvh {
+    if !is_bvh && s.click == ClickAction::Node {
         // Node picking is for BVHs; elsewhere a click inspects the ray.
-        s.click_inspects_ray = true;
+        s.click = ClickAction::Ray;
     }
     ui.label("a click on the image:");
-    ui.radio_value(&mut s.click_inspects_ray, true, "inspects its ray");
+    ui.radio_value(&mut s.click, ClickAction::Ray, "inspects its ray")
+        .on_hover_text("record the pixel's ray and step through its traversal");
     ui.add_enabled_ui(is_bvh, |ui| {
-        ui.radio_value(&mut s.click_inspects_ray, false, "picks a BVH node")
+        ui.radio_value(&mut s.click, ClickAction::Node, "picks a BVH node")
+            .on_hover_text("the node the ray enters at the overlay's depth: its SAH terms and bucket plot")
             .on_disabled_hover_text("BVH structures only");
     });
-    if s.click_inspects_ray {
+    ui.radio_value(&mut s.click, ClickAction::Point, "finds the closest point")
+        .on_hover_text("a query point in front of the surface: step through its closest-point search");
+    if s.click == ClickAction::Point {
+        ui.add(egui::Slider::new(&mut s.point_offset, 0.0..=0.5).text("query offset"))
+            .on_hover_text("how far in front of the clicked surface the point lies, as a fraction of the scene's size");
+    }
+    if s.click != ClickAction::Node {
         app.selected = None;
-    } else {
+    }
+    if s.click != ClickAction::Ray {
         app.inspection = None;
     }
     ui.add_enabled(is_bvh, egui::Checkbox::new(&mut s.show_boxes, "BVH node boxes"));

@@ -1,126 +1,216 @@
-//! The ray inspector: a clicked pixel's ray traced on the CPU with a [`Recorder`], then drawn
-//! step by step over the image — BVH nodes visited (numbered in order) and culled, k-d tree
-//! split planes crossed and leaves searched, octree cells, the grid's voxel walk, the
-//! primitives tested and the hit — and listed as text.
+//! The ray inspector: a clicked pixel's ray traced on the CPU with a [`Recorder`] and shown
+//! step by step (slider, Prev/Next, `[` and `]` keys): every box tested with its slab interval,
+//! nodes entered, nodes skipped because the ray missed them or pruned because they start beyond
+//! the best hit, k-d split planes, the grid's DDA state, primitives tested and deferred hits.
+//! The query is the closest hit, the any hit of the same ray, or the pixel's shadow ray (any
+//! hit toward the light, compared with a closest-hit query of the same ray). Steps and their
+//! words come from core ([`explain`]); this module only draws them. Text: `ray_panel.rs`.
 
-use egui::{Color32, Stroke, Ui};
+use egui::{Color32, Stroke};
 use glam::Vec3;
-use rayscope_core::accel::{Hit, Recorder, Step};
-use rayscope_core::geometry::{Aabb, Ray, Triangle};
+use rayscope_core::accel::explain::{Explained, Query, explain};
+use rayscope_core::accel::{Cull, Hit, NodeKind, NodeRef, Recorder, Step};
+use rayscope_core::geometry::{Aabb, Ray};
 use rayscope_core::render::Sample;
 use rayscope_core::select::Structure;
 
 use super::overlay::{Projector, draw_box};
 
-/// What one ray did.
+/// Which query of the clicked pixel is shown.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum QueryKind {
+    /// The camera ray's nearest hit.
+    Closest,
+    /// The camera ray, stopping at the first hit found.
+    Any,
+    /// The pixel's shadow ray toward the light, as any hit.
+    Shadow,
+}
+
+/// What one query did.
 pub struct RayInspection {
     /// The pixel it goes through.
     pub pixel: [u32; 2],
-    /// The ray.
+    /// The camera ray.
+    pub camera_ray: Ray,
+    /// The pixel's shadow ray, when the shaded image traced one.
+    pub shadow_ray: Option<Ray>,
+    /// The query shown.
+    pub query: QueryKind,
+    /// The ray of that query.
     pub ray: Ray,
-    /// Its closest hit.
+    /// Its answer.
     pub hit: Option<Hit>,
     /// Its steps and counts.
     pub rec: Recorder,
+    /// The steps in words.
+    pub lines: Vec<Explained>,
+    /// Steps of the closest-hit query on the same ray, for the any-hit comparison.
+    pub closest_steps: usize,
+    /// Steps drawn: the first `shown` (all of them after a click).
+    pub shown: usize,
     /// What the image's tracer (the GPU, usually) found and counted for that pixel.
     pub frame_sample: Sample,
-    /// k-d tree node regions (empty for other structures).
-    kd_regions: Vec<Aabb>,
 }
 
-/// Colours: visited, culled, tested primitives, the ray, split planes.
-const VISITED: Color32 = Color32::from_rgb(90, 230, 120);
-const CULLED: Color32 = Color32::from_rgb(230, 70, 70);
-const TESTED: Color32 = Color32::from_rgb(255, 220, 60);
-const RAY: Color32 = Color32::from_rgb(255, 80, 255);
-const PLANE: Color32 = Color32::from_rgb(180, 120, 255);
-/// Steps drawn with their number (more would hide the image).
+/// Colours of the overlay (the legend in the panel uses the same).
+pub mod colors {
+    use egui::Color32;
+    /// A node the ray entered.
+    pub const ENTERED: Color32 = Color32::from_rgb(90, 230, 120);
+    /// A box the ray misses.
+    pub const MISSED: Color32 = Color32::from_rgb(150, 150, 160);
+    /// A node pruned: it starts beyond the best hit.
+    pub const PRUNED: Color32 = Color32::from_rgb(255, 140, 40);
+    /// A primitive tested.
+    pub const TESTED: Color32 = Color32::from_rgb(255, 220, 60);
+    /// A hit beyond its leaf, deferred.
+    pub const DEFERRED: Color32 = Color32::from_rgb(80, 200, 255);
+    /// The ray and its hit.
+    pub const RAY: Color32 = Color32::from_rgb(255, 80, 255);
+    /// A k-d split plane.
+    pub const PLANE: Color32 = Color32::from_rgb(180, 120, 255);
+    /// The step under the slider.
+    pub const CURRENT: Color32 = Color32::WHITE;
+}
+use colors::*;
+
+/// Entered nodes drawn with their order number (more would hide the image).
 const NUMBERED: usize = 60;
 
 impl RayInspection {
-    /// Trace `ray` through `s`, recording.
-    pub fn new(s: &Structure, ray: Ray, pixel: [u32; 2], frame_sample: Sample) -> Self {
-        let mut rec = Recorder::default();
-        let hit = s.accel().closest_hit_recorded(&ray, &mut rec);
-        let kd_regions = if let Structure::KdTree(k) = s { k.node_bounds() } else { Vec::new() };
-        Self { pixel, ray, hit, rec, frame_sample, kd_regions }
-    }
-}
-
-/// The triangle in slot `slot` of the structure's primitive array, and its mesh id.
-fn primitive(s: &Structure, slot: u32) -> (Triangle, u32) {
-    let i = slot as usize;
-    match s {
-        Structure::Bvh(b) => (b.primitives()[i], b.ids()[i]),
-        Structure::KdTree(k) => (k.primitives()[i], k.ids()[i]),
-        Structure::Grid(g) => (g.primitives()[i], g.ids()[i]),
-        Structure::Octree(o) => (o.primitives()[i], o.ids()[i]),
-    }
-}
-
-/// A node's box (BVH, octree) or region (k-d tree).
-fn node_box(s: &Structure, insp: &RayInspection, i: u32) -> Option<Aabb> {
-    match s {
-        Structure::Bvh(b) => Some(b.bvh().nodes[i as usize].bounds()),
-        Structure::Octree(o) => Some(o.nodes()[i as usize].bounds()),
-        Structure::KdTree(_) => insp.kd_regions.get(i as usize).copied(),
-        Structure::Grid(_) => None,
-    }
-}
-
-/// Draw the inspection over the image.
-pub fn draw(painter: &egui::Painter, projector: &Projector, s: &Structure, insp: &RayInspection) {
-    let font = egui::FontId::monospace(11.0);
-    let mut order = 0;
-    for step in &insp.rec.steps {
-        let (region, color, width) = match *step {
-            Step::Visit(i) => (node_box(s, insp, i), VISITED, 1.2),
-            Step::Cull(i) => (node_box(s, insp, i), CULLED, 0.8),
-            Step::Cell(c) => match s {
-                Structure::Grid(g) => (Some(g.cell_box(c.into())), VISITED, 1.2),
-                _ => (None, VISITED, 1.0),
-            },
-            Step::Prim(slot) => {
-                let (t, _) = primitive(s, slot);
-                for (a, b) in [(t.v0, t.v1), (t.v1, t.v2), (t.v2, t.v0)] {
-                    if let Some(seg) = projector.segment(a, b) {
-                        painter.line_segment(seg, Stroke::new(1.5, TESTED));
-                    }
-                }
-                continue;
-            }
+    /// Record the closest hit of `ray` through `s`.
+    pub fn new(s: &Structure, ray: Ray, shadow_ray: Option<Ray>, pixel: [u32; 2], frame_sample: Sample) -> Self {
+        let mut insp = Self {
+            pixel,
+            camera_ray: ray,
+            shadow_ray,
+            query: QueryKind::Closest,
+            ray,
+            hit: None,
+            rec: Recorder::default(),
+            lines: Vec::new(),
+            closest_steps: 0,
+            shown: 0,
+            frame_sample,
         };
-        let Some(b) = region else { continue };
-        // k-d tree inner nodes: the split plane, drawn inside the node's region.
-        if let (Structure::KdTree(k), Step::Visit(i)) = (s, step)
-            && !k.nodes()[*i as usize].is_leaf()
-        {
-            draw_plane(painter, projector, &b, k.nodes()[*i as usize].axis(), k.nodes()[*i as usize].split());
-        } else {
-            draw_box(painter, projector, &b, Stroke::new(width, color));
-        }
-        if !matches!(step, Step::Cull(_)) {
-            order += 1;
-            if order <= NUMBERED
-                && let Some([p, _]) = projector.segment(b.min, b.min)
-            {
-                painter.text(p, egui::Align2::LEFT_TOP, order.to_string(), font.clone(), color);
-            }
-        }
+        insp.record(s, QueryKind::Closest);
+        insp
     }
-    let end = insp.hit.map_or(64.0, |h| h.t);
-    if let Some(seg) = projector.segment(insp.ray.at(0.0) + insp.ray.direction * 1e-3, insp.ray.at(end)) {
+
+    /// Record `query` (the shadow query falls back to the camera ray's any hit when the pixel
+    /// has no shadow ray), showing all its steps.
+    pub fn record(&mut self, s: &Structure, query: QueryKind) {
+        let (ray, any) = match (query, self.shadow_ray) {
+            (QueryKind::Closest, _) => (self.camera_ray, false),
+            (QueryKind::Shadow, Some(r)) => (r, true),
+            _ => (self.camera_ray, true),
+        };
+        let mut rec = Recorder::default();
+        self.hit = if any {
+            s.accel().any_hit_recorded(&ray, &mut rec)
+        } else {
+            s.accel().closest_hit_recorded(&ray, &mut rec)
+        };
+        let mut closest = Recorder::default();
+        s.accel().closest_hit_recorded(&ray, &mut closest);
+        self.closest_steps = closest.steps.len();
+        self.lines = explain(&rec.steps, s.inspect(), Query::Ray(ray));
+        self.shown = rec.steps.len();
+        (self.query, self.ray, self.rec) = (query, ray, rec);
+    }
+
+    /// The step under the slider (the last one shown).
+    pub fn current(&self) -> Option<usize> {
+        self.shown.checked_sub(1)
+    }
+}
+
+/// Draw the steps shown over the image: earlier steps thin, the current one bright.
+pub fn draw(painter: &egui::Painter, projector: &Projector, s: &Structure, insp: &RayInspection) {
+    let ray = insp.ray;
+    draw_steps(painter, projector, s, &insp.rec.steps[..insp.shown], &insp.lines, &|enter, _| ray.at(enter));
+    let best = insp.current().map_or(f32::INFINITY, |k| insp.lines[k].best);
+    let end = if best.is_finite() { best } else { insp.hit.map_or(64.0, |h| h.t.max(1.0) * 1.5) };
+    if let Some(seg) = projector.segment(ray.at(0.0) + ray.direction * 1e-3, ray.at(end)) {
         painter.line_segment(seg, Stroke::new(2.0, RAY));
     }
-    if let Some(h) = insp.hit
-        && let Some([p, _]) = projector.segment(insp.ray.at(h.t), insp.ray.at(h.t))
+    if best.is_finite()
+        && let Some([p, _]) = projector.segment(ray.at(best), ray.at(best))
     {
         painter.circle_stroke(p, 5.0, Stroke::new(2.0, RAY));
     }
 }
 
+/// Draw recorded steps (the last one as the current step): nodes entered, numbered at
+/// `anchor(entry, box)`; missed and pruned boxes; k-d planes; cells; primitives tested.
+pub fn draw_steps(
+    painter: &egui::Painter,
+    projector: &Projector,
+    s: &Structure,
+    steps: &[Step],
+    lines: &[Explained],
+    anchor: &dyn Fn(f32, &Aabb) -> Vec3,
+) {
+    let font = egui::FontId::monospace(11.0);
+    let inspect = s.inspect();
+    let mut order = 0;
+    let current = steps.len().checked_sub(1);
+    for (k, step) in steps.iter().enumerate() {
+        let now = Some(k) == current;
+        let widen = if now { 1.6 } else { 1.0 };
+        match *step {
+            Step::Visit { node, enter, .. } => {
+                let Some(b) = inspect.node_box(node) else { continue };
+                match inspect.node_kind(node) {
+                    Some(NodeKind::Split(axis, at)) => draw_plane(painter, projector, &b, axis, at, widen),
+                    _ => draw_box(painter, projector, &b, Stroke::new(1.2 * widen, pick(now, ENTERED))),
+                }
+                order += 1;
+                // The number sits by the query (where the ray enters), not at a far corner.
+                let at = anchor(enter, &b);
+                if order <= NUMBERED
+                    && let Some([p, _]) = projector.segment(at, at)
+                {
+                    painter.text(p, egui::Align2::LEFT_BOTTOM, order.to_string(), font.clone(), pick(now, ENTERED));
+                }
+            }
+            Step::Cull { node, why } => {
+                let color = if matches!(why, Cull::Missed) { MISSED } else { PRUNED };
+                if let Some(b) = inspect.node_box(node) {
+                    draw_box(painter, projector, &b, Stroke::new(0.8 * widen, pick(now, color)));
+                }
+            }
+            Step::Box { node, .. } | Step::BoxDistance { node, .. } if now => {
+                if let Some(b) = inspect.node_box(node) {
+                    draw_box(painter, projector, &b, Stroke::new(2.0, CURRENT));
+                }
+            }
+            Step::Cell(v) => {
+                if let Some(b) = inspect.node_box(NodeRef::Cell(v.cell.to_array())) {
+                    draw_box(painter, projector, &b, Stroke::new(1.2 * widen, pick(now, ENTERED)));
+                }
+            }
+            Step::Prim { slot, .. } | Step::PrimDistance { slot, .. } => {
+                let Some((t, _)) = inspect.slot_triangle(slot) else { continue };
+                let color = if lines[k].deferred { DEFERRED } else { TESTED };
+                for (a, b) in [(t.v0, t.v1), (t.v1, t.v2), (t.v2, t.v0)] {
+                    if let Some(seg) = projector.segment(a, b) {
+                        painter.line_segment(seg, Stroke::new(1.5 * widen, pick(now, color)));
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+}
+
+fn pick(now: bool, color: Color32) -> Color32 {
+    if now { CURRENT } else { color }
+}
+
 /// The split plane `axis = split` clipped to the region `b`, as a rectangle.
-fn draw_plane(painter: &egui::Painter, projector: &Projector, b: &Aabb, axis: usize, split: f32) {
+fn draw_plane(painter: &egui::Painter, projector: &Projector, b: &Aabb, axis: usize, split: f32, widen: f32) {
     let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
     let corner = |cu: f32, cv: f32| {
         let mut p = Vec3::ZERO;
@@ -137,46 +227,7 @@ fn draw_plane(painter: &egui::Painter, projector: &Projector, b: &Aabb, axis: us
     ];
     for k in 0..4 {
         if let Some(seg) = projector.segment(q[k], q[(k + 1) % 4]) {
-            painter.line_segment(seg, Stroke::new(1.5, PLANE));
+            painter.line_segment(seg, Stroke::new(1.5 * widen, PLANE));
         }
     }
-}
-
-/// The inspector's text: a summary and every step in order.
-pub fn panel(ui: &mut Ui, s: &Structure, insp: &RayInspection) {
-    let st = &insp.rec.stats;
-    let culled = insp.rec.steps.iter().filter(|s| matches!(s, Step::Cull(_))).count();
-    ui.strong(format!(
-        "ray through pixel {}, {}: {} nodes visited, {culled} culled, {} cells walked, {} primitives tested, {} repeats skipped",
-        insp.pixel[0], insp.pixel[1], st.nodes_visited, st.cells_walked, st.prims_tested, st.duplicates_skipped
-    ));
-    match insp.hit {
-        Some(h) => ui.label(format!("hit: triangle {} at t = {:.5} (u {:.3}, v {:.3})", h.prim, h.t, h.uv.x, h.uv.y)),
-        None => ui.label("no hit"),
-    };
-    let f = &insp.frame_sample;
-    ui.small(format!(
-        "the image's tracer at this pixel: {} nodes or cells, {} primitives, {}",
-        f.nodes,
-        f.prims,
-        f.hit.map_or("no hit".into(), |h| format!("triangle {}", h.prim))
-    ));
-    // The steps fill the dock (resizable), scrolling past its height.
-    egui::ScrollArea::vertical().auto_shrink([false, false]).show(ui, |ui| {
-        for (k, step) in insp.rec.steps.iter().enumerate() {
-            let text = match *step {
-                Step::Visit(i) => match s {
-                    Structure::KdTree(kd) if !kd.nodes()[i as usize].is_leaf() => {
-                        let n = kd.nodes()[i as usize];
-                        format!("visit node {i}: split {} = {:.4}", ["x", "y", "z"][n.axis()], n.split())
-                    }
-                    _ => format!("visit node {i}"),
-                },
-                Step::Cull(i) => format!("cull node {i}"),
-                Step::Cell(c) => format!("walk cell ({}, {}, {})", c[0], c[1], c[2]),
-                Step::Prim(slot) => format!("test triangle {}", primitive(s, slot).1),
-            };
-            ui.monospace(format!("{:>4}  {text}", k + 1));
-        }
-    });
 }

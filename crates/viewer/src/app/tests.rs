@@ -8,7 +8,7 @@ use rayscope_core::render::Mode;
 
 use super::{OrbitCamera, ViewerApp};
 
-fn harness() -> Harness<'static, ViewerApp> {
+pub(super) fn harness() -> Harness<'static, ViewerApp> {
     // The render worker wakes the UI when a frame arrives: a step or two more than a
     // synchronous app needs to settle.
     let builder = Harness::builder().with_size(egui::vec2(1100.0, 700.0)).with_max_steps(32);
@@ -24,7 +24,7 @@ fn harness() -> Harness<'static, ViewerApp> {
 
 /// Draw a frame (which asks the render worker for the image), wait until the worker's frame
 /// is in, and draw it.
-fn frames(h: &mut Harness<'static, ViewerApp>) {
+pub(super) fn frames(h: &mut Harness<'static, ViewerApp>) {
     h.run();
     let ctx = h.ctx.clone();
     h.state_mut().finish_render(&ctx, std::time::Duration::from_secs(120));
@@ -33,10 +33,10 @@ fn frames(h: &mut Harness<'static, ViewerApp>) {
 }
 
 /// The middle of the image area (between the side panels): the bunny's body.
-const CENTRE: egui::Pos2 = egui::pos2(315.0 + (1100.0 - 315.0 - 250.0) / 2.0, 350.0);
+pub(super) const CENTRE: egui::Pos2 = egui::pos2(315.0 + (1100.0 - 315.0 - 250.0) / 2.0, 350.0);
 
 /// A click of the primary button at `pos`, the pointer staying there.
-fn click(h: &mut Harness<'static, ViewerApp>, pos: egui::Pos2) {
+pub(super) fn click(h: &mut Harness<'static, ViewerApp>, pos: egui::Pos2) {
     h.hover_at(pos);
     h.run_steps(1);
     h.drag_at(pos);
@@ -53,7 +53,7 @@ fn click(h: &mut Harness<'static, ViewerApp>, pos: egui::Pos2) {
 }
 
 /// Let a build started by the last interaction finish, then its frame.
-fn settle(h: &mut Harness<'static, ViewerApp>) {
+pub(super) fn settle(h: &mut Harness<'static, ViewerApp>) {
     h.run_steps(2);
     h.state_mut().finish_build();
     frames(h);
@@ -231,12 +231,12 @@ fn panels_close_and_node_picking_is_for_bvhs_only() {
     // Node picking on a k-d tree falls back to ray inspection.
     h.get_by_label("picks a BVH node").click();
     h.run();
-    assert!(!h.state().settings.click_inspects_ray);
+    assert_eq!(h.state().settings.click, super::ClickAction::Node);
     h.get_by_label("structure").click();
     h.run_steps(2);
     h.get_by_label("kd-sah").click();
     settle(&mut h);
-    assert!(h.state().settings.click_inspects_ray, "node picking is for BVHs");
+    assert_eq!(h.state().settings.click, super::ClickAction::Ray, "node picking is for BVHs");
 }
 
 #[test]

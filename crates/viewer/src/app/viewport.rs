@@ -4,6 +4,8 @@
 use egui::{Color32, Rect, Sense, Ui};
 use rayscope_core::render::LEGEND_HEIGHT;
 
+use super::ClickAction;
+use super::point_inspect::{self, PointInspection};
 use super::ray_inspect::{self, RayInspection};
 use super::{ViewerApp, inspect, overlay};
 
@@ -138,11 +140,30 @@ impl ViewerApp {
             }
         }
         if response.clicked()
-            && self.settings.click_inspects_ray
+            && self.settings.click == ClickAction::Point
+            && let (Some([x, y]), Some(built)) = (self.hover, &self.main.built)
+        {
+            // In front of the surface along the pixel's ray; for a miss, level with the scene's centre.
+            let ray = cam.ray(x, y);
+            let sample = r.frame.samples[(y * cam.width + x) as usize];
+            let len = ray.direction.length().max(f32::MIN_POSITIVE);
+            let t = match sample.hit {
+                Some(h) => (h.t - self.settings.point_offset * self.scene.scale / len).max(0.0),
+                None => (self.scene.bounds.centroid() - ray.origin).dot(ray.direction) / (len * len),
+            };
+            self.point_inspection = Some(PointInspection::new(&built.structure, ray.at(t), [x, y]));
+            self.dock = Some(super::panels::Dock::Point);
+        }
+        if let (Some(insp), Some(built)) = (&self.point_inspection, &self.main.built) {
+            point_inspect::draw(painter, &projector, &built.structure, insp);
+        }
+        if response.clicked()
+            && self.settings.click == ClickAction::Ray
             && let (Some([x, y]), Some(built)) = (self.hover, &self.main.built)
         {
             let sample = r.frame.samples[(y * cam.width + x) as usize];
-            self.inspection = Some(RayInspection::new(&built.structure, cam.ray(x, y), [x, y], sample));
+            let shadow = r.frame.shadow_ray_of(x, y, &self.scene.triangles, self.scene.scale);
+            self.inspection = Some(RayInspection::new(&built.structure, cam.ray(x, y), shadow, [x, y], sample));
             self.dock = Some(super::panels::Dock::Ray);
         }
         if let (Some(insp), Some(built)) = (&self.inspection, &self.main.built) {
@@ -150,7 +171,7 @@ impl ViewerApp {
         }
         if let Some((bvh, topo)) = inspect::bvh_of(self.main.built.as_deref()) {
             if response.clicked()
-                && !self.settings.click_inspects_ray
+                && self.settings.click == ClickAction::Node
                 && let Some([x, y]) = self.hover
             {
                 self.selected = inspect::pick(bvh, &cam.ray(x, y), self.settings.box_depth);

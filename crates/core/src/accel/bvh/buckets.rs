@@ -62,7 +62,8 @@ impl BucketSweep {
         let centers = boxes.iter().fold(Aabb::EMPTY, |a, b| a.grow(b.centroid()));
         let node_area = boxes.iter().fold(Aabb::EMPTY, |a, b| a.union(*b)).surface_area().max(f32::MIN_POSITIVE) as f64;
         let axes = if params.all_axes { vec![0, 1, 2] } else { vec![centers.largest_axis()] };
-        let mut sweep = Self { bins, centers, leaf_cost: n as f64 * params.c_isect as f64, axes, n, ..Default::default() };
+        let mut sweep =
+            Self { bins, centers, leaf_cost: n as f64 * params.c_isect as f64, axes, n, ..Default::default() };
         for axis in 0..3 {
             let extent = centers.max[axis] - centers.min[axis];
             let mut count = vec![0u32; bins];
@@ -190,9 +191,7 @@ mod tests {
         let expected = match sweep.decision(params) {
             Decision::Single | Decision::Leaf | Decision::Degenerate { leaf: true } => None,
             Decision::Degenerate { leaf: false } => Some(n / 2),
-            Decision::Split(axis, k, _) | Decision::Forced(axis, k, _) => {
-                Some(sweep.counts[axis][..=k].iter().sum())
-            }
+            Decision::Split(axis, k, _) | Decision::Forced(axis, k, _) => Some(sweep.counts[axis][..=k].iter().sum()),
         };
         assert_eq!(first_child, expected, "n = {n}: {}", sweep.explain(params));
     }

@@ -2,8 +2,8 @@
 //! the SAH terms of a node's split, and (in `buckets.rs`) the binned SAH cost of every
 //! candidate plane of a node.
 
-use super::{BuildParams, Bvh, BvhNode};
 pub use super::buckets::{BucketSweep, Decision};
+use super::{BuildParams, Bvh, BvhNode};
 
 /// Parent, depth and subtree extent of every node of a flat BVH2.
 #[derive(Clone, Debug, Default, PartialEq)]

@@ -9,7 +9,7 @@ use glam::{BVec3A, Vec2, Vec3, Vec3A};
 
 use super::{BvhAccel, BvhNode, MAX_DEPTH};
 use crate::Primitive;
-use crate::accel::{AccelStats, Counter, Hit, PointHit, Traversal};
+use crate::accel::{AccelStats, Counter, Cull, Hit, NodeRef, PointHit, Stop, Traversal};
 use crate::geometry::{Ray, SLAB_EXIT_WIDEN};
 
 /// Per-ray constants of the SIMD slab test: the same arithmetic as
@@ -64,8 +64,9 @@ impl<P: Primitive> BvhAccel<P> {
     ) -> bool {
         let first = first as usize;
         for (i, prim) in self.prims[first..first + count as usize].iter().enumerate() {
-            c.prim_at((first + i) as u32);
-            if let Some((t, uv)) = prim.intersect(data, ray, *best_t) {
+            let hit = prim.intersect(data, ray, *best_t);
+            c.prim((first + i) as u32, hit.map(|h| h.0));
+            if let Some((t, uv)) = hit {
                 *best_t = t;
                 *best = Some((first + i, uv));
                 if ANY {
@@ -89,62 +90,69 @@ impl<P: Primitive> BvhAccel<P> {
         let mut best_t = ray.t_max;
         let mut best: Option<(usize, Vec2)> = None;
 
-        c.boxes(1);
         let (t0, t1) = slab.test(&nodes[0], t_min, best_t);
+        c.box_test(NodeRef::Bvh(0), t0, t1);
         if t0 > t1 {
+            c.cull(NodeRef::Bvh(0), Cull::of_slab(t0, best_t));
+            c.stop(Stop::Exhausted);
             return None;
         }
         let mut stack = [(0u32, 0.0f32); MAX_DEPTH];
         let mut sp = 0usize;
         let mut current = 0usize;
+        let mut entry = t0;
         'walk: loop {
             let node = &nodes[current];
-            c.visit(current as u32);
+            c.visit(NodeRef::Bvh(current as u32), entry, f32::NAN);
             if node.is_leaf() {
                 if self.test_leaf::<C, ANY>(node.index, node.count, &data, ray, &mut best_t, &mut best, c) {
+                    c.stop(Stop::AnyHit);
                     break 'walk;
                 }
             } else {
                 let (left, right) = (current + 1, node.index as usize);
-                c.boxes(2);
                 let (l0, l1) = slab.test(&nodes[left], t_min, best_t);
                 let (r0, r1) = slab.test(&nodes[right], t_min, best_t);
+                c.box_test(NodeRef::Bvh(left as u32), l0, l1);
+                c.box_test(NodeRef::Bvh(right as u32), r0, r1);
                 match (l0 <= l1, r0 <= r1) {
                     (true, true) => {
-                        let (near, far, far_t) = if l0 <= r0 { (left, right, r0) } else { (right, left, l0) };
+                        let (near, near_t, far, far_t) =
+                            if l0 <= r0 { (left, l0, right, r0) } else { (right, r0, left, l0) };
                         stack[sp] = (far as u32, far_t);
                         sp += 1;
-                        current = near;
+                        (current, entry) = (near, near_t);
                         continue;
                     }
                     (true, false) => {
-                        c.cull(right as u32);
-                        current = left;
+                        c.cull(NodeRef::Bvh(right as u32), Cull::of_slab(r0, best_t));
+                        (current, entry) = (left, l0);
                         continue;
                     }
                     (false, true) => {
-                        c.cull(left as u32);
-                        current = right;
+                        c.cull(NodeRef::Bvh(left as u32), Cull::of_slab(l0, best_t));
+                        (current, entry) = (right, r0);
                         continue;
                     }
                     (false, false) => {
-                        c.cull(left as u32);
-                        c.cull(right as u32);
+                        c.cull(NodeRef::Bvh(left as u32), Cull::of_slab(l0, best_t));
+                        c.cull(NodeRef::Bvh(right as u32), Cull::of_slab(r0, best_t));
                     }
                 }
             }
             // Pop the next node whose box starts before the best hit.
             loop {
                 if sp == 0 {
+                    c.stop(Stop::Exhausted);
                     break 'walk;
                 }
                 sp -= 1;
                 let (node, entry_t) = stack[sp];
                 if entry_t <= best_t {
-                    current = node as usize;
+                    (current, entry) = (node as usize, entry_t);
                     continue 'walk;
                 }
-                c.cull(node);
+                c.cull(NodeRef::Bvh(node), Cull::Beyond { enter: entry_t, best: best_t });
             }
         }
         best.map(|(i, uv)| Hit { t: best_t, prim: self.ids[i], uv })
@@ -175,16 +183,17 @@ impl<P: Primitive> Traversal for BvhAccel<P> {
         let mut stack = [(0u32, 0.0f32); MAX_DEPTH];
         let mut sp = 0usize;
         let mut current = 0usize;
-        c.boxes(1);
+        let mut current_d2 = nodes[0].bounds().distance_squared(p);
+        c.box_distance(NodeRef::Bvh(0), current_d2);
         'walk: loop {
             let node = &nodes[current];
-            c.node();
+            c.visit(NodeRef::Bvh(current as u32), current_d2, f32::NAN);
             if node.is_leaf() {
                 let first = node.index as usize;
                 for (i, prim) in self.prims[first..first + node.count as usize].iter().enumerate() {
-                    c.prim();
                     let q = prim.closest_point(p);
                     let d2 = q.distance_squared(p);
+                    c.prim_distance((first + i) as u32, d2);
                     if d2 < best_d2 {
                         best_d2 = d2;
                         best = Some((first + i, q));
@@ -192,29 +201,35 @@ impl<P: Primitive> Traversal for BvhAccel<P> {
                 }
             } else {
                 let (left, right) = (current + 1, node.index as usize);
-                c.boxes(2);
                 let dl = nodes[left].bounds().distance_squared(p);
                 let dr = nodes[right].bounds().distance_squared(p);
+                c.box_distance(NodeRef::Bvh(left as u32), dl);
+                c.box_distance(NodeRef::Bvh(right as u32), dr);
                 let (near, near_d, far, far_d) = if dl <= dr { (left, dl, right, dr) } else { (right, dr, left, dl) };
                 if far_d < best_d2 {
                     stack[sp] = (far as u32, far_d);
                     sp += 1;
+                } else {
+                    c.cull(NodeRef::Bvh(far as u32), Cull::Farther { d2: far_d, best: best_d2 });
                 }
                 if near_d < best_d2 {
-                    current = near;
+                    (current, current_d2) = (near, near_d);
                     continue;
                 }
+                c.cull(NodeRef::Bvh(near as u32), Cull::Farther { d2: near_d, best: best_d2 });
             }
             loop {
                 if sp == 0 {
+                    c.stop(Stop::Exhausted);
                     break 'walk;
                 }
                 sp -= 1;
                 let (node, d2) = stack[sp];
                 if d2 < best_d2 {
-                    current = node as usize;
+                    (current, current_d2) = (node as usize, d2);
                     continue 'walk;
                 }
+                c.cull(NodeRef::Bvh(node), Cull::Farther { d2, best: best_d2 });
             }
         }
         best.map(|(i, point)| PointHit { point, distance: point.distance(p), prim: self.ids[i] })

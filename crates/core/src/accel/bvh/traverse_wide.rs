@@ -9,7 +9,7 @@ use glam::{Vec2, Vec4};
 use super::wide::{Bvh4, Bvh4Node};
 use super::{BvhAccel, MAX_DEPTH};
 use crate::Primitive;
-use crate::accel::{Counter, Hit};
+use crate::accel::{Counter, Cull, Hit, NodeRef, Stop};
 use crate::geometry::{Ray, SLAB_EXIT_WIDEN};
 
 /// Per-ray constants, splatted for four boxes at a time.
@@ -51,12 +51,26 @@ impl Slab4 {
     }
 }
 
-/// A child to visit: an inner node (`count == 0`) or a leaf range, with its entry distance.
+/// A child to visit: an inner node (`count == 0`) or a leaf range, with its entry distance
+/// and the slot it came from (`4 · node + lane`; `u32::MAX` for the root), which names it.
 #[derive(Clone, Copy, Default)]
 struct Entry {
     child: u32,
     count: u32,
     t: f32,
+    slot: u32,
+}
+
+impl Entry {
+    #[inline(always)]
+    fn node_ref(&self) -> NodeRef {
+        slot_ref(self.slot)
+    }
+}
+
+#[inline(always)]
+fn slot_ref(slot: u32) -> NodeRef {
+    if slot == u32::MAX { NodeRef::Bvh4Root } else { NodeRef::Bvh4Slot { node: slot / 4, lane: (slot % 4) as u8 } }
 }
 
 impl<P: Primitive> BvhAccel<P> {
@@ -76,18 +90,26 @@ impl<P: Primitive> BvhAccel<P> {
         // as tracing a ray that misses everything.
         let mut stack = [MaybeUninit::<Entry>::uninit(); 3 * MAX_DEPTH + 1];
         let mut sp = 0usize;
-        let mut current = Entry { child: 0, count: 0, t: t_min };
+        let mut current = Entry { child: 0, count: 0, t: t_min, slot: u32::MAX };
         'walk: loop {
-            c.node();
+            c.visit(current.node_ref(), current.t, f32::NAN);
             if current.count > 0 {
                 if self.test_leaf::<C, ANY>(current.child, current.count, &data, ray, &mut best_t, &mut best, c) {
+                    c.stop(Stop::AnyHit);
                     break 'walk;
                 }
             } else {
                 let node = &nodes[current.child as usize];
-                c.boxes(4);
                 let (enter, exit) = slab.test(node, t_min, best_t);
                 let mut mask = enter.cmple(exit).bitmask();
+                let base = 4 * current.child;
+                for lane in 0..4 {
+                    let node = NodeRef::Bvh4Slot { node: current.child, lane: lane as u8 };
+                    c.box_test(node, enter[lane], exit[lane]);
+                    if C::RECORDS && mask & (1 << lane) == 0 {
+                        c.cull(node, Cull::of_slab(enter[lane], best_t));
+                    }
+                }
                 if mask != 0 {
                     // Order the hit children nearest first (at most four: insertion sort).
                     let enter = enter.to_array();
@@ -96,7 +118,8 @@ impl<P: Primitive> BvhAccel<P> {
                     while mask != 0 {
                         let k = mask.trailing_zeros() as usize;
                         mask &= mask - 1;
-                        let e = Entry { child: node.child[k], count: node.count[k], t: enter[k] };
+                        let e =
+                            Entry { child: node.child[k], count: node.count[k], t: enter[k], slot: base + k as u32 };
                         let mut j = n;
                         while j > 0 && hits[j - 1].t > e.t {
                             hits[j] = hits[j - 1];
@@ -116,6 +139,7 @@ impl<P: Primitive> BvhAccel<P> {
             // Pop the next child whose box starts before the best hit.
             loop {
                 if sp == 0 {
+                    c.stop(Stop::Exhausted);
                     break 'walk;
                 }
                 sp -= 1;
@@ -125,6 +149,7 @@ impl<P: Primitive> BvhAccel<P> {
                     current = entry;
                     continue 'walk;
                 }
+                c.cull(entry.node_ref(), Cull::Beyond { enter: entry.t, best: best_t });
             }
         }
         best.map(|(i, uv)| Hit { t: best_t, prim: self.ids[i], uv })

@@ -7,7 +7,7 @@ use glam::{UVec3, Vec3};
 use super::Grid;
 use crate::Primitive;
 use crate::accel::candidates::PointCandidates;
-use crate::accel::{Counter, PointHit};
+use crate::accel::{Counter, Cull, NodeRef, PointHit, Stop};
 use crate::geometry::Aabb;
 
 impl<P: Primitive> Grid<P> {
@@ -30,22 +30,23 @@ impl<P: Primitive> Grid<P> {
                         if inner.is_some_and(|(a, b)| cell.cmpge(a).all() && cell.cmple(b).all()) {
                             continue;
                         }
-                        c.boxes(1);
-                        if self.cell_box(cell).distance_squared(p) >= found.best_d2 {
+                        let d2 = self.cell_box(cell).distance_squared(p);
+                        let node = NodeRef::Cell(cell.to_array());
+                        c.box_distance(node, d2);
+                        if d2 >= found.best_d2 {
+                            c.cull(node, Cull::Farther { d2, best: found.best_d2 });
                             continue;
                         }
-                        c.cell();
+                        c.visit(node, d2, f32::NAN);
                         found.test(self.cell_primitives(cell), p, c);
                     }
                 }
             }
-            if lo == UVec3::ZERO && hi == last {
-                break;
-            }
-            if found.best_d2 <= self.outside_distance_squared(p, lo, hi) {
+            if lo == UVec3::ZERO && hi == last || found.best_d2 <= self.outside_distance_squared(p, lo, hi) {
                 break;
             }
         }
+        c.stop(Stop::Exhausted);
         found.into_hit(&self.ids, p)
     }
 

@@ -8,19 +8,21 @@ use glam::Vec3;
 use super::Grid;
 use crate::Primitive;
 use crate::accel::candidates::RayCandidates;
-use crate::accel::{AccelStats, Counter, Hit, PointHit, Traversal};
+use crate::accel::{AccelStats, Counter, Hit, PointHit, Stop, Traversal};
 use crate::geometry::Ray;
 
 impl<P: Primitive> Grid<P> {
     fn trace<C: Counter, const ANY: bool>(&self, ray: &Ray, c: &mut C) -> Option<Hit> {
         let mut found = RayCandidates::new(&self.prims, ray);
         for visit in self.walk(ray, ray.t_max) {
-            c.cell_at(visit.cell.to_array());
+            c.cell(&visit);
             found.test(self.cell_primitives(visit.cell), ray, ANY, c);
             if found.found() && (ANY || found.best_t <= visit.t_exit) {
-                break;
+                c.stop(if ANY { Stop::AnyHit } else { Stop::HitInside { t: found.best_t, exit: visit.t_exit } });
+                return found.into_hit(&self.ids);
             }
         }
+        c.stop(Stop::Exhausted);
         found.into_hit(&self.ids)
     }
 }

@@ -15,6 +15,12 @@ pub struct CellVisit {
     pub t_enter: f32,
     /// Where it leaves (or the walk ends).
     pub t_exit: f32,
+    /// The DDA's tMax per axis on entering the cell: where the ray crosses the next cell
+    /// boundary on that axis (infinite on an axis it never steps along). The smallest decides
+    /// the next cell.
+    pub t_next: [f32; 3],
+    /// The DDA's tDelta per axis: the t it takes to cross one cell on that axis.
+    pub t_delta: [f32; 3],
 }
 
 /// Iterator over the cells a ray crosses between its entry into the grid and `t_max`.
@@ -85,7 +91,13 @@ impl Iterator for GridWalk {
             2
         };
         let leave = self.t_next[axis];
-        let visit = CellVisit { cell: self.cell.as_uvec3(), t_enter: self.t, t_exit: leave.min(self.t_end) };
+        let visit = CellVisit {
+            cell: self.cell.as_uvec3(),
+            t_enter: self.t,
+            t_exit: leave.min(self.t_end),
+            t_next: self.t_next,
+            t_delta: self.t_delta,
+        };
         if leave > self.t_end {
             self.done = true;
         } else {

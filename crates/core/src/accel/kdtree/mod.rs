@@ -162,6 +162,27 @@ impl<P> KdTree<P> {
         out
     }
 
+    /// The region of node `i` alone: down from the root, into the subtree that holds `i` (the
+    /// first child's subtree is `parent + 1 .. above`). O(depth).
+    pub fn node_region(&self, i: usize) -> Option<Aabb> {
+        if i >= self.nodes.len() {
+            return None;
+        }
+        let (mut at, mut b) = (0, self.bounds);
+        while at != i {
+            let node = self.nodes[at];
+            let (axis, split) = (node.axis(), node.split());
+            if i >= node.above() {
+                b.min[axis] = split;
+                at = node.above();
+            } else {
+                b.max[axis] = split;
+                at += 1;
+            }
+        }
+        Some(b)
+    }
+
     /// Primitive indices (into the build input) of a leaf.
     pub fn leaf_primitives(&self, node: &KdNode) -> &[u32] {
         if node.is_leaf() { &self.refs[node.data as usize..node.data as usize + node.count()] } else { &[] }

@@ -13,7 +13,7 @@ use glam::Vec3;
 use super::{KdNode, KdSplit, KdTree};
 use crate::Primitive;
 use crate::accel::candidates::{PointCandidates, RayCandidates};
-use crate::accel::{AccelStats, Counter, Hit, PointHit, Traversal};
+use crate::accel::{AccelStats, Counter, Cull, Hit, NodeRef, PointHit, Stop, Traversal};
 use crate::geometry::{Aabb, Ray};
 
 const STACK: usize = 64;
@@ -23,38 +23,49 @@ impl<P: Primitive> KdTree<P> {
         if self.nodes.is_empty() || !ray.is_valid() {
             return None;
         }
-        c.boxes(1);
-        let (mut t_near, mut t_far) = self.bounds.slab(ray, ray.t_max)?;
+        let (mut t_near, mut t_far) = self.bounds.slab_interval(ray.origin, ray.inv_direction, ray.t_min, ray.t_max);
+        c.box_test(NodeRef::Kd(0), t_near, t_far);
+        if t_near > t_far {
+            c.cull(NodeRef::Kd(0), Cull::Missed);
+            c.stop(Stop::Exhausted);
+            return None;
+        }
         let mut found = RayCandidates::new(&self.prims, ray);
         let mut stack = [(0u32, 0.0f32, 0.0f32); STACK];
         let mut sp = 0;
         let mut node: &KdNode = &self.nodes[0];
         let mut index = 0usize;
         loop {
-            c.visit(index as u32);
+            c.visit(NodeRef::Kd(index as u32), t_near, t_far);
             if !node.is_leaf() {
                 let axis = node.axis();
                 let (o, d) = (ray.origin[axis], ray.direction[axis]);
                 let split = node.split();
                 let below_first = o < split || (o == split && d <= 0.0);
                 let (first, second) = if below_first { (index + 1, node.above()) } else { (node.above(), index + 1) };
+                let here = index as u32;
                 if d == 0.0 {
                     // Parallel to the plane: only the origin's side is ever crossed.
+                    c.split(here, f32::INFINITY, first as u32, None);
                     index = first;
                 } else {
                     let t_plane = (split - o) / d;
                     if t_plane == 0.0 && t_near <= 0.0 {
                         // The ray starts in the plane: it moves into `first`, but primitives
                         // lying in the plane may sit on the other side, touched at t = 0 only.
+                        c.split(here, t_plane, second as u32, Some(first as u32));
                         stack[sp] = (first as u32, t_near, t_far);
                         sp += 1;
                         index = second;
                         t_far = t_near;
                     } else if t_plane > t_far || t_plane <= 0.0 {
+                        c.split(here, t_plane, first as u32, None);
                         index = first;
                     } else if t_plane < t_near {
+                        c.split(here, t_plane, second as u32, None);
                         index = second;
                     } else {
+                        c.split(here, t_plane, first as u32, Some(second as u32));
                         stack[sp] = (second as u32, t_plane, t_far);
                         sp += 1;
                         index = first;
@@ -66,11 +77,13 @@ impl<P: Primitive> KdTree<P> {
             }
             found.test(self.leaf_primitives(node), ray, ANY, c);
             if found.found() && (ANY || found.best_t <= t_far) {
+                c.stop(if ANY { Stop::AnyHit } else { Stop::HitInside { t: found.best_t, exit: t_far } });
                 break;
             }
             // Next stretch of the ray.
             loop {
                 if sp == 0 {
+                    c.stop(Stop::Exhausted);
                     return found.into_hit(&self.ids);
                 }
                 sp -= 1;
@@ -79,7 +92,7 @@ impl<P: Primitive> KdTree<P> {
                     (index, t_near, t_far) = (next as usize, near, far);
                     break;
                 }
-                c.cull(next);
+                c.cull(NodeRef::Kd(next), Cull::Beyond { enter: near, best: found.best_t });
             }
             node = &self.nodes[index];
         }
@@ -104,13 +117,16 @@ impl<P: Primitive> Traversal for KdTree<P> {
             return None;
         }
         let mut found = PointCandidates::new(&self.prims);
-        let mut stack: Vec<(usize, Aabb, f32)> = vec![(0, self.bounds, self.bounds.distance_squared(p))];
+        let root_d2 = self.bounds.distance_squared(p);
+        c.box_distance(NodeRef::Kd(0), root_d2);
+        let mut stack: Vec<(usize, Aabb, f32)> = vec![(0, self.bounds, root_d2)];
         while let Some((index, b, d2)) = stack.pop() {
             if d2 >= found.best_d2 {
+                c.cull(NodeRef::Kd(index as u32), Cull::Farther { d2, best: found.best_d2 });
                 continue;
             }
             let node = &self.nodes[index];
-            c.node();
+            c.visit(NodeRef::Kd(index as u32), d2, f32::NAN);
             if node.is_leaf() {
                 found.test(self.leaf_primitives(node), p, c);
                 continue;
@@ -119,18 +135,21 @@ impl<P: Primitive> Traversal for KdTree<P> {
             let (mut below, mut above) = (b, b);
             below.max[axis] = split;
             above.min[axis] = split;
-            c.boxes(2);
             let (db, da) = (below.distance_squared(p), above.distance_squared(p));
+            c.box_distance(NodeRef::Kd(index as u32 + 1), db);
+            c.box_distance(NodeRef::Kd(node.above() as u32), da);
             // Push the farther first so the nearer is searched first.
             let children = [(index + 1, below, db), (node.above(), above, da)];
             let (near, far) = if db <= da { (children[0], children[1]) } else { (children[1], children[0]) };
-            if far.2 < found.best_d2 {
-                stack.push(far);
-            }
-            if near.2 < found.best_d2 {
-                stack.push(near);
+            for child in [far, near] {
+                if child.2 < found.best_d2 {
+                    stack.push(child);
+                } else {
+                    c.cull(NodeRef::Kd(child.0 as u32), Cull::Farther { d2: child.2, best: found.best_d2 });
+                }
             }
         }
+        c.stop(Stop::Exhausted);
         found.into_hit(&self.ids, p)
     }
 

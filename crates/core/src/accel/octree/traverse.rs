@@ -11,7 +11,7 @@ use glam::Vec3;
 use super::{OctNode, Octree};
 use crate::Primitive;
 use crate::accel::candidates::{PointCandidates, RayCandidates};
-use crate::accel::{AccelStats, Counter, Hit, PointHit, Traversal};
+use crate::accel::{AccelStats, Counter, Cull, Hit, NodeRef, PointHit, Stop, Traversal};
 use crate::geometry::Ray;
 
 /// Eight children per level, at most seven waiting per level, 16 levels.
@@ -42,8 +42,13 @@ impl<P: Primitive> Octree<P> {
             return None;
         }
         let mut found = RayCandidates::new(&self.prims, ray);
-        c.boxes(1);
-        let (t0, _) = self.nodes[0].bounds().slab(ray, ray.t_max)?;
+        let (t0, t1) = self.nodes[0].bounds().slab_interval(ray.origin, ray.inv_direction, ray.t_min, ray.t_max);
+        c.box_test(NodeRef::Octree(0), t0, t1);
+        if t0 > t1 {
+            c.cull(NodeRef::Octree(0), Cull::Missed);
+            c.stop(Stop::Exhausted);
+            return None;
+        }
         let mut stack = [(0u32, 0.0f32); STACK];
         stack[0] = (0, t0);
         let mut sp = 1;
@@ -51,26 +56,33 @@ impl<P: Primitive> Octree<P> {
             sp -= 1;
             let (index, t_enter) = stack[sp];
             if t_enter > found.best_t {
-                c.cull(index);
+                c.cull(NodeRef::Octree(index), Cull::Beyond { enter: t_enter, best: found.best_t });
                 continue;
             }
             let node = &self.nodes[index as usize];
-            c.visit(index);
+            c.visit(NodeRef::Octree(index), t_enter, f32::NAN);
             if node.is_leaf() {
                 found.test(self.leaf_primitives(node), ray, ANY, c);
                 if ANY && found.found() {
-                    break;
+                    c.stop(Stop::AnyHit);
+                    return found.into_hit(&self.ids);
                 }
                 continue;
             }
             // Slab-test the children; visit those hit nearest entry first.
-            c.boxes(8);
             let best_t = found.best_t;
             let hits = (node.index..node.index + 8).filter_map(|child| {
-                self.nodes[child as usize].bounds().slab(ray, best_t).map(|(enter, _)| (child, enter))
+                let b = self.nodes[child as usize].bounds();
+                let (enter, exit) = b.slab_interval(ray.origin, ray.inv_direction, ray.t_min, best_t);
+                c.box_test(NodeRef::Octree(child), enter, exit);
+                if enter > exit {
+                    c.cull(NodeRef::Octree(child), Cull::of_slab(enter, best_t));
+                }
+                (enter <= exit).then_some((child, enter))
             });
             push_nearest_last(&mut stack, &mut sp, hits);
         }
+        c.stop(Stop::Exhausted);
         found.into_hit(&self.ids)
     }
 }
@@ -91,26 +103,33 @@ impl<P: Primitive> Traversal for Octree<P> {
         let mut found = PointCandidates::new(&self.prims);
         let mut stack = [(0u32, 0.0f32); STACK];
         stack[0] = (0, self.nodes[0].bounds().distance_squared(p));
+        c.box_distance(NodeRef::Octree(0), stack[0].1);
         let mut sp = 1;
         while sp > 0 {
             sp -= 1;
             let (index, d2) = stack[sp];
             if d2 >= found.best_d2 {
+                c.cull(NodeRef::Octree(index), Cull::Farther { d2, best: found.best_d2 });
                 continue;
             }
             let node = &self.nodes[index as usize];
-            c.node();
+            c.visit(NodeRef::Octree(index), d2, f32::NAN);
             if node.is_leaf() {
                 found.test(self.leaf_primitives(node), p, c);
                 continue;
             }
-            c.boxes(8);
             let best_d2 = found.best_d2;
-            let near = (node.index..node.index + 8)
-                .map(|child| (child, self.nodes[child as usize].bounds().distance_squared(p)))
-                .filter(|&(_, d2)| d2 < best_d2);
+            let near = (node.index..node.index + 8).filter_map(|child| {
+                let d2 = self.nodes[child as usize].bounds().distance_squared(p);
+                c.box_distance(NodeRef::Octree(child), d2);
+                if d2 >= best_d2 {
+                    c.cull(NodeRef::Octree(child), Cull::Farther { d2, best: best_d2 });
+                }
+                (d2 < best_d2).then_some((child, d2))
+            });
             push_nearest_last(&mut stack, &mut sp, near);
         }
+        c.stop(Stop::Exhausted);
         found.into_hit(&self.ids, p)
     }
 

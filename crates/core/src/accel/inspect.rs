@@ -1,0 +1,130 @@
+//! What a recorded step refers to, asked of the structure: the box of node N, the triangle
+//! in slot S, the split plane of a k-d node. Each structure answers for its own layouts, so a
+//! viewer draws any recording without knowing which structure made it.
+
+use super::NodeRef;
+use super::bvh::BvhAccel;
+use super::grid::Grid;
+use super::kdtree::KdTree;
+use super::octree::Octree;
+use crate::geometry::{Aabb, Triangle};
+use glam::{UVec3, Vec3};
+
+/// What a node is, for drawing and explaining it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum NodeKind {
+    /// An inner node with this many children.
+    Inner(u32),
+    /// A k-d inner node: its plane `axis = position`.
+    Split(usize, f32),
+    /// A leaf (or grid cell) of this many primitive references.
+    Leaf(u32),
+    /// An unused slot of a wide node.
+    Empty,
+}
+
+/// Answers about the nodes and primitives a recording names.
+pub trait Inspect {
+    /// The node's box: a BVH or octree node's bounds, a k-d node's region, a wide slot's
+    /// stored box, a grid cell. `None` for a node this structure does not have.
+    fn node_box(&self, node: NodeRef) -> Option<Aabb>;
+    /// What the node is.
+    fn node_kind(&self, node: NodeRef) -> Option<NodeKind>;
+    /// The triangle in `slot` of the structure's primitive array, and its mesh id.
+    fn slot_triangle(&self, slot: u32) -> Option<(Triangle, u32)>;
+}
+
+fn slot<P: Copy>(prims: &[P], ids: &[u32], s: u32) -> Option<(P, u32)> {
+    Some((*prims.get(s as usize)?, *ids.get(s as usize)?))
+}
+
+impl Inspect for BvhAccel<Triangle> {
+    fn node_box(&self, node: NodeRef) -> Option<Aabb> {
+        match node {
+            NodeRef::Bvh(i) => self.bvh().nodes.get(i as usize).map(|n| n.bounds()),
+            NodeRef::Bvh4Root => self.bvh().nodes.first().map(|n| n.bounds()),
+            NodeRef::Bvh4Slot { node, lane } => {
+                let n = self.wide()?.nodes.get(node as usize)?;
+                let k = lane as usize;
+                let b =
+                    Aabb::new(Vec3::new(n.lo_x[k], n.lo_y[k], n.lo_z[k]), Vec3::new(n.hi_x[k], n.hi_y[k], n.hi_z[k]));
+                (b.min.cmple(b.max).all()).then_some(b)
+            }
+            _ => None,
+        }
+    }
+    fn node_kind(&self, node: NodeRef) -> Option<NodeKind> {
+        match node {
+            NodeRef::Bvh(i) => {
+                let n = self.bvh().nodes.get(i as usize)?;
+                Some(if n.is_leaf() { NodeKind::Leaf(n.count) } else { NodeKind::Inner(2) })
+            }
+            NodeRef::Bvh4Root => {
+                let n = self.wide()?.nodes.first()?;
+                Some(NodeKind::Inner((0..4).filter(|&k| n.lo_x[k] <= n.hi_x[k]).count() as u32))
+            }
+            NodeRef::Bvh4Slot { node, lane } => {
+                let n = self.wide()?.nodes.get(node as usize)?;
+                let k = lane as usize;
+                Some(if n.lo_x[k] > n.hi_x[k] {
+                    NodeKind::Empty
+                } else if n.count[k] > 0 {
+                    NodeKind::Leaf(n.count[k])
+                } else {
+                    let c = &self.wide()?.nodes[n.child[k] as usize];
+                    NodeKind::Inner((0..4).filter(|&j| c.lo_x[j] <= c.hi_x[j]).count() as u32)
+                })
+            }
+            _ => None,
+        }
+    }
+    fn slot_triangle(&self, s: u32) -> Option<(Triangle, u32)> {
+        slot(self.primitives(), self.ids(), s)
+    }
+}
+
+impl Inspect for KdTree<Triangle> {
+    fn node_box(&self, node: NodeRef) -> Option<Aabb> {
+        let NodeRef::Kd(i) = node else { return None };
+        self.node_region(i as usize)
+    }
+    fn node_kind(&self, node: NodeRef) -> Option<NodeKind> {
+        let NodeRef::Kd(i) = node else { return None };
+        let n = self.nodes().get(i as usize)?;
+        Some(if n.is_leaf() { NodeKind::Leaf(n.count() as u32) } else { NodeKind::Split(n.axis(), n.split()) })
+    }
+    fn slot_triangle(&self, s: u32) -> Option<(Triangle, u32)> {
+        slot(self.primitives(), self.ids(), s)
+    }
+}
+
+impl Inspect for Octree<Triangle> {
+    fn node_box(&self, node: NodeRef) -> Option<Aabb> {
+        let NodeRef::Octree(i) = node else { return None };
+        self.nodes().get(i as usize).map(|n| n.bounds())
+    }
+    fn node_kind(&self, node: NodeRef) -> Option<NodeKind> {
+        let NodeRef::Octree(i) = node else { return None };
+        let n = self.nodes().get(i as usize)?;
+        Some(if n.is_leaf() { NodeKind::Leaf(n.count) } else { NodeKind::Inner(8) })
+    }
+    fn slot_triangle(&self, s: u32) -> Option<(Triangle, u32)> {
+        slot(self.primitives(), self.ids(), s)
+    }
+}
+
+impl Inspect for Grid<Triangle> {
+    fn node_box(&self, node: NodeRef) -> Option<Aabb> {
+        let NodeRef::Cell(c) = node else { return None };
+        let c = UVec3::from(c);
+        c.cmplt(self.resolution()).all().then(|| self.cell_box(c))
+    }
+    fn node_kind(&self, node: NodeRef) -> Option<NodeKind> {
+        let NodeRef::Cell(c) = node else { return None };
+        let c = UVec3::from(c);
+        c.cmplt(self.resolution()).all().then(|| NodeKind::Leaf(self.cell_primitives(c).len() as u32))
+    }
+    fn slot_triangle(&self, s: u32) -> Option<(Triangle, u32)> {
+        slot(self.primitives(), self.ids(), s)
+    }
+}

@@ -1,0 +1,101 @@
+//! The teaching views driven headless: the ray inspector stepped through, its queries
+//! switched, and its explanations read (helpers from `tests.rs`).
+
+use egui_kittest::kittest::Queryable;
+use rayscope_core::accel::{Cull, Step};
+
+use super::ray_inspect::QueryKind;
+use super::tests::{CENTRE, click, frames, harness};
+
+#[test]
+fn the_ray_inspector_steps_through_the_traversal() {
+    let mut h = harness();
+    click(&mut h, CENTRE);
+    let total = h.state().inspection.as_ref().expect("the click traced a ray").rec.steps.len();
+    assert_eq!(h.state().inspection.as_ref().unwrap().shown, total, "a click shows every step");
+    assert!(h.query_all_by_label_contains(&format!("of {total} steps")).count() > 0, "the slider says how many");
+    // `[` steps back, `]` forward; the current step is explained with its numbers.
+    for _ in 0..3 {
+        h.key_press(egui::Key::OpenBracket);
+        h.run();
+    }
+    h.key_press(egui::Key::CloseBracket);
+    h.run();
+    let insp = h.state().inspection.as_ref().unwrap();
+    assert_eq!(insp.shown, total - 2);
+    h.get_by_label_contains(&format!("step {}: ", total - 2));
+    // Stop on the first primitive hit: the slab numbers of the boxes before it, the hit drawn.
+    let insp = h.state().inspection.as_ref().unwrap();
+    let first_hit = insp.rec.steps.iter().position(|s| matches!(s, Step::Prim { t: Some(_), .. })).unwrap();
+    assert!(insp.lines[first_hit].text.contains("the new best"), "{}", insp.lines[first_hit].text);
+    assert!(insp.lines.iter().any(|l| l.text.starts_with("slab test") && l.detail.is_some()));
+    h.state_mut().inspection.as_mut().unwrap().shown = first_hit + 1;
+    frames(&mut h);
+    h.get_by_label_contains("best so far: hit at t = ");
+    h.snapshot("viewer_ray_step_through");
+}
+
+#[test]
+fn any_hit_and_the_shadow_ray_stop_early_and_say_how_much_they_saved() {
+    let mut h = harness();
+    click(&mut h, CENTRE);
+    let closest = h.state().inspection.as_ref().unwrap().rec.clone();
+    // Pruning is shown apart from plain misses.
+    let pruned = closest.steps.iter().filter(|s| matches!(s, Step::Cull { why: Cull::Beyond { .. }, .. })).count();
+    let missed = closest.steps.iter().filter(|s| matches!(s, Step::Cull { why: Cull::Missed, .. })).count();
+    h.get_by_label_contains(&format!("{missed} missed, {pruned} pruned"));
+    h.get_by_label("any hit").click();
+    h.run();
+    let insp = h.state().inspection.as_ref().unwrap();
+    assert_eq!(insp.query, QueryKind::Any);
+    assert!(insp.hit.is_some() && insp.rec.steps.len() <= closest.steps.len());
+    assert_eq!(insp.closest_steps, closest.steps.len());
+    h.get_by_label_contains("saved by stopping at the first hit");
+    let shadow = insp.shadow_ray;
+    // The bunny's body at the centre faces the light from above.
+    let shadow = shadow.expect("the centre pixel traced a shadow ray");
+    h.get_by_label("shadow ray").click();
+    h.run();
+    let insp = h.state().inspection.as_ref().unwrap();
+    assert_eq!(insp.query, QueryKind::Shadow);
+    assert_eq!(insp.ray.origin, shadow.origin);
+    assert!(matches!(insp.rec.steps.last(), Some(Step::Stop(_))));
+    h.get_by_label_contains(if insp.hit.is_some() { "the light is blocked" } else { "the light is visible" });
+    frames(&mut h);
+    h.snapshot("viewer_ray_shadow");
+}
+
+#[test]
+fn a_click_finds_the_closest_point_step_by_step_for_every_structure() {
+    use rayscope_core::accel::Accel;
+    use rayscope_core::accel::brute::BruteForce;
+    let mut h = harness();
+    h.get_by_label("finds the closest point").click();
+    h.run();
+    for name in ["bvh-sah", "grid", "kd-sah", "octree"] {
+        if name != "bvh-sah" {
+            h.get_by_label("structure").click();
+            h.run_steps(2);
+            h.get_by_label(name).click();
+            super::tests::settle(&mut h);
+        }
+        click(&mut h, CENTRE);
+        let app = h.state();
+        let insp = app.point_inspection.as_ref().expect("the click placed a query point");
+        let (tris, ids) = app.scene.mesh.triangles();
+        let brute = BruteForce::new(tris, ids).closest_point(insp.point).unwrap();
+        let hit = insp.hit.unwrap();
+        assert!((hit.distance - brute.distance).abs() <= 1e-5 * brute.distance.max(1.0), "{name}");
+        // The best distance only shrinks, and ends on the answer.
+        let bests: Vec<f32> = insp.lines.iter().map(|l| l.best).collect();
+        assert!(bests.windows(2).all(|w| w[1] <= w[0]), "{name}");
+        assert!((bests.last().unwrap() - hit.distance).abs() <= 1e-5 * hit.distance.max(1.0), "{name}");
+        assert!(insp.rec.stats.prims_tested < 3674, "{name}: the search skipped most triangles");
+        h.get_by_label_contains("pruned by distance");
+    }
+    // Half way through on the octree: the sphere of the best point so far, cells searched.
+    let insp = h.state_mut().point_inspection.as_mut().unwrap();
+    insp.shown = insp.lines.len() / 2;
+    frames(&mut h);
+    h.snapshot("viewer_closest_point_steps");
+}
