@@ -391,6 +391,12 @@ pub struct ViewArgs {
     /// UI about 4x cheaper than wgpu; wgpu on a real GPU), wgpu or glow.
     #[arg(long, default_value = "auto", value_parser = ["auto", "wgpu", "glow"])]
     pub renderer: String,
+    /// Open a lesson: its scene, structure, mode and inspector (see --list-lessons).
+    #[arg(long, value_name = "NAME", conflicts_with = "mesh")]
+    pub lesson: Option<String>,
+    /// Print the lessons' names, one per line, and exit.
+    #[arg(long)]
+    pub list_lessons: bool,
 }
 
 fn parse_seconds(text: &str) -> Result<f64, String> {
@@ -411,6 +417,8 @@ impl ViewArgs {
             bench_orbit: None,
             tracer: "auto".into(),
             renderer: "auto".into(),
+            lesson: None,
+            list_lessons: false,
         }
     }
 }

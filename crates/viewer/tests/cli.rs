@@ -413,3 +413,30 @@ fn view_without_a_display_says_so() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && err.contains("no display") && !err.contains("panicked"), "{err}");
 }
+
+/// `view --list-lessons` names every lesson, one per line; `view --lesson NAME --screenshot`
+/// opens it in the real window (scene, structure and its inspector) and saves it.
+#[test]
+fn lessons_are_listed_and_open_from_the_command_line() {
+    let names = ok(&["view", "--list-lessons"]);
+    let names: Vec<&str> = names.lines().collect();
+    assert!(names.len() >= 10 && names.contains(&"kd-hit-in-leaf") && names.contains(&"grid-too-coarse"), "{names:?}");
+    let bad = rayscope(&["view", "--lesson", "no-such-lesson"]);
+    assert!(!bad.status.success());
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(err.contains("unknown lesson 'no-such-lesson'") && err.contains("kd-hit-in-leaf"), "{err}");
+    let x = Xvfb::start(4);
+    let shot = scratch().join("lesson.png");
+    let out = Command::new(env!("CARGO_BIN_EXE_rayscope"))
+        .args(["view", "--lesson", "kd-hit-in-leaf", "--screenshot", shot.to_str().unwrap(), "--frames", "3"])
+        .args(["--size", "1100x700"])
+        .env("DISPLAY", &x.1)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let (w, h, pixels) = png(&shot);
+    assert_eq!((w, h), (1100, 700));
+    // The ray inspector's k-d split planes (violet) are drawn over the image.
+    let violet = pixels.iter().filter(|p| p[0] > 150 && p[2] > 200 && p[1] < 150).count();
+    assert!(violet > 200, "only {violet} split-plane pixels in the screenshot");
+}

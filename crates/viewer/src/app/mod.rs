@@ -20,6 +20,7 @@ mod bench;
 mod camera;
 mod frames;
 mod inspect;
+pub mod lessons;
 mod overlay;
 mod panels;
 mod plots;
@@ -172,6 +173,10 @@ pub struct ViewerApp {
     inspection: Option<ray_inspect::RayInspection>,
     /// The closest-point query under inspection.
     point_inspection: Option<point_inspect::PointInspection>,
+    /// The lesson chosen, and whether what it opens is still to be opened.
+    lesson: Option<(&'static lessons::Lesson, bool)>,
+    /// `frame_count` when the lesson opened its inspector (screenshots wait a few frames more).
+    lesson_opened_at: u32,
     /// The bottom dock's open tab, if any.
     dock: Option<panels::Dock>,
 }
@@ -236,6 +241,8 @@ impl ViewerApp {
             selected: None,
             inspection: None,
             point_inspection: None,
+            lesson: None,
+            lesson_opened_at: 0,
             dock: None,
         };
         app.rebuild_if_needed();
@@ -402,6 +409,7 @@ impl eframe::App for ViewerApp {
         egui::CentralPanel::default().frame(egui::Frame::NONE).show(ui, |ui| self.viewport(ui));
         self.apply_settings(&ctx);
         self.rebuild_if_needed();
+        self.lesson_step();
         self.frame_count += 1;
         self.take_screenshot(&ctx);
         self.bench_record(started);
@@ -418,7 +426,7 @@ impl ViewerApp {
 
     fn take_screenshot(&mut self, ctx: &egui::Context) {
         let Some(req) = &self.screenshot else { return };
-        if self.building() || !self.frames_current() {
+        if self.building() || !self.frames_current() || self.lesson.is_some_and(|l| l.1) {
             // A screenshot shows the finished structure and frame, not a notice or a frame
             // in progress (only here does the UI thread wait for them).
             self.finish_build();
@@ -426,7 +434,7 @@ impl ViewerApp {
             ctx.request_repaint();
             return;
         }
-        if self.frame_count < req.frames {
+        if self.frame_count < req.frames.max(self.lesson_opened_at + 3) {
             ctx.request_repaint();
             return;
         }

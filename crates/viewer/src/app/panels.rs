@@ -9,7 +9,7 @@ use rayscope_core::select::ACCEL_NAMES;
 use super::render::{Rendered, Tracer, TracerChoice};
 use super::scene::BUILTIN;
 use super::side::Side;
-use super::{ClickAction, ViewerApp, inspect, plots, point_inspect, ray_panel};
+use super::{ClickAction, ViewerApp, inspect, lessons, plots, point_inspect, ray_panel};
 
 /// The bottom dock's tabs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -98,6 +98,8 @@ const MODES: [(Mode, &str); 6] = [
 pub fn controls(app: &mut ViewerApp, ui: &mut Ui) {
     egui::Panel::left("controls").default_size(270.0).show(ui, |ui| {
         egui::ScrollArea::vertical().show(ui, |ui| {
+            lesson_section(app, ui);
+            ui.separator();
             scene_section(app, ui);
             ui.separator();
             structure_section(app, ui);
@@ -107,6 +109,30 @@ pub fn controls(app: &mut ViewerApp, ui: &mut Ui) {
             overlay_section(app, ui);
         });
     });
+}
+
+/// The lessons menu, and the chosen lesson's caption.
+fn lesson_section(app: &mut ViewerApp, ui: &mut Ui) {
+    let mut chosen = None;
+    let current = app.lesson.map(|l| l.0);
+    let title = current.map_or("choose a lesson…", |l| l.title);
+    ComboBox::from_label("lesson").selected_text(title).truncate().show_ui(ui, |ui| {
+        for lesson in lessons::LESSONS {
+            let on = current.is_some_and(|c| c.name == lesson.name);
+            if ui.selectable_label(on, lesson.title).on_hover_text(lesson.caption).clicked() {
+                chosen = Some(lesson);
+            }
+        }
+    });
+    if let Some(lesson) = chosen {
+        app.start_lesson(lesson);
+    }
+    if let Some(lesson) = current {
+        ui.label(egui::RichText::new(lesson.caption).small());
+        if ui.small_button("leave the lesson").clicked() {
+            app.lesson = None;
+        }
+    }
 }
 
 fn scene_section(app: &mut ViewerApp, ui: &mut Ui) {

@@ -99,3 +99,26 @@ fn a_click_finds_the_closest_point_step_by_step_for_every_structure() {
     frames(&mut h);
     h.snapshot("viewer_closest_point_steps");
 }
+
+#[test]
+fn every_lesson_opens_with_its_inspector_and_caption() {
+    use super::lessons::{LESSONS, Opens};
+    let mut h = harness();
+    for lesson in LESSONS {
+        h.state_mut().start_lesson(lesson);
+        super::tests::settle(&mut h);
+        h.run_steps(2);
+        frames(&mut h);
+        let app = h.state();
+        assert_eq!(app.scene_name, lesson.scene, "{}", lesson.name);
+        assert_eq!(app.lesson.map(|l| (l.0.name, l.1)), Some((lesson.name, false)), "{}: opened", lesson.name);
+        match lesson.opens {
+            Opens::Nothing => assert!(app.inspection.is_none() && app.point_inspection.is_none()),
+            Opens::Ray(q) => assert_eq!(app.inspection.as_ref().map(|i| i.query), Some(q), "{}", lesson.name),
+            Opens::Point => assert!(app.point_inspection.is_some(), "{}", lesson.name),
+            Opens::RootNode => assert_eq!(app.selected, Some(0), "{}", lesson.name),
+        }
+        h.get_by_label_contains(&lesson.caption[..40]);
+        h.snapshot(format!("lesson_{}", lesson.name));
+    }
+}

@@ -2,11 +2,14 @@
 //! scale), the camera's mouse and key handling, the overlays and the node picking.
 
 use egui::{Color32, Rect, Sense, Ui};
-use rayscope_core::render::LEGEND_HEIGHT;
+use glam::Vec3;
+use rayscope_core::geometry::Ray;
+use rayscope_core::render::{LEGEND_HEIGHT, Sample};
 
 use super::ClickAction;
 use super::point_inspect::{self, PointInspection};
 use super::ray_inspect::{self, RayInspection};
+use super::scene::Scene;
 use super::{ViewerApp, inspect, overlay};
 
 impl ViewerApp {
@@ -143,15 +146,9 @@ impl ViewerApp {
             && self.settings.click == ClickAction::Point
             && let (Some([x, y]), Some(built)) = (self.hover, &self.main.built)
         {
-            // In front of the surface along the pixel's ray; for a miss, level with the scene's centre.
-            let ray = cam.ray(x, y);
             let sample = r.frame.samples[(y * cam.width + x) as usize];
-            let len = ray.direction.length().max(f32::MIN_POSITIVE);
-            let t = match sample.hit {
-                Some(h) => (h.t - self.settings.point_offset * self.scene.scale / len).max(0.0),
-                None => (self.scene.bounds.centroid() - ray.origin).dot(ray.direction) / (len * len),
-            };
-            self.point_inspection = Some(PointInspection::new(&built.structure, ray.at(t), [x, y]));
+            let point = query_point(&cam.ray(x, y), &sample, &self.scene, self.settings.point_offset);
+            self.point_inspection = Some(PointInspection::new(&built.structure, point, [x, y]));
             self.dock = Some(super::panels::Dock::Point);
         }
         if let (Some(insp), Some(built)) = (&self.point_inspection, &self.main.built) {
@@ -184,4 +181,15 @@ impl ViewerApp {
             }
         }
     }
+}
+
+/// A closest-point query placed from a pixel: in front of the surface its ray hit, `offset`
+/// of the scene's size back along the ray; for a miss, level with the scene's centre.
+pub fn query_point(ray: &Ray, sample: &Sample, scene: &Scene, offset: f32) -> Vec3 {
+    let len = ray.direction.length().max(f32::MIN_POSITIVE);
+    let t = match sample.hit {
+        Some(h) => (h.t - offset * scene.scale / len).max(0.0),
+        None => (scene.bounds.centroid() - ray.origin).dot(ray.direction) / (len * len),
+    };
+    ray.at(t)
 }

@@ -2,6 +2,7 @@
 
 use std::sync::{Arc, Mutex};
 
+use crate::app::lessons::{self, Lesson};
 use crate::app::{OrbitBench, ScreenshotRequest, TracerChoice, ViewerApp, open_gpu};
 use crate::args::ViewArgs;
 
@@ -26,6 +27,16 @@ fn renderer(choice: &str, software: bool) -> eframe::Renderer {
 
 /// Run the viewer until its window closes.
 pub fn run(args: &ViewArgs) -> Result<(), String> {
+    if args.list_lessons {
+        let names: String = lessons::LESSONS.iter().map(|l| format!("{}\n", l.name)).collect();
+        return crate::commands::emit(&names);
+    }
+    let lesson = match &args.lesson {
+        Some(name) => Some(lessons::find(name).ok_or_else(|| {
+            format!("unknown lesson '{name}' (expected one of: {}; see --list-lessons)", lessons::names())
+        })?),
+        None => None,
+    };
     if !has_display() {
         return Err("no display to open a window on (DISPLAY is unset); run it under X11 or Xvfb, \
                     or use `rayscope render` for images"
@@ -34,12 +45,12 @@ pub fn run(args: &ViewArgs) -> Result<(), String> {
     let gpu = open_gpu();
     let software = gpu.as_ref().map_or(true, |g| g.is_software());
     let first = renderer(&args.renderer, software);
-    match open(args, first, gpu.clone()) {
+    match open(args, lesson, first, gpu.clone()) {
         // OpenGL may be missing where Vulkan is not (no libEGL / Mesa GL driver): say so, paint
         // through wgpu instead.
         Err(e) if first == eframe::Renderer::Glow && args.renderer == "auto" => {
             eprintln!("rayscope: OpenGL painting unavailable ({e}); painting with wgpu");
-            open(args, eframe::Renderer::Wgpu, gpu)
+            open(args, lesson, eframe::Renderer::Wgpu, gpu)
         }
         r => r,
     }
@@ -48,10 +59,11 @@ pub fn run(args: &ViewArgs) -> Result<(), String> {
 /// Open the window with `renderer` and run it; print what `--bench-orbit` measured.
 fn open(
     args: &ViewArgs,
+    lesson: Option<&'static Lesson>,
     renderer: eframe::Renderer,
     gpu: Result<Arc<rayscope_gpu::GpuContext>, String>,
 ) -> Result<(), String> {
-    let scene = args.mesh.clone().unwrap_or_else(|| "bunny".into());
+    let scene = args.mesh.clone().or(lesson.map(|l| l.scene.to_string())).unwrap_or_else(|| "bunny".into());
     let done = Arc::new(Mutex::new(None));
     let screenshot =
         args.screenshot.clone().map(|path| ScreenshotRequest { path, frames: args.frames, done: done.clone() });
@@ -82,6 +94,9 @@ fn open(
             }
             if let Some(b) = bench {
                 app = app.with_bench(b);
+            }
+            if let Some(l) = lesson {
+                app = app.with_lesson(l);
             }
             Ok(Box::new(app))
         }),
