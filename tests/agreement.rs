@@ -198,7 +198,7 @@ fn explanations_follow_the_recording() {
     let rays = workload::random_rays(&mesh.vertex_bounds(), 300, 22);
     for (name, wide) in [("bvh-sah", false), ("bvh-sah", true), ("kd-sah", false), ("grid", false), ("octree", false)] {
         let s = Structure::build(&mesh, name, &BuildOptions { wide, ..BuildOptions::default() }).unwrap();
-        let mut deferred = 0;
+        let (mut deferred, mut ordered) = (0, 0);
         for ray in &rays {
             let mut rec = Recorder::default();
             let hit = s.accel().closest_hit_recorded(ray, &mut rec);
@@ -208,11 +208,15 @@ fn explanations_follow_the_recording() {
             assert_eq!(last.best, hit.map_or(f32::INFINITY, |h| h.t), "{name}");
             assert!(last.text.starts_with("stop"), "{name}: {}", last.text);
             deferred += lines.iter().filter(|l| l.deferred).count();
+            ordered += lines.iter().filter(|l| l.text.contains("pushed for later")).count();
             for (step, line) in rec.steps.iter().zip(&lines) {
                 if let Step::Visit { node, .. } | Step::Box { node, .. } = step {
                     assert!(s.inspect().node_box(*node).is_some() || line.text.contains("empty"), "{name}: {node}");
                 }
             }
+        }
+        if name != "kd-sah" && name != "grid" {
+            assert!(ordered > 0, "{name}: the near/far order is said");
         }
         if name.starts_with("bvh") {
             assert_eq!(deferred, 0, "{name}: a BVH has no leaf intervals");

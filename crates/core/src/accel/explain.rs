@@ -63,6 +63,8 @@ pub fn explain(steps: &[Step], s: &dyn Inspect, query: Query) -> Vec<Explained> 
     let mut best = f32::INFINITY;
     // Exit distance of the leaf or cell being searched, where the structure partitions space.
     let mut leaf_exit = f32::INFINITY;
+    // Children found hit (or near enough) since the last node entered: the near/far order.
+    let mut box_hits: Vec<(NodeRef, f32)> = Vec::new();
     let id = |slot: u32| s.slot_triangle(slot).map_or(slot, |t| t.1);
     steps
         .iter()
@@ -80,10 +82,16 @@ pub fn explain(steps: &[Step], s: &dyn Inspect, query: Query) -> Vec<Explained> 
                                 .join("  "),
                         );
                     }
+                    if enter <= exit {
+                        box_hits.push((node, enter));
+                    }
                     let verdict = if enter <= exit { "hit" } else { "no overlap" };
                     format!("slab test {node} ({}): [{enter:.4}, {exit:.4}] → {verdict}", kind(s, node))
                 }
-                Step::BoxDistance { node, d2 } => format!("distance to the box of {node}: {:.4}", d2.sqrt()),
+                Step::BoxDistance { node, d2 } => {
+                    box_hits.push((node, d2.sqrt()));
+                    format!("distance to the box of {node}: {:.4}", d2.sqrt())
+                }
                 Step::Visit { node, enter, exit } => {
                     let partitions = matches!(node, NodeRef::Kd(_) | NodeRef::Octree(_) | NodeRef::Cell(_));
                     if ray.is_some() && partitions && matches!(s.node_kind(node), Some(NodeKind::Leaf(_))) {
@@ -98,10 +106,12 @@ pub fn explain(steps: &[Step], s: &dyn Inspect, query: Query) -> Vec<Explained> 
                     } else {
                         leaf_exit = f32::INFINITY;
                     }
+                    let order = near_far(&box_hits, node, ray.is_some());
+                    box_hits.clear();
                     match ray {
-                        Some(_) if exit.is_nan() => format!("enter {node} ({}) at t = {enter:.4}", kind(s, node)),
-                        Some(_) => format!("enter {node} ({}) over t ∈ [{enter:.4}, {exit:.4}]", kind(s, node)),
-                        None => format!("enter {node} ({}), box {:.4} away", kind(s, node), enter.sqrt()),
+                        Some(_) if exit.is_nan() => format!("enter {node} ({}) at t = {enter:.4}{order}", kind(s, node)),
+                        Some(_) => format!("enter {node} ({}) over t ∈ [{enter:.4}, {exit:.4}]{order}", kind(s, node)),
+                        None => format!("enter {node} ({}), box {:.4} away{order}", kind(s, node), enter.sqrt()),
                     }
                 }
                 Step::Split { node, t_plane, near, far } => {
@@ -118,17 +128,20 @@ pub fn explain(steps: &[Step], s: &dyn Inspect, query: Query) -> Vec<Explained> 
                         ),
                     }
                 }
-                Step::Cull { node, why } => match why {
-                    Cull::Missed => format!("skip {node}: the ray misses its box"),
-                    Cull::Beyond { enter, best } => {
-                        format!("prune {node}: entered at t = {enter:.4}, beyond the best hit t = {best:.4}")
+                Step::Cull { node, why } => {
+                    box_hits.retain(|h| h.0 != node);
+                    match why {
+                        Cull::Missed => format!("skip {node}: the ray misses its box"),
+                        Cull::Beyond { enter, best } => {
+                            format!("prune {node}: entered at t = {enter:.4}, beyond the best hit t = {best:.4}")
+                        }
+                        Cull::Farther { d2, best } => format!(
+                            "prune {node}: its box is {:.4} away, no nearer than the best {:.4}",
+                            d2.sqrt(),
+                            best.sqrt()
+                        ),
                     }
-                    Cull::Farther { d2, best } => format!(
-                        "prune {node}: its box is {:.4} away, no nearer than the best {:.4}",
-                        d2.sqrt(),
-                        best.sqrt()
-                    ),
-                },
+                }
                 Step::Prim { slot, t } => match t {
                     Some(t) => {
                         best = t;
@@ -180,4 +193,17 @@ pub fn explain(steps: &[Step], s: &dyn Inspect, query: Query) -> Vec<Explained> 
             Explained { text, detail, best, deferred }
         })
         .collect()
+}
+
+/// When `entered` is the nearest of several children just found, how the others wait: pushed
+/// with their entry distance (or box distance), searched later unless the best answer by then
+/// is nearer.
+fn near_far(hits: &[(NodeRef, f32)], entered: NodeRef, ray: bool) -> String {
+    if hits.len() < 2 || !hits.iter().any(|h| h.0 == entered) {
+        return String::new();
+    }
+    let unit = if ray { "t = " } else { "distance " };
+    let others: Vec<String> =
+        hits.iter().filter(|h| h.0 != entered).map(|(n, t)| format!("{n} at {unit}{t:.4}")).collect();
+    format!(": the nearest of {} children; pushed for later: {}", hits.len(), others.join(", "))
 }

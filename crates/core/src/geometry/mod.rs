@@ -4,6 +4,7 @@
 //! lying in a box face), so the tests in each file pin those cases by name.
 
 mod aabb;
+mod mt_terms;
 mod overlap;
 mod plane;
 mod ray;
@@ -11,6 +12,7 @@ mod sphere;
 mod triangle;
 
 pub use aabb::Aabb;
+pub use mt_terms::{MtTerms, MtVerdict};
 pub use overlap::{clip_triangle_bounds, triangle_box_overlap};
 pub use plane::Plane;
 pub use ray::Ray;

@@ -21,6 +21,7 @@ mod camera;
 mod frames;
 mod inspect;
 pub mod lessons;
+mod mt_view;
 mod overlay;
 mod panels;
 mod plots;

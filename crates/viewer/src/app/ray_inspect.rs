@@ -140,6 +140,13 @@ pub fn draw(painter: &egui::Painter, projector: &Projector, s: &Structure, insp:
     {
         painter.circle_stroke(p, 5.0, Stroke::new(2.0, RAY));
     }
+    // The triangle test of the current step, edges and weights drawn on it.
+    if let Some(k) = insp.current()
+        && matches!(insp.rec.steps[k], Step::Prim { .. })
+        && let Some((tri, _, t_max)) = super::mt_view::subject(s, insp)
+    {
+        super::mt_view::draw(painter, projector, &ray, &tri, t_max);
+    }
 }
 
 /// Draw recorded steps (the last one as the current step): nodes entered, numbered at

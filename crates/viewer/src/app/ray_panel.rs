@@ -7,6 +7,7 @@ use rayscope_core::accel::explain::Explained;
 use rayscope_core::accel::{Cull, Step};
 use rayscope_core::select::Structure;
 
+use super::mt_view;
 use super::ray_inspect::{QueryKind, RayInspection, colors};
 
 /// The panel for `insp`; changes the query or the step shown.
@@ -33,6 +34,11 @@ pub fn panel(ui: &mut Ui, s: &Structure, insp: &mut RayInspection) {
     }
     summary(ui, insp);
     stepper(ui, &mut insp.shown, &insp.lines, &|t| format!("hit at t = {t:.4}"));
+    if let Some((tri, id, t_max)) = mt_view::subject(s, insp) {
+        egui::CollapsingHeader::new("the triangle test, term by term").default_open(false).show(ui, |ui| {
+            mt_view::panel(ui, &insp.ray, &tri, id, t_max);
+        });
+    }
     legend(ui, false);
     step_list(ui, &insp.lines, insp.shown);
 }

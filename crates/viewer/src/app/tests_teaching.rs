@@ -32,6 +32,13 @@ fn the_ray_inspector_steps_through_the_traversal() {
     h.state_mut().inspection.as_mut().unwrap().shown = first_hit + 1;
     frames(&mut h);
     h.get_by_label_contains("best so far: hit at t = ");
+    // The triangle test of that step, term by term, with the watertight test's answer.
+    h.get_by_label("the triangle test, term by term").click();
+    h.run();
+    let prim = h.state().inspection.as_ref().unwrap().hit.unwrap().prim;
+    h.get_by_label_contains(&format!("Möller–Trumbore on triangle {prim}"));
+    h.get_by_label_contains("det = e1 · p = ");
+    h.get_by_label_contains("watertight test (Woop et al. 2013): hit at t = ");
     h.snapshot("viewer_ray_step_through");
 }
 
