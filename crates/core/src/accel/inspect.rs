@@ -32,6 +32,20 @@ pub trait Inspect {
     fn node_kind(&self, node: NodeRef) -> Option<NodeKind>;
     /// The triangle in `slot` of the structure's primitive array, and its mesh id.
     fn slot_triangle(&self, slot: u32) -> Option<(Triangle, u32)>;
+    /// The nodes level by level from the root (a BVH's binary tree, whatever the traversal
+    /// layout; a grid's non-empty cells as one level): what an overlay draws by depth.
+    fn levels(&self) -> Vec<Vec<NodeRef>>;
+}
+
+/// Levels of a tree whose children `children(i)` lists, from node 0.
+fn levels_of(root_exists: bool, children: impl Fn(u32) -> Vec<u32>, wrap: fn(u32) -> NodeRef) -> Vec<Vec<NodeRef>> {
+    let mut out = Vec::new();
+    let mut level = if root_exists { vec![0u32] } else { Vec::new() };
+    while !level.is_empty() {
+        out.push(level.iter().map(|&i| wrap(i)).collect());
+        level = level.iter().flat_map(|&i| children(i)).collect();
+    }
+    out
 }
 
 fn slot<P: Copy>(prims: &[P], ids: &[u32], s: u32) -> Option<(P, u32)> {
@@ -81,6 +95,14 @@ impl Inspect for BvhAccel<Triangle> {
     fn slot_triangle(&self, s: u32) -> Option<(Triangle, u32)> {
         slot(self.primitives(), self.ids(), s)
     }
+    fn levels(&self) -> Vec<Vec<NodeRef>> {
+        let nodes = &self.bvh().nodes;
+        let children = |i: u32| {
+            let n = &nodes[i as usize];
+            if n.is_leaf() { Vec::new() } else { vec![i + 1, n.index] }
+        };
+        levels_of(!nodes.is_empty(), children, NodeRef::Bvh)
+    }
 }
 
 impl Inspect for KdTree<Triangle> {
@@ -95,6 +117,14 @@ impl Inspect for KdTree<Triangle> {
     }
     fn slot_triangle(&self, s: u32) -> Option<(Triangle, u32)> {
         slot(self.primitives(), self.ids(), s)
+    }
+    fn levels(&self) -> Vec<Vec<NodeRef>> {
+        let nodes = self.nodes();
+        let children = |i: u32| {
+            let n = &nodes[i as usize];
+            if n.is_leaf() { Vec::new() } else { vec![i + 1, n.above() as u32] }
+        };
+        levels_of(!nodes.is_empty(), children, NodeRef::Kd)
     }
 }
 
@@ -111,6 +141,14 @@ impl Inspect for Octree<Triangle> {
     fn slot_triangle(&self, s: u32) -> Option<(Triangle, u32)> {
         slot(self.primitives(), self.ids(), s)
     }
+    fn levels(&self) -> Vec<Vec<NodeRef>> {
+        let nodes = self.nodes();
+        let children = |i: u32| {
+            let n = &nodes[i as usize];
+            if n.is_leaf() { Vec::new() } else { (n.index..n.index + 8).collect() }
+        };
+        levels_of(!nodes.is_empty(), children, NodeRef::Octree)
+    }
 }
 
 impl Inspect for Grid<Triangle> {
@@ -126,5 +164,46 @@ impl Inspect for Grid<Triangle> {
     }
     fn slot_triangle(&self, s: u32) -> Option<(Triangle, u32)> {
         slot(self.primitives(), self.ids(), s)
+    }
+    fn levels(&self) -> Vec<Vec<NodeRef>> {
+        let r = self.resolution();
+        let mut cells = Vec::new();
+        for z in 0..r.z {
+            for y in 0..r.y {
+                for x in 0..r.x {
+                    if !self.cell_primitives(UVec3::new(x, y, z)).is_empty() {
+                        cells.push(NodeRef::Cell([x, y, z]));
+                    }
+                }
+            }
+        }
+        if cells.is_empty() { Vec::new() } else { vec![cells] }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::mesh::scenes;
+    use crate::select::{ACCEL_NAMES, BuildOptions, Structure};
+
+    #[test]
+    fn levels_hold_every_node_once_with_a_box() {
+        let mesh = scenes::soup(300, 0.4, 8);
+        for name in ACCEL_NAMES {
+            for wide in [false, true] {
+                let s = Structure::build(&mesh, name, &BuildOptions { wide, ..BuildOptions::default() }).unwrap();
+                let levels = s.inspect().levels();
+                let all: Vec<_> = levels.iter().flatten().collect();
+                let unique: std::collections::HashSet<_> = all.iter().collect();
+                assert_eq!(all.len(), unique.len(), "{name}");
+                let stats = s.accel().stats();
+                let expected = if *name == "grid" { stats.leaves } else { stats.nodes };
+                assert_eq!(all.len(), expected, "{name}: one entry per node (grid: per non-empty cell)");
+                assert!(all.iter().all(|n| s.inspect().node_box(**n).is_some()), "{name}");
+                if *name != "grid" {
+                    assert_eq!(levels.len(), stats.depth + 1, "{name}: one level per depth");
+                }
+            }
+        }
     }
 }

@@ -3,8 +3,11 @@
 
 use egui::{Color32, Pos2, Rect, Stroke};
 use glam::Vec3;
+use rayscope_core::accel::NodeKind;
 use rayscope_core::geometry::Aabb;
 use rayscope_core::render::{Colormap, PixelCamera};
+
+use super::scene::Built;
 
 /// Maps world points to positions in the image's screen rectangle.
 pub struct Projector {
@@ -105,5 +108,67 @@ mod tests {
         let [a, _] = p.segment(ray.at(3.0), ray.at(4.0)).unwrap();
         // The centre of pixel (10, 20).
         assert!((a.x - 10.5).abs() < 1e-3 && (a.y - 20.5).abs() < 1e-3, "{a:?}");
+    }
+}
+
+/// Most outlines the depth overlay draws in one frame (more hide the image and cost the
+/// painter more than the frame).
+pub const MAX_OUTLINES: usize = 4000;
+
+/// The structure's nodes at `depth` (or every level up to it) coloured by depth: boxes, k-d
+/// split planes (clipped to their node's region), grid cells. Returns how many were drawn and
+/// how many there were.
+pub fn draw_levels(
+    painter: &egui::Painter,
+    projector: &Projector,
+    built: &Built,
+    depth: u32,
+    up_to: bool,
+) -> (usize, usize) {
+    let inspect = built.structure.inspect();
+    let max = built.levels.len().saturating_sub(1) as u32;
+    // One level (a grid): every depth shows it.
+    let depth = if max == 0 { 0 } else { depth };
+    let (first, last) = (if up_to { 0 } else { depth as usize }, depth as usize);
+    let chosen = built.levels.iter().enumerate().skip(first).take(last + 1 - first.min(last + 1));
+    let total: usize = chosen.clone().map(|(_, l)| l.len()).sum();
+    let mut drawn = 0;
+    for (d, level) in chosen {
+        let stroke = Stroke::new(1.0, depth_color(d as u32, max));
+        for &node in level {
+            if drawn >= MAX_OUTLINES {
+                return (drawn, total);
+            }
+            let Some(b) = inspect.node_box(node) else { continue };
+            match inspect.node_kind(node) {
+                Some(NodeKind::Split(axis, at)) => draw_plane(painter, projector, &b, axis, at, stroke),
+                _ => draw_box(painter, projector, &b, stroke),
+            }
+            drawn += 1;
+        }
+    }
+    (drawn, total)
+}
+
+/// The split plane `axis = at` clipped to the region `b`, as a rectangle.
+pub fn draw_plane(painter: &egui::Painter, projector: &Projector, b: &Aabb, axis: usize, at: f32, stroke: Stroke) {
+    let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+    let corner = |cu: f32, cv: f32| {
+        let mut p = Vec3::ZERO;
+        p[axis] = at;
+        p[u] = cu;
+        p[v] = cv;
+        p
+    };
+    let q = [
+        corner(b.min[u], b.min[v]),
+        corner(b.max[u], b.min[v]),
+        corner(b.max[u], b.max[v]),
+        corner(b.min[u], b.max[v]),
+    ];
+    for k in 0..4 {
+        if let Some(seg) = projector.segment(q[k], q[(k + 1) % 4]) {
+            painter.line_segment(seg, stroke);
+        }
     }
 }

@@ -9,7 +9,7 @@ use rayscope_core::select::ACCEL_NAMES;
 use super::render::{Rendered, Tracer, TracerChoice};
 use super::scene::BUILTIN;
 use super::side::Side;
-use super::{ClickAction, ViewerApp, inspect, lessons, plots, point_inspect, ray_panel};
+use super::{ClickAction, ViewerApp, inspect, lessons, overlay, plots, point_inspect, ray_panel};
 
 /// The bottom dock's tabs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -358,13 +358,31 @@ fn overlay_section(app: &mut ViewerApp, ui: &mut Ui) {
     if s.click != ClickAction::Ray {
         app.inspection = None;
     }
-    ui.add_enabled(is_bvh, egui::Checkbox::new(&mut s.show_boxes, "BVH node boxes"));
-    if is_bvh && s.show_boxes {
+    let what = match s.accel.as_str() {
+        a if a.starts_with("bvh") => "BVH node boxes by depth",
+        a if a.starts_with("kd") => "k-d split planes by depth",
+        "octree" => "octree cells by depth",
+        _ => "grid cells holding triangles",
+    };
+    ui.checkbox(&mut s.show_boxes, what)
+        .on_hover_text("outlines of the structure's nodes, coloured by depth (turbo: root blue, deepest red)");
+    if s.show_boxes {
         // The range of the tree on screen; while a new one builds, the slider keeps its value.
-        let depth = app.main.built.as_ref().filter(|b| b.topology.is_some()).map_or(0, |b| b.stats.depth as u32);
-        let top = depth.max(s.box_depth).max(1);
-        ui.add(Slider::new(&mut s.box_depth, 0..=top).text("depth"));
-        ui.checkbox(&mut s.boxes_up_to, "all levels up to it");
+        let levels = app.main.built.as_ref().map_or(0, |b| b.levels.len() as u32);
+        if levels > 1 {
+            let top = (levels - 1).max(s.box_depth).max(1);
+            ui.add(Slider::new(&mut s.box_depth, 0..=top).text("depth"));
+            ui.checkbox(&mut s.boxes_up_to, "all levels up to it");
+        }
+        if let Some(b) = &app.main.built {
+            let d = if b.levels.len() == 1 { 0 } else { s.box_depth as usize };
+            let up = s.boxes_up_to;
+            let total: usize =
+                b.levels.iter().enumerate().filter(|(k, _)| *k == d || (up && *k < d)).map(|(_, l)| l.len()).sum();
+            if total > overlay::MAX_OUTLINES {
+                ui.small(format!("drawing the first {} of {total} outlines", overlay::MAX_OUTLINES));
+            }
+        }
     }
 }
 

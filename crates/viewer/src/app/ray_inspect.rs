@@ -14,7 +14,7 @@ use rayscope_core::geometry::{Aabb, Ray};
 use rayscope_core::render::Sample;
 use rayscope_core::select::Structure;
 
-use super::overlay::{Projector, draw_box};
+use super::overlay::{Projector, draw_box, draw_plane};
 
 /// Which query of the clicked pixel is shown.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -170,7 +170,9 @@ pub fn draw_steps(
             Step::Visit { node, enter, .. } => {
                 let Some(b) = inspect.node_box(node) else { continue };
                 match inspect.node_kind(node) {
-                    Some(NodeKind::Split(axis, at)) => draw_plane(painter, projector, &b, axis, at, widen),
+                    Some(NodeKind::Split(axis, at)) => {
+                        draw_plane(painter, projector, &b, axis, at, Stroke::new(1.5 * widen, PLANE))
+                    }
                     _ => draw_box(painter, projector, &b, Stroke::new(1.2 * widen, pick(now, ENTERED))),
                 }
                 order += 1;
@@ -214,27 +216,4 @@ pub fn draw_steps(
 
 fn pick(now: bool, color: Color32) -> Color32 {
     if now { CURRENT } else { color }
-}
-
-/// The split plane `axis = split` clipped to the region `b`, as a rectangle.
-fn draw_plane(painter: &egui::Painter, projector: &Projector, b: &Aabb, axis: usize, split: f32, widen: f32) {
-    let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
-    let corner = |cu: f32, cv: f32| {
-        let mut p = Vec3::ZERO;
-        p[axis] = split;
-        p[u] = cu;
-        p[v] = cv;
-        p
-    };
-    let q = [
-        corner(b.min[u], b.min[v]),
-        corner(b.max[u], b.min[v]),
-        corner(b.max[u], b.max[v]),
-        corner(b.min[u], b.max[v]),
-    ];
-    for k in 0..4 {
-        if let Some(seg) = projector.segment(q[k], q[(k + 1) % 4]) {
-            painter.line_segment(seg, Stroke::new(1.5 * widen, PLANE));
-        }
-    }
 }

@@ -8,6 +8,7 @@ use std::sync::mpsc::{Receiver, channel};
 use std::time::Instant;
 
 use rayscope_core::accel::AccelStats;
+use rayscope_core::accel::NodeRef;
 use rayscope_core::accel::bvh::inspect::Topology;
 use rayscope_core::geometry::{Aabb, Triangle};
 use rayscope_core::mesh::{Mesh, scenes};
@@ -97,6 +98,8 @@ pub struct Built {
     pub total_ms: f64,
     /// Parents, depths and subtree ranges (BVH structures).
     pub topology: Option<Topology>,
+    /// The nodes level by level, for the overlay by depth.
+    pub levels: Vec<Vec<NodeRef>>,
 }
 
 /// A build running on a worker thread.
@@ -128,8 +131,9 @@ impl Job {
                     Structure::Bvh(b) => Some(Topology::of(&b.bvh().nodes)),
                     _ => None,
                 };
+                let levels = structure.inspect().levels();
                 let total_ms = start.elapsed().as_secs_f64() * 1e3;
-                Built { serial, name: owned, structure, stats, gpu, total_ms, topology }
+                Built { serial, name: owned, structure, stats, gpu, total_ms, topology, levels }
             });
             let _ = tx.send(result);
         });

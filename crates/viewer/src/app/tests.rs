@@ -100,7 +100,7 @@ fn overlays_never_trace_and_shading_options_only_shade() {
     let counts = |h: &Harness<'static, ViewerApp>| (h.state().worker.traces, h.state().worker.reshades);
     let start = counts(&h);
     // Overlays: node boxes, their depth, click mode, plots.
-    h.get_by_label("BVH node boxes").click();
+    h.get_by_label("BVH node boxes by depth").click();
     settle(&mut h);
     h.state_mut().settings.box_depth = 5;
     settle(&mut h);
@@ -154,7 +154,7 @@ fn frames_come_from_the_worker_and_stale_ones_are_dropped() {
         h.run();
         generations.push(h.state().requested.as_ref().unwrap().2);
     }
-    h.get_by_label("BVH node boxes").click();
+    h.get_by_label("BVH node boxes by depth").click();
     h.run();
     assert!(h.state().settings.show_boxes, "input handled while a frame is traced");
     assert!(!h.state().frames_current(), "the stalled frame is not on screen yet");
@@ -273,7 +273,7 @@ fn switching_structure_and_mode_rebuilds_and_rerenders() {
 #[test]
 fn bvh_node_boxes_are_drawn_by_depth() {
     let mut h = harness();
-    h.get_by_label("BVH node boxes").click();
+    h.get_by_label("BVH node boxes by depth").click();
     settle(&mut h);
     assert!(h.state().settings.show_boxes);
     h.snapshot("viewer_bvh_boxes_depth_3");
@@ -283,7 +283,7 @@ fn bvh_node_boxes_are_drawn_by_depth() {
 fn clicking_the_image_selects_a_node_and_the_keys_walk_the_tree() {
     let mut h = harness();
     // The centre of the image: the bunny's body.
-    h.get_by_label("BVH node boxes").click();
+    h.get_by_label("BVH node boxes by depth").click();
     h.run_steps(1);
     h.get_by_label("picks a BVH node").click();
     settle(&mut h);
@@ -532,7 +532,7 @@ fn long_paths_grid_depth_and_ray_counts_read_plainly() {
     assert_eq!(r.rays, pixels + shadow, "primary and shadow rays");
     // The depth slider keeps its value while a new scene's tree builds (there is no tree to
     // take its range from yet).
-    h.get_by_label("BVH node boxes").click();
+    h.get_by_label("BVH node boxes by depth").click();
     h.run();
     h.state_mut().settings.box_depth = 9;
     h.state_mut().open("bunny");

@@ -129,3 +129,32 @@ fn every_lesson_opens_with_its_inspector_and_caption() {
         h.snapshot(format!("lesson_{}", lesson.name));
     }
 }
+
+#[test]
+fn every_structure_is_overlaid_by_depth() {
+    let mut h = harness();
+    for (name, depth, snapshot) in [
+        ("kd-sah", 4, "viewer_kd_planes_depth_4"),
+        ("octree", 2, "viewer_octree_cells_depth_2"),
+        ("grid", 0, "viewer_grid_cells"),
+    ] {
+        h.get_by_label("structure").click();
+        h.run_steps(2);
+        h.get_by_label(name).click();
+        super::tests::settle(&mut h);
+        let what = match name {
+            "kd-sah" => "k-d split planes by depth",
+            "octree" => "octree cells by depth",
+            _ => "grid cells holding triangles",
+        };
+        if !h.state().settings.show_boxes {
+            h.get_by_label(what).click();
+        }
+        h.state_mut().settings.box_depth = depth;
+        h.run();
+        frames(&mut h);
+        let built = h.state().main.built.as_ref().unwrap();
+        assert!(built.levels.len() > depth as usize && !built.levels[depth as usize].is_empty(), "{name}");
+        h.snapshot(snapshot);
+    }
+}

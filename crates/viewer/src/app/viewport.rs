@@ -131,16 +131,9 @@ impl ViewerApp {
         });
         let projector = overlay::Projector::new(cam, image_rect);
         if self.settings.show_boxes
-            && let Some((bvh, topo)) = inspect::bvh_of(self.main.built.as_deref())
+            && let Some(built) = self.main.built.as_deref()
         {
-            let max = topo.depth.iter().copied().max().unwrap_or(0);
-            let d = self.settings.box_depth;
-            for (node, &nd) in bvh.bvh().nodes.iter().zip(&topo.depth) {
-                if nd == d || (self.settings.boxes_up_to && nd < d) {
-                    let stroke = egui::Stroke::new(1.0, overlay::depth_color(nd, max));
-                    overlay::draw_box(painter, &projector, &node.bounds(), stroke);
-                }
-            }
+            overlay::draw_levels(painter, &projector, built, self.settings.box_depth, self.settings.boxes_up_to);
         }
         if response.clicked()
             && self.settings.click == ClickAction::Point
