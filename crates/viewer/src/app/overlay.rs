@@ -94,23 +94,6 @@ pub fn depth_color(d: u32, max: u32) -> Color32 {
     Color32::from_rgb(r, g, b)
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use rayscope_core::workload::Camera;
-
-    #[test]
-    fn projection_inverts_the_pixel_rays() {
-        let cam = Camera::standard(&Aabb::new(Vec3::ZERO, Vec3::ONE));
-        let pc = PixelCamera::new(&cam, 64, 48);
-        let p = Projector::new(pc, Rect::from_min_size(Pos2::ZERO, egui::vec2(64.0, 48.0)));
-        let ray = pc.ray(10, 20);
-        let [a, _] = p.segment(ray.at(3.0), ray.at(4.0)).unwrap();
-        // The centre of pixel (10, 20).
-        assert!((a.x - 10.5).abs() < 1e-3 && (a.y - 20.5).abs() < 1e-3, "{a:?}");
-    }
-}
-
 /// Most outlines the depth overlay draws in one frame (more hide the image and cost the
 /// painter more than the frame).
 pub const MAX_OUTLINES: usize = 4000;
@@ -170,5 +153,22 @@ pub fn draw_plane(painter: &egui::Painter, projector: &Projector, b: &Aabb, axis
         if let Some(seg) = projector.segment(q[k], q[(k + 1) % 4]) {
             painter.line_segment(seg, stroke);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rayscope_core::workload::Camera;
+
+    #[test]
+    fn projection_inverts_the_pixel_rays() {
+        let cam = Camera::standard(&Aabb::new(Vec3::ZERO, Vec3::ONE));
+        let pc = PixelCamera::new(&cam, 64, 48);
+        let p = Projector::new(pc, Rect::from_min_size(Pos2::ZERO, egui::vec2(64.0, 48.0)));
+        let ray = pc.ray(10, 20);
+        let [a, _] = p.segment(ray.at(3.0), ray.at(4.0)).unwrap();
+        // The centre of pixel (10, 20).
+        assert!((a.x - 10.5).abs() < 1e-3 && (a.y - 20.5).abs() < 1e-3, "{a:?}");
     }
 }
