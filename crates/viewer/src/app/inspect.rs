@@ -64,9 +64,35 @@ pub const CHILD_A: Color32 = Color32::from_rgb(255, 150, 40);
 /// Second child.
 pub const CHILD_B: Color32 = Color32::from_rgb(60, 200, 255);
 
-/// Draw the selected node's box and its children's.
-pub fn draw_selection(painter: &egui::Painter, projector: &Projector, bvh: &BvhAccel<Triangle>, node: usize) {
+/// Most triangles of the selected node outlined.
+const MAX_TRIANGLES: usize = 3000;
+
+/// Draw the selected node's box and its children's, and outline its triangles (coloured by
+/// the child that holds them).
+pub fn draw_selection(
+    painter: &egui::Painter,
+    projector: &Projector,
+    bvh: &BvhAccel<Triangle>,
+    topo: &Topology,
+    node: usize,
+) {
     let nodes = &bvh.bvh().nodes;
+    let kids = Topology::children(nodes, node);
+    let (first, count) = (topo.first[node] as usize, topo.count[node] as usize);
+    for (k, t) in bvh.primitives()[first..first + count].iter().enumerate().take(MAX_TRIANGLES) {
+        let in_a = kids.is_some_and(|[a, _]| ((first + k) as u32) < topo.first[a] + topo.count[a]);
+        let color = match kids {
+            None => SELECTED,
+            Some(_) if in_a => CHILD_A,
+            Some(_) => CHILD_B,
+        }
+        .gamma_multiply(0.6);
+        for (p, q) in [(t.v0, t.v1), (t.v1, t.v2), (t.v2, t.v0)] {
+            if let Some(seg) = projector.segment(p, q) {
+                painter.line_segment(seg, Stroke::new(0.8, color));
+            }
+        }
+    }
     if let Some([a, b]) = Topology::children(nodes, node) {
         draw_box(painter, projector, &nodes[a].bounds(), Stroke::new(1.5, CHILD_A));
         draw_box(painter, projector, &nodes[b].bounds(), Stroke::new(1.5, CHILD_B));

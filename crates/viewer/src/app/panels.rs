@@ -197,34 +197,48 @@ fn structure_section(app: &mut ViewerApp, ui: &mut Ui) {
     let s = &mut app.settings;
     ComboBox::from_label("structure").selected_text(s.accel.clone()).show_ui(ui, |ui| {
         for name in ACCEL_NAMES {
-            ui.selectable_value(&mut s.accel, name.to_string(), *name);
+            ui.selectable_value(&mut s.accel, name.to_string(), *name).on_hover_text(describe(name));
         }
-    });
+    })
+    .response
+    .on_hover_text(describe(&s.accel));
     let o = &mut s.options;
     if s.accel.starts_with("bvh") {
         if s.accel == "bvh-sah" {
-            ui.add(Slider::new(&mut o.bvh.bins, 2..=64).text("buckets B"));
-            ui.checkbox(&mut o.bvh.all_axes, "bin all three axes");
+            ui.add(Slider::new(&mut o.bvh.bins, 2..=64).text("buckets B"))
+                .on_hover_text("candidate planes per axis: B - 1 bucket boundaries; more buckets, closer to the full sweep");
+            ui.checkbox(&mut o.bvh.all_axes, "bin all three axes")
+                .on_hover_text("off: only the axis of largest centre extent is tried (faster build, slightly worse tree)");
         }
-        ui.add(Slider::new(&mut o.bvh.max_leaf_size, 1..=32).text("max leaf size"));
+        ui.add(Slider::new(&mut o.bvh.max_leaf_size, 1..=32).text("max leaf size"))
+            .on_hover_text("larger nodes are split even where the SAH says a leaf is cheaper");
         ui.horizontal(|ui| {
             let l = ui.label("C_trav");
-            ui.add(DragValue::new(&mut o.bvh.c_trav).range(0.0..=10.0).speed(0.05)).labelled_by(l.id);
+            ui.add(DragValue::new(&mut o.bvh.c_trav).range(0.0..=10.0).speed(0.05))
+                .labelled_by(l.id)
+                .on_hover_text("SAH cost of visiting a node: higher makes shallower trees with bigger leaves");
             let l = ui.label("C_isect");
-            ui.add(DragValue::new(&mut o.bvh.c_isect).range(0.05..=10.0).speed(0.05)).labelled_by(l.id);
+            ui.add(DragValue::new(&mut o.bvh.c_isect).range(0.05..=10.0).speed(0.05))
+                .labelled_by(l.id)
+                .on_hover_text("SAH cost of one triangle test: higher splits further");
         });
-        ui.checkbox(&mut o.wide, "four-wide layout (CPU traversal)");
+        ui.checkbox(&mut o.wide, "four-wide layout (CPU traversal)")
+            .on_hover_text("the same tree collapsed to four children per node, tested with one SIMD slab test");
     } else if s.accel.starts_with("kd") {
         ui.horizontal(|ui| {
             let l = ui.label("K_T");
-            ui.add(DragValue::new(&mut o.kd.c_trav).range(0.0..=10.0).speed(0.05)).labelled_by(l.id);
+            ui.add(DragValue::new(&mut o.kd.c_trav).range(0.0..=10.0).speed(0.05))
+                .labelled_by(l.id)
+                .on_hover_text("SAH cost of a traversal step: higher stops splitting sooner");
             let l = ui.label("K_I");
-            ui.add(DragValue::new(&mut o.kd.c_isect).range(0.05..=10.0).speed(0.05)).labelled_by(l.id);
+            ui.add(DragValue::new(&mut o.kd.c_isect).range(0.05..=10.0).speed(0.05))
+                .labelled_by(l.id)
+                .on_hover_text("SAH cost of a triangle test: higher splits deeper");
         });
         max_depth(ui, &mut o.kd.max_depth, 20, 48);
     } else if s.accel == "grid" {
         let mut explicit = o.grid.resolution.is_some();
-        ui.checkbox(&mut explicit, "explicit resolution");
+        ui.checkbox(&mut explicit, "explicit resolution").on_hover_text("cells per axis instead of λ");
         if explicit {
             let mut r = o.grid.resolution.unwrap_or([16, 16, 16]);
             ui.horizontal(|ui| {
@@ -236,10 +250,12 @@ fn structure_section(app: &mut ViewerApp, ui: &mut Ui) {
             o.grid.resolution = Some(r);
         } else {
             o.grid.resolution = None;
-            ui.add(Slider::new(&mut o.grid.density, 0.1..=16.0).logarithmic(true).text("λ (cells per triangle)"));
+            ui.add(Slider::new(&mut o.grid.density, 0.1..=16.0).logarithmic(true).text("λ (cells per triangle)"))
+                .on_hover_text("about λ·N cells shaped to the box: more cells, fewer triangles per cell but longer walks");
         }
     } else if s.accel == "octree" {
-        ui.add(Slider::new(&mut o.octree.leaf_size, 1..=64).text("leaf size"));
+        ui.add(Slider::new(&mut o.octree.leaf_size, 1..=64).text("leaf size"))
+            .on_hover_text("a cell with more triangles than this is cut in eight (until the depth limit)");
         max_depth(ui, &mut o.octree.max_depth, 8, 16);
     }
     ui.separator();
@@ -251,6 +267,13 @@ fn structure_section(app: &mut ViewerApp, ui: &mut Ui) {
             }
         });
         ui.small("same camera, same parameters; heatmaps share one scale");
+        if family(&s.accel) != family(&s.compare_accel) {
+            ui.small(
+                "their SAH costs are not comparable: each family has its own cost model and constants \
+                 (BVH C_trav/C_isect, k-d K_T/K_I with the empty bonus; none for grid and octree); \
+                 compare the measured cost per pixel instead",
+            );
+        }
     }
     for side in [&app.main, &app.other] {
         if let Some(job) = side.building() {
@@ -262,6 +285,32 @@ fn structure_section(app: &mut ViewerApp, ui: &mut Ui) {
         if let Some((e, _)) = &side.build_error {
             ui.colored_label(egui::Color32::LIGHT_RED, e);
         }
+    }
+}
+
+/// One line on what the structure is and does.
+fn describe(name: &str) -> &'static str {
+    match name {
+        "bvh-sah" => "BVH, binned SAH: split at the cheapest of B - 1 planes per axis by the surface area heuristic",
+        "bvh-sweep" => "BVH, full-sweep SAH: every split between sorted centres priced (slowest build, best tree)",
+        "bvh-median" => "BVH, object median: equal halves along the longest axis (ignores where rays go)",
+        "bvh-midpoint" => "BVH, spatial median: split at the middle of the centres' extent",
+        "kd-sah" => "k-d tree, SAH: space cut by planes at primitive boundaries, empty space cut off cheaply",
+        "kd-median" => "k-d tree, median: space cut in the middle of the longest axis",
+        "grid" => "uniform grid: equal cells walked by the 3D DDA; a triangle is listed in every cell it crosses",
+        "octree" => "octree: a cell with too many triangles is cut in eight equal children",
+        _ => "",
+    }
+}
+
+/// Which cost model a structure's SAH figure comes from.
+fn family(name: &str) -> &str {
+    if name.starts_with("bvh") {
+        "bvh"
+    } else if name.starts_with("kd") {
+        "kd"
+    } else {
+        name
     }
 }
 

@@ -170,7 +170,7 @@ impl ViewerApp {
             if let Some(node) = self.selected {
                 let node = inspect::step(bvh, topo, node, ui);
                 self.selected = Some(node);
-                inspect::draw_selection(painter, &projector, bvh, node);
+                inspect::draw_selection(painter, &projector, bvh, topo, node);
             }
         }
     }
