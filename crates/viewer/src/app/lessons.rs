@@ -9,6 +9,7 @@ use rayscope_core::render::Mode;
 use super::panels::Dock;
 use super::point_inspect::PointInspection;
 use super::ray_inspect::{QueryKind, RayInspection};
+use super::sweep::{Sweep, SweepKind};
 use super::viewport::query_point;
 use super::{ClickAction, OrbitCamera, Settings, ViewerApp};
 
@@ -23,6 +24,8 @@ pub enum Opens {
     Point,
     /// The node inspector on the root (the bucket plot of the first split).
     RootNode,
+    /// A sweep plot.
+    Sweep(SweepKind),
 }
 
 /// One lesson.
@@ -129,6 +132,18 @@ pub const LESSONS: &[Lesson] = &[
         opens: Opens::Nothing,
     },
     Lesson {
+        name: "grid-density-curve",
+        title: "Grid resolution: the cost curve",
+        caption: "The same view traced with λ from 1/8 to 16 cells per triangle: the cost per pixel \
+                  falls while cells empty out, then rises as walks lengthen. The SAH has no say here.",
+        scene: "bunny",
+        setup: |s| {
+            s.accel = "grid".into();
+            s.show_plots = true;
+        },
+        opens: Opens::Sweep(SweepKind::GridDensity),
+    },
+    Lesson {
         name: "kd-hit-in-leaf",
         title: "k-d tree: a hit counts only inside its leaf",
         caption: "Split planes order the leaves along the ray. A triangle spans several leaves: a hit \
@@ -231,6 +246,12 @@ impl ViewerApp {
                 let point = query_point(&cam.ray(x, y), &sample, &self.scene, self.settings.point_offset);
                 self.point_inspection = Some(PointInspection::new(&built.structure, point, [x, y]));
                 self.dock = Some(Dock::Point);
+            }
+            Opens::Sweep(kind) => {
+                let aspect = cam.width as f32 / cam.height.max(1) as f32;
+                let (scene, options, heat) = (self.scene.clone(), self.applied.options, self.applied.heat);
+                self.sweep = Some(Sweep::start(kind, scene, options, &self.camera.camera(), aspect, heat));
+                self.dock = Some(Dock::Sweep);
             }
             Opens::RootNode => {
                 if built.topology.is_some() {

@@ -31,6 +31,7 @@ mod ray_panel;
 mod render;
 mod scene;
 mod side;
+mod sweep;
 mod viewport;
 mod worker;
 
@@ -174,6 +175,8 @@ pub struct ViewerApp {
     inspection: Option<ray_inspect::RayInspection>,
     /// The closest-point query under inspection.
     point_inspection: Option<point_inspect::PointInspection>,
+    /// The sweep plot, running or done.
+    sweep: Option<sweep::Sweep>,
     /// The lesson chosen, and whether what it opens is still to be opened.
     lesson: Option<(&'static lessons::Lesson, bool)>,
     /// `frame_count` when the lesson opened its inspector (screenshots wait a few frames more).
@@ -244,6 +247,7 @@ impl ViewerApp {
             point_inspection: None,
             lesson: None,
             lesson_opened_at: 0,
+            sweep: None,
             dock: None,
         };
         app.rebuild_if_needed();
@@ -308,6 +312,7 @@ impl ViewerApp {
                 self.selected = None;
                 self.inspection = None;
                 self.point_inspection = None;
+                self.sweep = None;
                 self.rebuild_if_needed();
             }
             Err(e) => self.load_error = Some(e),
@@ -398,6 +403,9 @@ impl eframe::App for ViewerApp {
         self.receive_frames(&ctx);
         self.poll_load();
         self.poll_build();
+        if self.sweep.as_mut().is_some_and(|s| s.poll()) {
+            ctx.request_repaint_after(Duration::from_millis(100));
+        }
         if self.building() {
             ctx.request_repaint_after(Duration::from_millis(50));
         }
@@ -427,7 +435,11 @@ impl ViewerApp {
 
     fn take_screenshot(&mut self, ctx: &egui::Context) {
         let Some(req) = &self.screenshot else { return };
-        if self.building() || !self.frames_current() || self.lesson.is_some_and(|l| l.1) {
+        let sweeping = self.sweep.as_ref().is_some_and(|s| s.running());
+        if self.building() || !self.frames_current() || self.lesson.is_some_and(|l| l.1) || sweeping {
+            if let Some(s) = &mut self.sweep {
+                s.finish();
+            }
             // A screenshot shows the finished structure and frame, not a notice or a frame
             // in progress (only here does the UI thread wait for them).
             self.finish_build();

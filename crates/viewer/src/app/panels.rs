@@ -22,6 +22,8 @@ pub enum Dock {
     Plots,
     /// The closest-point query's steps.
     Point,
+    /// Sweep plots (with the plots).
+    Sweep,
 }
 
 /// The bottom dock: the tabs that have something to show, the open one below them, a close
@@ -36,6 +38,7 @@ pub fn dock(app: &mut ViewerApp, ui: &mut Ui) {
         app.point_inspection.as_ref().map(|_| (Dock::Point, "closest point")),
         node.map(|_| (Dock::Node, "node inspector")),
         app.settings.show_plots.then_some((Dock::Plots, "plots")),
+        app.settings.show_plots.then_some((Dock::Sweep, "sweeps")),
     ]
     .into_iter()
     .flatten()
@@ -56,7 +59,7 @@ pub fn dock(app: &mut ViewerApp, ui: &mut Ui) {
                     match open {
                         Dock::Ray => app.inspection = None,
                         Dock::Node => app.selected = None,
-                        Dock::Plots => app.settings.show_plots = false,
+                        Dock::Plots | Dock::Sweep => app.settings.show_plots = false,
                         Dock::Point => app.point_inspection = None,
                     }
                     app.dock = tabs.iter().map(|t| t.0).find(|t| *t != open);
@@ -76,6 +79,7 @@ pub fn dock(app: &mut ViewerApp, ui: &mut Ui) {
                 }
             }
             Dock::Plots => plots::panel(app, ui),
+            Dock::Sweep => plots::sweeps(app, ui),
             Dock::Point => {
                 if let Some(insp) = &mut app.point_inspection {
                     point_inspect::panel(ui, insp);
@@ -195,20 +199,24 @@ fn scene_section(app: &mut ViewerApp, ui: &mut Ui) {
 fn structure_section(app: &mut ViewerApp, ui: &mut Ui) {
     ui.heading("Structure");
     let s = &mut app.settings;
-    ComboBox::from_label("structure").selected_text(s.accel.clone()).show_ui(ui, |ui| {
-        for name in ACCEL_NAMES {
-            ui.selectable_value(&mut s.accel, name.to_string(), *name).on_hover_text(describe(name));
-        }
-    })
-    .response
-    .on_hover_text(describe(&s.accel));
+    ComboBox::from_label("structure")
+        .selected_text(s.accel.clone())
+        .show_ui(ui, |ui| {
+            for name in ACCEL_NAMES {
+                ui.selectable_value(&mut s.accel, name.to_string(), *name).on_hover_text(describe(name));
+            }
+        })
+        .response
+        .on_hover_text(describe(&s.accel));
     let o = &mut s.options;
     if s.accel.starts_with("bvh") {
         if s.accel == "bvh-sah" {
-            ui.add(Slider::new(&mut o.bvh.bins, 2..=64).text("buckets B"))
-                .on_hover_text("candidate planes per axis: B - 1 bucket boundaries; more buckets, closer to the full sweep");
-            ui.checkbox(&mut o.bvh.all_axes, "bin all three axes")
-                .on_hover_text("off: only the axis of largest centre extent is tried (faster build, slightly worse tree)");
+            ui.add(Slider::new(&mut o.bvh.bins, 2..=64).text("buckets B")).on_hover_text(
+                "candidate planes per axis: B - 1 bucket boundaries; more buckets, closer to the full sweep",
+            );
+            ui.checkbox(&mut o.bvh.all_axes, "bin all three axes").on_hover_text(
+                "off: only the axis of largest centre extent is tried (faster build, slightly worse tree)",
+            );
         }
         ui.add(Slider::new(&mut o.bvh.max_leaf_size, 1..=32).text("max leaf size"))
             .on_hover_text("larger nodes are split even where the SAH says a leaf is cheaper");
@@ -251,7 +259,9 @@ fn structure_section(app: &mut ViewerApp, ui: &mut Ui) {
         } else {
             o.grid.resolution = None;
             ui.add(Slider::new(&mut o.grid.density, 0.1..=16.0).logarithmic(true).text("λ (cells per triangle)"))
-                .on_hover_text("about λ·N cells shaped to the box: more cells, fewer triangles per cell but longer walks");
+                .on_hover_text(
+                    "about λ·N cells shaped to the box: more cells, fewer triangles per cell but longer walks",
+                );
         }
     } else if s.accel == "octree" {
         ui.add(Slider::new(&mut o.octree.leaf_size, 1..=64).text("leaf size"))

@@ -10,6 +10,7 @@ use rayscope_core::render::shade::heat_values;
 use rayscope_core::select::Structure;
 
 use super::ViewerApp;
+use super::sweep::{self, Sweep, SweepKind};
 
 /// Buckets of the per-pixel cost histogram.
 const COST_BUCKETS: usize = 40;
@@ -112,4 +113,26 @@ pub fn panel(app: &ViewerApp, ui: &mut Ui) {
             }
         });
     });
+}
+
+/// The sweep row: a button per sweep, then the running or finished sweep's plots.
+pub fn sweeps(app: &mut ViewerApp, ui: &mut Ui) {
+    ui.horizontal(|ui| {
+        ui.label("sweep, measured on a small frame of this view:");
+        for kind in SweepKind::ALL {
+            if ui.button(kind.label()).on_hover_text("build with each value, trace, plot the costs").clicked() {
+                let cam = app.camera.camera();
+                let aspect = app
+                    .main
+                    .rendered
+                    .as_ref()
+                    .map_or(1.5, |r| r.frame.camera.width as f32 / r.frame.camera.height.max(1) as f32);
+                let (scene, options, heat) = (app.scene.clone(), app.applied.options, app.applied.heat);
+                app.sweep = Some(Sweep::start(kind, scene, options, &cam, aspect, heat));
+            }
+        }
+    });
+    if let Some(s) = &app.sweep {
+        sweep::plot(ui, s);
+    }
 }

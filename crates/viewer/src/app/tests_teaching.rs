@@ -124,6 +124,11 @@ fn every_lesson_opens_with_its_inspector_and_caption() {
             Opens::Ray(q) => assert_eq!(app.inspection.as_ref().map(|i| i.query), Some(q), "{}", lesson.name),
             Opens::Point => assert!(app.point_inspection.is_some(), "{}", lesson.name),
             Opens::RootNode => assert_eq!(app.selected, Some(0), "{}", lesson.name),
+            Opens::Sweep(kind) => assert_eq!(app.sweep.as_ref().map(|s| s.kind), Some(kind), "{}", lesson.name),
+        }
+        if let Some(s) = h.state_mut().sweep.as_mut() {
+            s.finish();
+            h.run();
         }
         h.get_by_label_contains(&lesson.caption[..40]);
         h.snapshot(format!("lesson_{}", lesson.name));
@@ -157,4 +162,35 @@ fn every_structure_is_overlaid_by_depth() {
         assert!(built.levels.len() > depth as usize && !built.levels[depth as usize].is_empty(), "{name}");
         h.snapshot(snapshot);
     }
+}
+
+#[test]
+fn a_sweep_plots_cost_against_grid_density_and_across_structures() {
+    let mut h = harness();
+    h.get_by_label("plots: cost and leaf histograms, cost by depth").click();
+    super::tests::settle(&mut h);
+    h.get_by_label("sweeps").click();
+    h.run();
+    h.get_by_label("grid λ (cells per triangle)").click();
+    h.run();
+    h.state_mut().sweep.as_mut().expect("the click started a sweep").finish();
+    h.run();
+    frames(&mut h);
+    let points = h.state().sweep.as_ref().unwrap().points.clone();
+    assert_eq!(points.len(), 8);
+    assert!(points.windows(2).all(|w| w[0].x < w[1].x));
+    // Too coarse is dear: the cheapest density is not the coarsest, and the coarsest costs more
+    // than the default λ = 2.
+    let cheapest = points.iter().min_by(|a, b| a.cost.total_cmp(&b.cost)).unwrap();
+    assert!(cheapest.x > 0.125, "{points:?}");
+    assert!(points[0].cost > points.iter().find(|p| p.x == 2.0).unwrap().cost, "{points:?}");
+    h.get_by_label_contains("grid λ (cells per triangle): 8 of 8 measured");
+    h.snapshot("viewer_sweep_grid_density");
+    h.get_by_label("every structure").click();
+    h.run();
+    h.state_mut().sweep.as_mut().unwrap().finish();
+    let points = &h.state().sweep.as_ref().unwrap().points;
+    assert_eq!(points.len(), rayscope_core::select::ACCEL_NAMES.len());
+    assert!(points.iter().all(|p| p.cost > 0.0));
+    assert!(points.iter().filter(|p| p.label.starts_with("bvh")).all(|p| p.sah.is_some()));
 }
