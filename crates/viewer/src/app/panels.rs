@@ -120,7 +120,7 @@ fn lesson_section(app: &mut ViewerApp, ui: &mut Ui) {
     let mut chosen = None;
     let current = app.lesson.map(|l| l.0);
     let title = current.map_or("choose a lesson…", |l| l.title);
-    ComboBox::from_label("lesson").selected_text(title).truncate().show_ui(ui, |ui| {
+    ComboBox::from_label("lesson").selected_text(title).width(175.0).truncate().show_ui(ui, |ui| {
         for lesson in lessons::LESSONS {
             let on = current.is_some_and(|c| c.name == lesson.name);
             if ui.selectable_label(on, lesson.title).on_hover_text(lesson.caption).clicked() {
@@ -450,7 +450,11 @@ fn overlay_section(app: &mut ViewerApp, ui: &mut Ui) {
 pub fn stats(app: &mut ViewerApp, ui: &mut Ui) {
     // Its own panel id in compare mode: the two-column width is not kept after leaving it.
     let id = if app.applied.compare { "stats-compare" } else { "stats" };
-    egui::Panel::right(id).default_size(250.0).show(ui, |ui| {
+    // Two columns get a fixed width: grown to their content, the panel's width (and with it the
+    // image's size and the figures in it) depended on the frames drawn before.
+    let panel = egui::Panel::right(id);
+    let panel = if app.applied.compare { panel.exact_size(330.0) } else { panel.default_size(250.0) };
+    panel.show(ui, |ui| {
         ui.heading("Statistics");
         let sides: Vec<&Side> = app.sides();
         let t = |text: String| app.timing(text);
