@@ -20,6 +20,7 @@ mod bench;
 mod camera;
 mod frames;
 mod inspect;
+mod kd_inspect;
 pub mod lessons;
 mod mt_view;
 mod overlay;
@@ -171,6 +172,8 @@ pub struct ViewerApp {
     hide_timings: bool,
     /// The BVH node under inspection.
     pub selected: Option<usize>,
+    /// The k-d node under inspection.
+    pub kd_selected: Option<u32>,
     /// The ray under inspection.
     inspection: Option<ray_inspect::RayInspection>,
     /// The closest-point query under inspection.
@@ -243,6 +246,7 @@ impl ViewerApp {
             bench: None,
             hide_timings: false,
             selected: None,
+            kd_selected: None,
             inspection: None,
             point_inspection: None,
             lesson: None,
@@ -310,6 +314,8 @@ impl ViewerApp {
                 self.other.reset();
                 self.requested = None;
                 self.selected = None;
+                self.kd_selected = None;
+                self.kd_selected = None;
                 self.inspection = None;
                 self.point_inspection = None;
                 self.sweep = None;
@@ -389,6 +395,7 @@ impl ViewerApp {
     fn builds_done(&mut self, main: bool) {
         if main {
             self.selected = None;
+            self.kd_selected = None;
             self.inspection = None;
             self.point_inspection = None;
         }

@@ -9,7 +9,7 @@ use rayscope_core::select::ACCEL_NAMES;
 use super::render::{Rendered, Tracer, TracerChoice};
 use super::scene::BUILTIN;
 use super::side::Side;
-use super::{ClickAction, ViewerApp, inspect, lessons, overlay, plots, point_inspect, ray_panel};
+use super::{ClickAction, ViewerApp, inspect, kd_inspect, lessons, overlay, plots, point_inspect, ray_panel};
 
 /// The bottom dock's tabs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -32,7 +32,9 @@ pub fn dock(app: &mut ViewerApp, ui: &mut Ui) {
     if app.settings.show_plots && app.dock.is_none() {
         app.dock = Some(Dock::Plots);
     }
-    let node = app.selected.zip(inspect::bvh_of(app.main.built.as_deref()).map(|_| ()));
+    let bvh_node = app.selected.zip(inspect::bvh_of(app.main.built.as_deref()).map(|_| ()));
+    let kd_node = app.kd_selected.zip(kd_inspect::kd_of(app.main.built.as_deref()).map(|_| ()));
+    let node = bvh_node.or(kd_node.map(|(n, _)| (n as usize, ())));
     let tabs: Vec<(Dock, &str)> = [
         app.inspection.as_ref().map(|_| (Dock::Ray, "ray steps")),
         app.point_inspection.as_ref().map(|_| (Dock::Point, "closest point")),
@@ -58,7 +60,7 @@ pub fn dock(app: &mut ViewerApp, ui: &mut Ui) {
                 if ui.button("close").clicked() {
                     match open {
                         Dock::Ray => app.inspection = None,
-                        Dock::Node => app.selected = None,
+                        Dock::Node => (app.selected, app.kd_selected) = (None, None),
                         Dock::Plots | Dock::Sweep => app.settings.show_plots = false,
                         Dock::Point => app.point_inspection = None,
                     }
@@ -76,6 +78,8 @@ pub fn dock(app: &mut ViewerApp, ui: &mut Ui) {
             Dock::Node => {
                 if let (Some(node), Some((bvh, topo))) = (app.selected, inspect::bvh_of(app.main.built.as_deref())) {
                     inspect::panel(ui, bvh, topo, node);
+                } else if let (Some(node), Some(kd)) = (app.kd_selected, kd_inspect::kd_of(app.main.built.as_deref())) {
+                    kd_inspect::panel(ui, kd, node);
                 }
             }
             Dock::Plots => plots::panel(app, ui),
@@ -392,18 +396,18 @@ fn mode_section(app: &mut ViewerApp, ui: &mut Ui) {
 fn overlay_section(app: &mut ViewerApp, ui: &mut Ui) {
     ui.heading("Overlays");
     let s = &mut app.settings;
-    let is_bvh = s.accel.starts_with("bvh");
-    if !is_bvh && s.click == ClickAction::Node {
+    let pickable = s.accel.starts_with("bvh") || s.accel.starts_with("kd");
+    if !pickable && s.click == ClickAction::Node {
         // Node picking is for BVHs; elsewhere a click inspects the ray.
         s.click = ClickAction::Ray;
     }
     ui.label("a click on the image:");
     ui.radio_value(&mut s.click, ClickAction::Ray, "inspects its ray")
         .on_hover_text("record the pixel's ray and step through its traversal");
-    ui.add_enabled_ui(is_bvh, |ui| {
-        ui.radio_value(&mut s.click, ClickAction::Node, "picks a BVH node")
-            .on_hover_text("the node the ray enters at the overlay's depth: its SAH terms and bucket plot")
-            .on_disabled_hover_text("BVH structures only");
+    ui.add_enabled_ui(pickable, |ui| {
+        ui.radio_value(&mut s.click, ClickAction::Node, "picks a node")
+            .on_hover_text("the node the ray enters at the overlay's depth: its SAH terms (and a BVH's bucket plot)")
+            .on_disabled_hover_text("BVHs and k-d trees only");
     });
     ui.radio_value(&mut s.click, ClickAction::Point, "finds the closest point")
         .on_hover_text("a query point in front of the surface: step through its closest-point search");
@@ -412,7 +416,7 @@ fn overlay_section(app: &mut ViewerApp, ui: &mut Ui) {
             .on_hover_text("how far in front of the clicked surface the point lies, as a fraction of the scene's size");
     }
     if s.click != ClickAction::Node {
-        app.selected = None;
+        (app.selected, app.kd_selected) = (None, None);
     }
     if s.click != ClickAction::Ray {
         app.inspection = None;

@@ -104,7 +104,7 @@ fn overlays_never_trace_and_shading_options_only_shade() {
     settle(&mut h);
     h.state_mut().settings.box_depth = 5;
     settle(&mut h);
-    h.get_by_label("picks a BVH node").click();
+    h.get_by_label("picks a node").click();
     settle(&mut h);
     h.get_by_label("inspects its ray").click();
     settle(&mut h);
@@ -228,15 +228,15 @@ fn panels_close_and_node_picking_is_for_bvhs_only() {
     };
     h.event(up);
     frames(&mut h);
-    // Node picking on a k-d tree falls back to ray inspection.
-    h.get_by_label("picks a BVH node").click();
+    // Node picking on a grid falls back to ray inspection.
+    h.get_by_label("picks a node").click();
     h.run();
     assert_eq!(h.state().settings.click, super::ClickAction::Node);
     h.get_by_label("structure").click();
     h.run_steps(2);
-    h.get_by_label("kd-sah").click();
+    h.get_by_label("grid").click();
     settle(&mut h);
-    assert_eq!(h.state().settings.click, super::ClickAction::Ray, "node picking is for BVHs");
+    assert_eq!(h.state().settings.click, super::ClickAction::Ray, "node picking is for trees");
 }
 
 #[test]
@@ -285,7 +285,7 @@ fn clicking_the_image_selects_a_node_and_the_keys_walk_the_tree() {
     // The centre of the image: the bunny's body.
     h.get_by_label("BVH node boxes by depth").click();
     h.run_steps(1);
-    h.get_by_label("picks a BVH node").click();
+    h.get_by_label("picks a node").click();
     settle(&mut h);
     click(&mut h, CENTRE);
     let picked = h.state().selected.expect("a node is selected");

@@ -194,3 +194,24 @@ fn a_sweep_plots_cost_against_grid_density_and_across_structures() {
     assert!(points.iter().all(|p| p.cost > 0.0));
     assert!(points.iter().filter(|p| p.label.starts_with("bvh")).all(|p| p.sah.is_some()));
 }
+
+#[test]
+fn a_click_picks_a_kd_node_and_shows_its_sah_terms() {
+    use rayscope_core::accel::NodeRef;
+    let mut h = harness();
+    h.get_by_label("structure").click();
+    h.run_steps(2);
+    h.get_by_label("kd-sah").click();
+    super::tests::settle(&mut h);
+    h.get_by_label("picks a node").click();
+    h.state_mut().settings.box_depth = 3;
+    h.run();
+    click(&mut h, CENTRE);
+    let node = h.state().kd_selected.expect("the click picked a k-d node");
+    let built = h.state().main.built.as_ref().unwrap();
+    assert!(built.levels[3].contains(&NodeRef::Kd(node)), "the node at the overlay's depth");
+    h.get_by_label_contains(&format!("k-d node {node}"));
+    h.get_by_label_contains("λ · (K_T + K_I");
+    h.get_by_label_contains("straddle the plane");
+    h.snapshot("viewer_kd_node_inspector");
+}

@@ -10,7 +10,7 @@ use super::ClickAction;
 use super::point_inspect::{self, PointInspection};
 use super::ray_inspect::{self, RayInspection};
 use super::scene::Scene;
-use super::{ViewerApp, inspect, overlay};
+use super::{ViewerApp, inspect, kd_inspect, overlay};
 
 impl ViewerApp {
     /// The image(s), their interaction and overlays.
@@ -158,6 +158,18 @@ impl ViewerApp {
         }
         if let (Some(insp), Some(built)) = (&self.inspection, &self.main.built) {
             ray_inspect::draw(painter, &projector, &built.structure, insp);
+        }
+        if let Some(kd) = kd_inspect::kd_of(self.main.built.as_deref()) {
+            if response.clicked()
+                && self.settings.click == ClickAction::Node
+                && let (Some([x, y]), Some(built)) = (self.hover, &self.main.built)
+            {
+                self.kd_selected = kd_inspect::pick(built, &cam.ray(x, y), self.settings.box_depth);
+                self.dock = self.kd_selected.map(|_| super::panels::Dock::Node);
+            }
+            if let Some(node) = self.kd_selected {
+                kd_inspect::draw(painter, &projector, kd, node);
+            }
         }
         if let Some((bvh, topo)) = inspect::bvh_of(self.main.built.as_deref()) {
             if response.clicked()

@@ -117,6 +117,7 @@ impl<P: Primitive> KdTree<P> {
             prims: prims.to_vec(),
             ids: ids.to_vec(),
             split: params.split,
+            params: *params,
             depth: b.depth,
             sah_cost: b.sah,
             build_time: start.elapsed(),

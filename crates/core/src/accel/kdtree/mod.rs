@@ -8,7 +8,10 @@
 //! (`traverse.rs`) live apart.
 
 mod build;
+mod inspect;
 mod traverse;
+
+pub use inspect::KdTerms;
 
 use std::time::Duration;
 
@@ -108,6 +111,7 @@ pub struct KdTree<P> {
     prims: Vec<P>,
     ids: Vec<u32>,
     split: KdSplit,
+    params: KdParams,
     depth: usize,
     sah_cost: f64,
     build_time: Duration,
@@ -117,6 +121,11 @@ impl<P> KdTree<P> {
     /// Nodes, root first, depth-first.
     pub fn nodes(&self) -> &[KdNode] {
         &self.nodes
+    }
+
+    /// The settings it was built with.
+    pub fn params(&self) -> &KdParams {
+        &self.params
     }
 
     /// The tree's box.

@@ -1,0 +1,96 @@
+//! The k-d node inspector: pick a node by clicking the image (the node at the overlay's depth
+//! that the pixel's ray enters first, from the recorded traversal), and read its split: the
+//! plane, the regions' areas, the primitives on each side (straddlers on both), and the SAH
+//! terms with the empty-space bonus (`core::accel::kdtree::KdTerms`).
+
+use egui::{Stroke, Ui};
+use rayscope_core::accel::kdtree::KdTree;
+use rayscope_core::accel::{NodeRef, Recorder, Step};
+use rayscope_core::geometry::{Ray, Triangle};
+use rayscope_core::select::Structure;
+
+use super::inspect::{CHILD_A, CHILD_B, SELECTED};
+use super::overlay::{Projector, draw_box, draw_plane};
+use super::ray_inspect::colors;
+use super::scene::Built;
+
+/// The k-d tree, when the built structure is one.
+pub fn kd_of(built: Option<&Built>) -> Option<&KdTree<Triangle>> {
+    match &built?.structure {
+        Structure::KdTree(k) => Some(k),
+        _ => None,
+    }
+}
+
+/// The first node at `depth` the ray's traversal enters (or the deepest it entered before
+/// leaving that path), `None` when it enters none.
+pub fn pick(built: &Built, ray: &Ray, depth: u32) -> Option<u32> {
+    let mut rec = Recorder::default();
+    built.structure.accel().closest_hit_recorded(ray, &mut rec);
+    let depth_of = |node: NodeRef| built.levels.iter().position(|l| l.contains(&node));
+    let mut best: Option<(usize, u32)> = None;
+    for step in &rec.steps {
+        if let Step::Visit { node: node @ NodeRef::Kd(i), .. } = *step {
+            let d = depth_of(node)?;
+            if d == depth as usize {
+                return Some(i);
+            }
+            if d < depth as usize && best.is_none_or(|(bd, _)| d > bd) {
+                best = Some((d, i));
+            }
+        }
+    }
+    best.map(|b| b.1)
+}
+
+/// Draw the node's region, its plane and its children's regions.
+pub fn draw(painter: &egui::Painter, projector: &Projector, kd: &KdTree<Triangle>, node: u32) {
+    let i = node as usize;
+    let Some(region) = kd.node_region(i) else { return };
+    if let Some(n) = kd.nodes().get(i).filter(|n| !n.is_leaf()) {
+        for (child, color) in [(i + 1, CHILD_A), (n.above(), CHILD_B)] {
+            if let Some(b) = kd.node_region(child) {
+                draw_box(painter, projector, &b, Stroke::new(1.2, color));
+            }
+        }
+        draw_plane(painter, projector, &region, n.axis(), n.split(), Stroke::new(2.0, colors::PLANE));
+    }
+    draw_box(painter, projector, &region, Stroke::new(2.5, SELECTED));
+}
+
+/// The inspector panel for `node`.
+pub fn panel(ui: &mut Ui, kd: &KdTree<Triangle>, node: u32) {
+    let i = node as usize;
+    let n = kd.nodes()[i];
+    ui.strong(format!("k-d node {node}"));
+    ui.small("click the image to pick the node its ray enters at the overlay's depth");
+    let Some(t) = kd.node_terms(i) else {
+        ui.label(format!("a leaf of {} triangle references", n.count()));
+        return;
+    };
+    let axis = ["x", "y", "z"][t.axis];
+    ui.label(format!("split {axis} = {:.4}; S_N = {:.4} (surface area of its region)", t.pos, t.s_n));
+    ui.colored_label(CHILD_A, format!("below: {} primitives, S_B = {:.4}", t.n_below, t.s_below));
+    ui.colored_label(CHILD_B, format!("above: {} primitives, S_A = {:.4}", t.n_above, t.s_above));
+    ui.label(format!(
+        "{} of the node's {} primitives straddle the plane and are listed on both sides",
+        t.straddling(),
+        t.n
+    ));
+    ui.label("λ · (K_T + K_I · (S_B/S_N · N_B + S_A/S_N · N_A))");
+    ui.monospace(format!(
+        "= {:.2} · ({:.2} + {:.2} · ({:.3}·{} + {:.3}·{}))",
+        t.bonus,
+        t.c_trav,
+        t.c_isect,
+        t.s_below / t.s_n,
+        t.n_below,
+        t.s_above / t.s_n,
+        t.n_above
+    ));
+    ui.monospace(format!("= {:.3}   (as a leaf: K_I·N = {:.2})", t.cost(), t.leaf_cost()));
+    if t.bonus < 1.0 {
+        ui.label(format!("one side is empty: the empty-space bonus λ = {:.2} makes cutting it off cheaper", t.bonus));
+    }
+    ui.small("counts are of the primitives listed in each side's leaves; k-d costs use K_T, K_I and λ, not a BVH's constants");
+}
