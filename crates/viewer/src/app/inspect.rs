@@ -11,7 +11,7 @@ use rayscope_core::accel::bvh::{Builder, BvhAccel};
 use rayscope_core::geometry::{Aabb, Ray, Triangle};
 use rayscope_core::select::Structure;
 
-use super::overlay::{Projector, draw_box};
+use super::overlay::{Projector, draw_box, draw_plane};
 use super::scene::Built;
 
 /// The BVH and its topology, when the built structure is one.
@@ -57,6 +57,10 @@ pub fn step(bvh: &BvhAccel<Triangle>, topo: &Topology, node: usize, ui: &Ui) -> 
     node
 }
 
+/// Colours of the x, y and z planes (bucket plot and the planes drawn on the node).
+const AXIS_COLORS: [Color32; 3] =
+    [Color32::from_rgb(230, 80, 80), Color32::from_rgb(80, 200, 80), Color32::from_rgb(90, 140, 255)];
+
 /// Colours of the selected node and its two children.
 pub const SELECTED: Color32 = Color32::WHITE;
 /// First child.
@@ -98,6 +102,25 @@ pub fn draw_selection(
         draw_box(painter, projector, &nodes[b].bounds(), Stroke::new(1.5, CHILD_B));
     }
     draw_box(painter, projector, &nodes[node].bounds(), Stroke::new(2.5, SELECTED));
+    // The candidate planes of the bucket sweep on the node's box (the cheapest bright), where
+    // the builder chose from them.
+    if kids.is_some() && count <= 20_000 {
+        let params = &bvh.bvh().params;
+        let boxes: Vec<Aabb> = bvh.primitives()[first..first + count].iter().map(Triangle::bounds).collect();
+        let sweep = BucketSweep::of(&boxes, params);
+        let b = nodes[node].bounds();
+        for &axis in &sweep.axes {
+            for k in 0..sweep.bins - 1 {
+                if sweep.costs[axis][k].is_some() {
+                    let faint = Stroke::new(0.6, AXIS_COLORS[axis].gamma_multiply(0.35));
+                    draw_plane(painter, projector, &b, axis, sweep.position(axis, k), faint);
+                }
+            }
+        }
+        if let Some((axis, k, _)) = sweep.best {
+            draw_plane(painter, projector, &b, axis, sweep.position(axis, k), Stroke::new(2.0, AXIS_COLORS[axis]));
+        }
+    }
 }
 
 /// The inspector panel's contents for `node`.
@@ -140,6 +163,7 @@ pub fn panel(ui: &mut Ui, bvh: &BvhAccel<Triangle>, topo: &Topology, node: usize
         ui.vertical(|ui| {
             bucket_plot(ui, &sweep, actual);
             ui.label(sweep.explain(params));
+            ui.small("on the image: every candidate plane faint, the cheapest bright, in its axis's colour");
             if params.builder != Builder::BinnedSah {
                 ui.small(format!(
                     "this tree was built by {}: the plot shows what binned SAH would choose here",
@@ -156,7 +180,7 @@ pub fn panel(ui: &mut Ui, bvh: &BvhAccel<Triangle>, topo: &Topology, node: usize
 /// The bucket plot: cost of every candidate plane per axis against its position along the
 /// centre bounds (0 to 1), the cheapest marked, with the leaf cost and this node's own split.
 fn bucket_plot(ui: &mut Ui, sweep: &BucketSweep, actual: Option<f64>) {
-    let colors = [Color32::from_rgb(230, 80, 80), Color32::from_rgb(80, 200, 80), Color32::from_rgb(90, 140, 255)];
+    let colors = AXIS_COLORS;
     // The key is a row under the plot: a legend inside it would cover the curves.
     ui.horizontal(|ui| {
         for (axis, name) in ["x", "y", "z"].into_iter().enumerate() {

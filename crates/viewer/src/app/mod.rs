@@ -33,6 +33,7 @@ mod render;
 mod scene;
 mod side;
 mod sweep;
+mod tree_browser;
 mod viewport;
 mod worker;
 
@@ -83,6 +84,8 @@ pub struct Settings {
     pub point_offset: f32,
     /// Show the plots panel.
     pub show_plots: bool,
+    /// Show the tree browser.
+    pub show_tree: bool,
     /// Who traces.
     pub tracer: TracerChoice,
 }
@@ -103,6 +106,7 @@ impl Default for Settings {
             click: ClickAction::Ray,
             point_offset: 0.08,
             show_plots: false,
+            show_tree: false,
             tracer: TracerChoice::Auto,
         }
     }

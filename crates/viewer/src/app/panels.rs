@@ -9,7 +9,9 @@ use rayscope_core::select::ACCEL_NAMES;
 use super::render::{Rendered, Tracer, TracerChoice};
 use super::scene::BUILTIN;
 use super::side::Side;
-use super::{ClickAction, ViewerApp, inspect, kd_inspect, lessons, overlay, plots, point_inspect, ray_panel};
+use super::{
+    ClickAction, ViewerApp, inspect, kd_inspect, lessons, overlay, plots, point_inspect, ray_panel, tree_browser,
+};
 
 /// The bottom dock's tabs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -24,6 +26,8 @@ pub enum Dock {
     Point,
     /// Sweep plots (with the plots).
     Sweep,
+    /// The tree browser.
+    Tree,
 }
 
 /// The bottom dock: the tabs that have something to show, the open one below them, a close
@@ -41,6 +45,7 @@ pub fn dock(app: &mut ViewerApp, ui: &mut Ui) {
         node.map(|_| (Dock::Node, "node inspector")),
         app.settings.show_plots.then_some((Dock::Plots, "plots")),
         app.settings.show_plots.then_some((Dock::Sweep, "sweeps")),
+        app.settings.show_tree.then_some((Dock::Tree, "tree")),
     ]
     .into_iter()
     .flatten()
@@ -62,6 +67,7 @@ pub fn dock(app: &mut ViewerApp, ui: &mut Ui) {
                         Dock::Ray => app.inspection = None,
                         Dock::Node => (app.selected, app.kd_selected) = (None, None),
                         Dock::Plots | Dock::Sweep => app.settings.show_plots = false,
+                        Dock::Tree => app.settings.show_tree = false,
                         Dock::Point => app.point_inspection = None,
                     }
                     app.dock = tabs.iter().map(|t| t.0).find(|t| *t != open);
@@ -84,6 +90,7 @@ pub fn dock(app: &mut ViewerApp, ui: &mut Ui) {
             }
             Dock::Plots => plots::panel(app, ui),
             Dock::Sweep => plots::sweeps(app, ui),
+            Dock::Tree => tree_browser::panel(app, ui),
             Dock::Point => {
                 if let Some(insp) = &mut app.point_inspection {
                     point_inspect::panel(ui, insp);
@@ -302,6 +309,23 @@ fn structure_section(app: &mut ViewerApp, ui: &mut Ui) {
     }
 }
 
+/// The depth colours of the overlay, root to deepest level.
+fn depth_legend(ui: &mut Ui, max: u32) {
+    ui.horizontal(|ui| {
+        ui.small("depth 0");
+        let (rect, _) = ui.allocate_exact_size(egui::vec2(120.0, 10.0), egui::Sense::hover());
+        let steps = 24;
+        for k in 0..steps {
+            let x0 = rect.left() + rect.width() * k as f32 / steps as f32;
+            let x1 = rect.left() + rect.width() * (k + 1) as f32 / steps as f32;
+            let d = (k as f32 / (steps - 1) as f32 * max as f32).round() as u32;
+            let r = egui::Rect::from_min_max(egui::pos2(x0, rect.top()), egui::pos2(x1, rect.bottom()));
+            ui.painter().rect_filled(r, 0.0, overlay::depth_color(d, max));
+        }
+        ui.small(format!("{max}"));
+    });
+}
+
 /// One line on what the structure is and does.
 fn describe(name: &str) -> &'static str {
     match name {
@@ -421,6 +445,10 @@ fn overlay_section(app: &mut ViewerApp, ui: &mut Ui) {
     if s.click != ClickAction::Ray {
         app.inspection = None;
     }
+    if pickable && ui.checkbox(&mut s.show_tree, "tree browser").changed() && s.show_tree {
+        app.dock = Some(Dock::Tree);
+    }
+    let s = &mut app.settings;
     let what = match s.accel.as_str() {
         a if a.starts_with("bvh") => "BVH node boxes by depth",
         a if a.starts_with("kd") => "k-d split planes by depth",
@@ -430,6 +458,7 @@ fn overlay_section(app: &mut ViewerApp, ui: &mut Ui) {
     ui.checkbox(&mut s.show_boxes, what)
         .on_hover_text("outlines of the structure's nodes, coloured by depth (turbo: root blue, deepest red)");
     if s.show_boxes {
+        depth_legend(ui, app.main.built.as_ref().map_or(0, |b| b.levels.len().saturating_sub(1) as u32));
         // The range of the tree on screen; while a new one builds, the slider keeps its value.
         let levels = app.main.built.as_ref().map_or(0, |b| b.levels.len() as u32);
         if levels > 1 {

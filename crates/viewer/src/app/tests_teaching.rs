@@ -215,3 +215,25 @@ fn a_click_picks_a_kd_node_and_shows_its_sah_terms() {
     h.get_by_label_contains("straddle the plane");
     h.snapshot("viewer_kd_node_inspector");
 }
+
+#[test]
+fn the_tree_browser_lists_nodes_and_selects_and_frames_them() {
+    let mut h = harness();
+    h.get_by_label("tree browser").click();
+    h.run();
+    frames(&mut h);
+    let share = |app: &super::ViewerApp| app.main.built.as_ref().unwrap().stats.sah_cost.unwrap();
+    assert!(share(h.state()) > 0.0);
+    h.get_by_label_contains("node 0 · inner · 3674 prims");
+    h.get_by_label_contains("node 1 · ");
+    h.snapshot("viewer_tree_browser");
+    let target = h.state().camera.target;
+    // The second row's "frame" points the camera at node 1.
+    h.query_all_by_label("frame").nth(1).expect("a frame button per row").click();
+    h.run();
+    assert_ne!(h.state().camera.target, target, "framed on node 1");
+    h.query_all_by_label("select").next().unwrap().click();
+    h.run();
+    assert_eq!(h.state().selected, Some(0));
+    assert_eq!(h.state().dock, Some(super::panels::Dock::Node));
+}

@@ -1,0 +1,110 @@
+//! The tree browser: the built tree (BVH or k-d) as collapsible rows, each with its counts and
+//! its share of the tree's SAH cost; "select" opens the node inspector on it, "frame" points
+//! the camera at its box. Rows are drawn only when their parent is open, so large trees cost
+//! nothing until expanded.
+
+use egui::Ui;
+use rayscope_core::accel::NodeRef;
+use rayscope_core::select::Structure;
+
+use super::ViewerApp;
+use super::panels::Dock;
+
+/// What a row asked for.
+enum Action {
+    Select(NodeRef),
+    Frame(NodeRef),
+}
+
+/// The browser's contents.
+pub fn panel(app: &mut ViewerApp, ui: &mut Ui) {
+    let Some(built) = app.main.built.clone() else { return };
+    let mut action = None;
+    egui::ScrollArea::vertical().auto_shrink([false, false]).show(ui, |ui| match &built.structure {
+        Structure::Bvh(b) => {
+            let terms = b.bvh().sah_terms();
+            let total: f64 = terms.iter().sum();
+            ui.small(format!("{} nodes; SAH cost {total:.2}, each row's share in %", b.bvh().nodes.len()));
+            let topo = built.topology.as_ref();
+            let row = |i: usize| {
+                let n = &b.bvh().nodes[i];
+                let prims = topo.map_or(n.count, |t| t.count[i]);
+                let share = if total > 0.0 { 100.0 * terms.get(i).copied().unwrap_or(0.0) / total } else { 0.0 };
+                let kind = if n.is_leaf() { "leaf" } else { "inner" };
+                let children = (!n.is_leaf()).then(|| vec![i + 1, n.index as usize]).unwrap_or_default();
+                (format!("node {i} · {kind} · {prims} prims · {share:.2}% of SAH"), children)
+            };
+            tree(ui, 0, &row, &|i| NodeRef::Bvh(i as u32), &mut action);
+        }
+        Structure::KdTree(k) => {
+            ui.small(format!("{} nodes", k.nodes().len()));
+            let row = |i: usize| {
+                let n = k.nodes()[i];
+                if n.is_leaf() {
+                    (format!("k-d node {i} · leaf · {} refs", n.count()), Vec::new())
+                } else {
+                    let axis = ["x", "y", "z"][n.axis()];
+                    (format!("k-d node {i} · split {axis} = {:.4}", n.split()), vec![i + 1, n.above()])
+                }
+            };
+            tree(ui, 0, &row, &|i| NodeRef::Kd(i as u32), &mut action);
+        }
+        _ => {
+            ui.label("the tree browser shows BVHs and k-d trees");
+        }
+    });
+    match action {
+        Some(Action::Select(node)) => {
+            match node {
+                NodeRef::Bvh(i) => app.selected = Some(i as usize),
+                NodeRef::Kd(i) => app.kd_selected = Some(i),
+                _ => {}
+            }
+            app.settings.click = super::ClickAction::Node;
+            app.dock = Some(Dock::Node);
+        }
+        Some(Action::Frame(node)) => {
+            if let Some(b) = built.structure.inspect().node_box(node) {
+                app.camera.frame(&b);
+            }
+        }
+        None => {}
+    }
+}
+
+/// Node `i`'s row and, when open, its children's.
+fn tree(
+    ui: &mut Ui,
+    i: usize,
+    row: &dyn Fn(usize) -> (String, Vec<usize>),
+    node: &dyn Fn(usize) -> NodeRef,
+    action: &mut Option<Action>,
+) {
+    let (text, children) = row(i);
+    let buttons = |ui: &mut Ui, action: &mut Option<Action>| {
+        if ui.small_button("select").clicked() {
+            *action = Some(Action::Select(node(i)));
+        }
+        if ui.small_button("frame").clicked() {
+            *action = Some(Action::Frame(node(i)));
+        }
+    };
+    if children.is_empty() {
+        ui.horizontal(|ui| {
+            ui.label(text);
+            buttons(ui, action);
+        });
+        return;
+    }
+    let id = ui.make_persistent_id(("tree", i));
+    egui::collapsing_header::CollapsingState::load_with_default_open(ui.ctx(), id, i == 0)
+        .show_header(ui, |ui| {
+            ui.label(text);
+            buttons(ui, action);
+        })
+        .body(|ui| {
+            for c in children {
+                tree(ui, c, row, node, action);
+            }
+        });
+}
