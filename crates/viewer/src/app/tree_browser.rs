@@ -31,7 +31,7 @@ pub fn panel(app: &mut ViewerApp, ui: &mut Ui) {
                 let prims = topo.map_or(n.count, |t| t.count[i]);
                 let share = if total > 0.0 { 100.0 * terms.get(i).copied().unwrap_or(0.0) / total } else { 0.0 };
                 let kind = if n.is_leaf() { "leaf" } else { "inner" };
-                let children = (!n.is_leaf()).then(|| vec![i + 1, n.index as usize]).unwrap_or_default();
+                let children = if n.is_leaf() { Vec::new() } else { vec![i + 1, n.index as usize] };
                 (format!("node {i} · {kind} · {prims} prims · {share:.2}% of SAH"), children)
             };
             tree(ui, 0, &row, &|i| NodeRef::Bvh(i as u32), &mut action);
