@@ -5,7 +5,7 @@ use egui::{Color32, Pos2, Rect, Stroke};
 use glam::Vec3;
 use rayscope_core::accel::NodeKind;
 use rayscope_core::geometry::Aabb;
-use rayscope_core::render::{Colormap, PixelCamera};
+use rayscope_core::render::{Colormap, Frame, PixelCamera};
 
 use super::scene::Built;
 
@@ -28,6 +28,31 @@ impl Projector {
     fn view(&self, p: Vec3) -> Vec3 {
         let v = p - self.camera.eye;
         Vec3::new(v.dot(self.camera.right), v.dot(self.camera.up), v.dot(self.camera.forward))
+    }
+
+    /// The image pixel a world point falls on, `None` outside the image or behind the eye.
+    pub fn pixel_of(&self, p: Vec3) -> Option<[u32; 2]> {
+        let v = self.view(p);
+        if v.z < NEAR {
+            return None;
+        }
+        let c = &self.camera;
+        let x = ((v.x / v.z + c.sx_bias) / c.sx_scale - 1.0) / 2.0 + 0.5;
+        let y = ((c.sy_bias - v.y / v.z) / c.sy_scale - 1.0) / 2.0 + 0.5;
+        let inside = x >= 0.0 && y >= 0.0 && x < c.width as f32 && y < c.height as f32;
+        inside.then_some([x as u32, y as u32])
+    }
+
+    /// True when the surface seen at the centre of `b` lies nearer the eye than any point of
+    /// `b`: the box is behind the mesh there (a one-sample depth test, cheap enough for
+    /// thousands of boxes a frame).
+    pub fn hidden(&self, frame: &Frame, b: &Aabb) -> bool {
+        let Some([x, y]) = self.pixel_of(b.centroid()) else { return false };
+        let Some(sample) = frame.samples.get((y * frame.camera.width + x) as usize) else { return false };
+        let Some(hit) = sample.hit else { return false };
+        let ray = frame.camera.ray(x, y);
+        let surface = (ray.at(hit.t) - self.camera.eye).length();
+        b.distance_squared(self.camera.eye).sqrt() > surface
     }
 
     /// Screen position of a camera-space point in front of the eye.
@@ -101,10 +126,13 @@ pub const MAX_OUTLINES: usize = 4000;
 /// The structure's nodes at `depth` (or every level up to it) coloured by depth: boxes, k-d
 /// split planes (clipped to their node's region), grid cells. Returns how many were drawn and
 /// how many there were.
+///
+/// With `frame` (the image under the overlay), boxes behind the mesh are drawn faded.
 pub fn draw_levels(
     painter: &egui::Painter,
     projector: &Projector,
     built: &Built,
+    frame: Option<&Frame>,
     depth: u32,
     up_to: bool,
 ) -> (usize, usize) {
@@ -123,6 +151,8 @@ pub fn draw_levels(
                 return (drawn, total);
             }
             let Some(b) = inspect.node_box(node) else { continue };
+            let hidden = frame.is_some_and(|f| projector.hidden(f, &b));
+            let stroke = if hidden { Stroke::new(0.6, stroke.color.gamma_multiply(0.3)) } else { stroke };
             match inspect.node_kind(node) {
                 Some(NodeKind::Split(axis, at)) => draw_plane(painter, projector, &b, axis, at, stroke),
                 _ => draw_box(painter, projector, &b, stroke),
@@ -170,5 +200,27 @@ mod tests {
         let [a, _] = p.segment(ray.at(3.0), ray.at(4.0)).unwrap();
         // The centre of pixel (10, 20).
         assert!((a.x - 10.5).abs() < 1e-3 && (a.y - 20.5).abs() < 1e-3, "{a:?}");
+    }
+
+    #[test]
+    fn boxes_behind_the_surface_are_hidden_and_boxes_before_it_are_not() {
+        use rayscope_core::mesh::scenes;
+        use rayscope_core::select::{BuildOptions, Structure};
+        let mesh = scenes::flat_grid(8);
+        let bounds = mesh.vertex_bounds();
+        let cam = Camera::standard(&bounds);
+        let pc = PixelCamera::new(&cam, 64, 48);
+        let s = Structure::build(&mesh, "bvh-sah", &BuildOptions::default()).unwrap();
+        let mut frame = Frame::untraced(pc);
+        frame.trace_rows_cpu(s.accel(), 0..48, &mesh.all_triangles(), 1.0, false);
+        let p = Projector::new(pc, Rect::from_min_size(Pos2::ZERO, egui::vec2(64.0, 48.0)));
+        let ray = pc.ray(32, 24);
+        let hit = frame.samples[24 * 64 + 32].hit.expect("the centre pixel sees the grid");
+        let small = |t: f32| {
+            let c = ray.at(t);
+            Aabb::new(c - Vec3::splat(1e-3), c + Vec3::splat(1e-3))
+        };
+        assert!(p.hidden(&frame, &small(hit.t * 1.5)), "behind the surface");
+        assert!(!p.hidden(&frame, &small(hit.t * 0.5)), "in front of it");
     }
 }

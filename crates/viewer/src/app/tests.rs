@@ -190,9 +190,10 @@ fn a_slow_frame_shows_its_rows_as_it_goes() {
         updates.push((u.complete, u.rows_done()));
         h.state_mut().take_update(&ctx, u);
         if !updates.last().unwrap().0 {
-            h.run();
+            // Checked before the next UI pass, which may already take the finished frame.
             let (texture, height) = h.state().main.partial.as_ref().expect("the rows done are drawn");
             assert!(texture.size()[1] < *height as usize, "only the rows done");
+            h.run();
         }
     }
     let full = h.state().main.rendered.as_ref().unwrap().frame.camera.height;

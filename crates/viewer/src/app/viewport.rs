@@ -133,7 +133,8 @@ impl ViewerApp {
         if self.settings.show_boxes
             && let Some(built) = self.main.built.as_deref()
         {
-            overlay::draw_levels(painter, &projector, built, self.settings.box_depth, self.settings.boxes_up_to);
+            let (depth, up_to) = (self.settings.box_depth, self.settings.boxes_up_to);
+            overlay::draw_levels(painter, &projector, built, Some(&r.frame), depth, up_to);
         }
         if response.clicked()
             && self.settings.click == ClickAction::Point
