@@ -225,3 +225,59 @@ fn explanations_follow_the_recording() {
         }
     }
 }
+
+/// The lecture's other primitives: spheres, rectangles (ray–plane) and triangles in one scene,
+/// through every structure and layout, against brute force (rays, any hits, closest points).
+#[test]
+fn mixed_spheres_planes_and_triangles_agree_with_brute_force_in_every_structure() {
+    use rayscope_core::Primitive;
+    use rayscope_core::accel::Accel;
+    use rayscope_core::shape::spheres_and_planes;
+    let shapes = spheres_and_planes();
+    let ids: Vec<u32> = (0..shapes.len() as u32).collect();
+    let bounds = shapes.iter().fold(rayscope_core::geometry::Aabb::EMPTY, |a, s| a.union(s.bounds()));
+    let rays = workload::random_rays(&bounds, 3000, 31);
+    let points = workload::random_points(&bounds, 400, 32);
+    let brute = BruteForce::new(shapes.clone(), ids.clone());
+    let mut structures: Vec<(String, Box<dyn Accel>)> = Vec::new();
+    for builder in Builder::ALL {
+        let bvh = BvhAccel::build(&shapes, &ids, &BuildParams::with_builder(builder));
+        structures.push((format!("{builder:?} bvh4"), Box::new(bvh.clone().with_wide_layout())));
+        structures.push((format!("{builder:?}"), Box::new(bvh)));
+    }
+    for split in [KdSplit::Sah, KdSplit::Median] {
+        structures.push((
+            format!("kd {split:?}"),
+            Box::new(KdTree::build(&shapes, &ids, &KdParams { split, ..KdParams::default() })),
+        ));
+    }
+    structures.push(("grid".into(), Box::new(Grid::build(&shapes, &ids, &GridParams::default()))));
+    structures.push(("octree".into(), Box::new(Octree::build(&shapes, &ids, &OctreeParams::default()))));
+    let kinds = |prim: u32| shapes[prim as usize].kind();
+    let mut hit_kinds = std::collections::HashSet::new();
+    for (name, s) in &structures {
+        for ray in &rays {
+            let (want, got) = (brute.closest_hit(ray), s.closest_hit(ray));
+            match (want, got) {
+                (None, None) => {}
+                (Some(w), Some(g)) => {
+                    assert!((w.t - g.t).abs() <= 1e-5 * w.t.abs().max(1.0), "{name}: t {} vs {}", w.t, g.t);
+                    assert!(w.prim == g.prim || w.t == g.t, "{name}: prim {} vs {} at t {}", w.prim, g.prim, w.t);
+                    hit_kinds.insert(kinds(w.prim));
+                }
+                _ => panic!("{name}: brute {want:?}, structure {got:?}"),
+            }
+            assert_eq!(s.any_hit(ray).is_some(), want.is_some(), "{name}: any hit");
+        }
+        for &p in &points {
+            let (w, g) = (brute.closest_point(p).unwrap(), s.closest_point(p).unwrap());
+            assert!(
+                (w.distance - g.distance).abs() <= 1e-5 * w.distance.max(1.0),
+                "{name}: {} vs {}",
+                w.distance,
+                g.distance
+            );
+        }
+    }
+    assert_eq!(hit_kinds.len(), 3, "rays hit spheres, rectangles and triangles: {hit_kinds:?}");
+}

@@ -15,6 +15,7 @@ pub mod mesh;
 mod primitive;
 pub mod render;
 pub mod select;
+pub mod shape;
 pub mod workload;
 
 pub use primitive::Primitive;
