@@ -1,5 +1,6 @@
 //! Build any structure by its `--accel` name, so the CLI, viewer and tests share one table.
 
+use crate::Primitive;
 use crate::accel::bvh::{BuildParams, Builder, BvhAccel};
 use crate::accel::grid::{Grid, GridParams};
 use crate::accel::kdtree::{KdParams, KdSplit, KdTree};
@@ -43,41 +44,33 @@ pub struct BuildOptions {
 /// triangles.
 pub fn build(mesh: &Mesh, name: &str, options: &BuildOptions) -> Result<Box<dyn Accel>, String> {
     let (tris, ids) = mesh.triangles();
-    if name == "brute" {
-        return Ok(match options.triangle_test {
-            TriangleTest::MollerTrumbore => Box::new(BruteForce::new(tris, ids)),
-            TriangleTest::Watertight => Box::new(BruteForce::new(watertight(&tris), ids)),
-        });
+    match options.triangle_test {
+        TriangleTest::MollerTrumbore => build_over(&tris, &ids, name, options),
+        TriangleTest::Watertight => build_over(&watertight(&tris), &ids, name, options),
     }
-    if name == "grid" {
-        return Ok(match options.triangle_test {
-            TriangleTest::MollerTrumbore => Box::new(Grid::build(&tris, &ids, &options.grid)),
-            TriangleTest::Watertight => Box::new(Grid::build(&watertight(&tris), &ids, &options.grid)),
-        });
-    }
-    if let Some(split) = match name {
-        "kd-sah" => Some(KdSplit::Sah),
-        "kd-median" => Some(KdSplit::Median),
-        _ => None,
-    } {
-        let params = KdParams { split, ..options.kd };
-        return Ok(match options.triangle_test {
-            TriangleTest::MollerTrumbore => Box::new(KdTree::build(&tris, &ids, &params)),
-            TriangleTest::Watertight => Box::new(KdTree::build(&watertight(&tris), &ids, &params)),
-        });
-    }
-    if name == "octree" {
-        return Ok(match options.triangle_test {
-            TriangleTest::MollerTrumbore => Box::new(Octree::build(&tris, &ids, &options.octree)),
-            TriangleTest::Watertight => Box::new(Octree::build(&watertight(&tris), &ids, &options.octree)),
-        });
-    }
-    let builder = Builder::from_label(name)
-        .ok_or_else(|| format!("unknown structure '{name}' (expected one of: {}, brute)", ACCEL_NAMES.join(", ")))?;
-    let params = BuildParams { builder, ..options.bvh };
-    Ok(match options.triangle_test {
-        TriangleTest::MollerTrumbore => finish(BvhAccel::build(&tris, &ids, &params), options),
-        TriangleTest::Watertight => finish(BvhAccel::build(&watertight(&tris), &ids, &params), options),
+}
+
+/// Build the structure called `name` over any primitives (`ids[i]` reported for `prims[i]`):
+/// triangles of either test, or the mixed [`crate::shape::Shape`]s of a lecture scene.
+pub fn build_over<P: Primitive>(
+    prims: &[P],
+    ids: &[u32],
+    name: &str,
+    options: &BuildOptions,
+) -> Result<Box<dyn Accel>, String> {
+    let kd = |split| KdTree::build(prims, ids, &KdParams { split, ..options.kd });
+    Ok(match name {
+        "brute" => Box::new(BruteForce::new(prims.to_vec(), ids.to_vec())),
+        "grid" => Box::new(Grid::build(prims, ids, &options.grid)),
+        "kd-sah" => Box::new(kd(KdSplit::Sah)),
+        "kd-median" => Box::new(kd(KdSplit::Median)),
+        "octree" => Box::new(Octree::build(prims, ids, &options.octree)),
+        _ => {
+            let builder = Builder::from_label(name).ok_or_else(|| {
+                format!("unknown structure '{name}' (expected one of: {}, brute)", ACCEL_NAMES.join(", "))
+            })?;
+            finish(BvhAccel::build(prims, ids, &BuildParams { builder, ..options.bvh }), options)
+        }
     })
 }
 
@@ -141,7 +134,7 @@ impl Structure {
     }
 }
 
-fn finish<P: crate::Primitive>(bvh: BvhAccel<P>, options: &BuildOptions) -> Box<dyn Accel> {
+fn finish<P: Primitive>(bvh: BvhAccel<P>, options: &BuildOptions) -> Box<dyn Accel> {
     Box::new(if options.wide { bvh.with_wide_layout() } else { bvh })
 }
 

@@ -121,12 +121,13 @@ impl Primitive for Shape {
     }
 }
 
-/// A lecture scene: a floor rectangle, spheres of several sizes (one half sunk in the floor,
-/// two overlapping), a back wall and a few triangles standing on the floor.
+/// A lecture scene: a floor rectangle, a back wall, spheres of several sizes (one half sunk in
+/// the floor, two overlapping, a row of small ones) and a ring of triangles standing on the
+/// floor.
 pub fn spheres_and_planes() -> Vec<Shape> {
     let mut out = vec![
         Shape::Rect(Rect::new(1, 0.0, Vec3::new(-4.0, 0.0, -4.0), Vec3::new(4.0, 0.0, 4.0))),
-        Shape::Rect(Rect::new(2, 4.0, Vec3::new(-4.0, 0.0, 4.0), Vec3::new(4.0, 3.0, 4.0))),
+        Shape::Rect(Rect::new(2, -4.0, Vec3::new(-4.0, 0.0, -4.0), Vec3::new(4.0, 3.0, -4.0))),
         Shape::Sphere(Sphere::new(Vec3::new(0.0, 1.0, 0.0), 1.0)),
         Shape::Sphere(Sphere::new(Vec3::new(-2.2, 0.0, 1.0), 0.8)),
         Shape::Sphere(Sphere::new(Vec3::new(2.0, 0.6, -1.0), 0.6)),

@@ -440,3 +440,29 @@ fn lessons_are_listed_and_open_from_the_command_line() {
     let violet = pixels.iter().filter(|p| p[0] > 150 && p[2] > 200 && p[1] < 150).count();
     assert!(violet > 200, "only {violet} split-plane pixels in the screenshot");
 }
+
+/// `render spheres`: the lecture scene of spheres, rectangles and triangles, traced through
+/// `Primitive` on the CPU by every structure: the same picture from each, and the spheres are
+/// shaded as spheres (many distinct normals), not as facets.
+#[test]
+fn render_spheres_gives_one_picture_from_every_structure() {
+    let dir = scratch();
+    let mut first: Option<Vec<[u8; 4]>> = None;
+    for accel in ["bvh-sah", "bvh-median", "kd-sah", "grid", "octree", "brute"] {
+        let out = dir.join(format!("spheres-{accel}.png"));
+        let text =
+            ok(&["render", "spheres", "--accel", accel, "--size", "160x120", "--cpu", "--out", out.to_str().unwrap()]);
+        assert!(text.contains("spheres and planes") && text.contains("on cpu"), "{text}");
+        let (w, h, pixels) = png(&out);
+        assert_eq!((w, h), (160, 120));
+        match &first {
+            None => first = Some(pixels),
+            Some(p) => assert!(p == &pixels, "{accel} renders another picture"),
+        }
+    }
+    let normals = dir.join("spheres-normals.png");
+    ok(&["render", "spheres", "--mode", "normals", "--size", "160x120", "--cpu", "--out", normals.to_str().unwrap()]);
+    let (_, _, pixels) = png(&normals);
+    let distinct: std::collections::HashSet<[u8; 4]> = pixels.into_iter().collect();
+    assert!(distinct.len() > 300, "only {} distinct normal colours", distinct.len());
+}

@@ -4,6 +4,7 @@ use std::ops::Range;
 
 use crate::accel::{Accel, Hit, QueryStats};
 use crate::geometry::{Ray, Triangle};
+use crate::shape::Shape;
 
 use super::PixelCamera;
 
@@ -53,12 +54,17 @@ impl Frame {
     /// One shadow ray per lit-facing hit pixel, towards [`light_direction`], starting a little
     /// off the surface (`1e-4 · scale` along the normal facing the viewer, as the workload's
     /// diffuse rays do). `triangles` is indexed by mesh primitive id. Returns (pixel, ray).
-    pub fn shadow_rays(&self, triangles: &[Triangle], scale: f32) -> Vec<(usize, Ray)> {
+    pub fn shadow_rays<S: Surfaces + ?Sized>(&self, triangles: &S, scale: f32) -> Vec<(usize, Ray)> {
         self.shadow_rays_in(0..self.camera.height, triangles, scale)
     }
 
     /// [`Self::shadow_rays`] of the pixels in rows `rows` only.
-    pub fn shadow_rays_in(&self, rows: Range<u32>, triangles: &[Triangle], scale: f32) -> Vec<(usize, Ray)> {
+    pub fn shadow_rays_in<S: Surfaces + ?Sized>(
+        &self,
+        rows: Range<u32>,
+        triangles: &S,
+        scale: f32,
+    ) -> Vec<(usize, Ray)> {
         let light = light_direction(&self.camera);
         let w = self.camera.width;
         let mut out = Vec::new();
@@ -111,11 +117,11 @@ impl Frame {
     /// no ray or result lists. On a 2-core VM those lists (some 70 MB for a 715x720 frame
     /// with shadows) were faulted in page by page on every frame, which took longer than the
     /// tracing.
-    pub fn trace_rows_cpu(
+    pub fn trace_rows_cpu<S: Surfaces + ?Sized>(
         &mut self,
         accel: &dyn Accel,
         rows: Range<u32>,
-        triangles: &[Triangle],
+        triangles: &S,
         scale: f32,
         shadows: bool,
     ) -> usize {
@@ -166,10 +172,10 @@ impl Frame {
 
     /// [`Self::trace_cpu`], then, when `shadows`, [`Self::shade_cpu`]: the CPU twin of the GPU
     /// crate's `render::trace_frame`.
-    pub fn trace_cpu_shadowed(
+    pub fn trace_cpu_shadowed<S: Surfaces + ?Sized>(
         accel: &dyn Accel,
         camera: PixelCamera,
-        triangles: &[Triangle],
+        triangles: &S,
         scale: f32,
         shadows: bool,
     ) -> Self {
@@ -181,7 +187,7 @@ impl Frame {
     }
 
     /// Trace the shadow rays on the CPU (any hit).
-    pub fn shade_cpu(&mut self, accel: &dyn Accel, triangles: &[Triangle], scale: f32) {
+    pub fn shade_cpu<S: Surfaces + ?Sized>(&mut self, accel: &dyn Accel, triangles: &S, scale: f32) {
         let rays = self.shadow_rays(triangles, scale);
         let plain: Vec<Ray> = rays.iter().map(|r| r.1).collect();
         let blocked = accel.any_hits(&plain).into_iter().map(|h| h.is_some());
@@ -192,7 +198,7 @@ impl Frame {
 impl Frame {
     /// The shadow ray the shaded mode traces for pixel (x, y), if it traces one (the pixel
     /// hit a surface facing the light), for showing it on its own.
-    pub fn shadow_ray_of(&self, x: u32, y: u32, triangles: &[Triangle], scale: f32) -> Option<Ray> {
+    pub fn shadow_ray_of<S: Surfaces + ?Sized>(&self, x: u32, y: u32, triangles: &S, scale: f32) -> Option<Ray> {
         let sample = self.samples.get((y * self.camera.width + x) as usize)?;
         shadow_ray(&self.camera, x, y, sample, triangles, scale, light_direction(&self.camera))
     }
@@ -200,19 +206,54 @@ impl Frame {
 
 /// The shadow ray of pixel (x, y) whose camera ray found `sample`: from just off the hit
 /// towards `light`, if the hit surface faces the light (see [`Frame::shadow_rays`]).
-fn shadow_ray(
+fn shadow_ray<S: Surfaces + ?Sized>(
     camera: &PixelCamera,
     x: u32,
     y: u32,
     sample: &Sample,
-    triangles: &[Triangle],
+    triangles: &S,
     scale: f32,
     light: glam::Vec3,
 ) -> Option<Ray> {
     let hit = sample.hit?;
     let ray = camera.ray(x, y);
-    let n = facing_normal(&triangles[hit.prim as usize], ray.direction);
+    let n = triangles.facing_normal(hit.prim, ray.at(hit.t), ray.direction);
     (n.dot(light) > 0.0).then(|| Ray::new(ray.at(hit.t) + n * (1e-4 * scale), light))
+}
+
+/// What shading and shadow rays need of the primitives a frame hit, by primitive id: the
+/// surface normal at a point. Implemented for triangle lists and for mixed [`Shape`] lists.
+pub trait Surfaces: Sync {
+    /// The unit geometric normal of primitive `prim` at `p` (either orientation).
+    fn normal(&self, prim: u32, p: glam::Vec3) -> glam::Vec3;
+
+    /// [`Self::normal`] flipped to face against `dir` (towards the viewer).
+    fn facing_normal(&self, prim: u32, p: glam::Vec3, dir: glam::Vec3) -> glam::Vec3 {
+        let n = self.normal(prim, p);
+        if n.dot(dir) > 0.0 { -n } else { n }
+    }
+}
+
+impl Surfaces for [Triangle] {
+    fn normal(&self, prim: u32, _: glam::Vec3) -> glam::Vec3 {
+        let t = &self[prim as usize];
+        (t.v1 - t.v0).cross(t.v2 - t.v0).normalize_or_zero()
+    }
+}
+
+impl Surfaces for [Shape] {
+    fn normal(&self, prim: u32, p: glam::Vec3) -> glam::Vec3 {
+        self[prim as usize].normal_at(p)
+    }
+}
+
+impl<P: Sync> Surfaces for Vec<P>
+where
+    [P]: Surfaces,
+{
+    fn normal(&self, prim: u32, p: glam::Vec3) -> glam::Vec3 {
+        self.as_slice().normal(prim, p)
+    }
 }
 
 /// The triangle's unit geometric normal, flipped to face against `dir` (towards the viewer).

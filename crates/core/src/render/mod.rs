@@ -13,7 +13,7 @@ pub mod legend;
 pub mod shade;
 
 pub use camera::{PixelCamera, parse_camera};
-pub use frame::{Frame, Sample, facing_normal, light_direction};
+pub use frame::{Frame, Sample, Surfaces, facing_normal, light_direction};
 pub use legend::LEGEND_HEIGHT;
 pub use shade::{Colormap, HeatOptions, HeatScale, Mode, shade};
 

@@ -6,8 +6,7 @@ use glam::Vec3;
 use rayon::prelude::*;
 
 use super::legend::draw_legend;
-use super::{Frame, Picture, facing_normal, light_direction};
-use crate::geometry::Triangle;
+use super::{Frame, Picture, Surfaces, light_direction};
 
 /// What an image shows.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -134,7 +133,7 @@ pub fn heat_max(values: &[f32], scale: HeatScale) -> f32 {
 
 /// Shade a frame. `triangles` is indexed by mesh primitive id. Heatmaps get a legend band of
 /// [`super::LEGEND_HEIGHT`] pixels below the image.
-pub fn shade(frame: &Frame, triangles: &[Triangle], mode: Mode, heat: &HeatOptions) -> Picture {
+pub fn shade<S: Surfaces + ?Sized>(frame: &Frame, triangles: &S, mode: Mode, heat: &HeatOptions) -> Picture {
     let cam = &frame.camera;
     let (w, h) = (cam.width, cam.height);
     if let Some(values) = heat_values(frame, mode, heat) {
@@ -179,7 +178,7 @@ pub fn shade(frame: &Frame, triangles: &[Triangle], mode: Mode, heat: &HeatOptio
             return;
         };
         let ray = cam.ray(i as u32 % w, i as u32 / w);
-        let n = facing_normal(&triangles[hit.prim as usize], ray.direction);
+        let n = triangles.facing_normal(hit.prim, ray.at(hit.t), ray.direction);
         *px = match mode {
             Mode::Normals => rgb(n * 0.5 + 0.5),
             Mode::Depth => {

@@ -14,6 +14,9 @@ use crate::mesh_source;
 
 /// Run `rayscope render`.
 pub fn run(args: &RenderArgs) -> Result<(), String> {
+    if args.mesh == SHAPES && !std::path::Path::new(SHAPES).exists() {
+        return render_shapes(args);
+    }
     let mesh = mesh_source::load(&args.mesh)?;
     let bounds = mesh.vertex_bounds();
     let camera = match &args.camera {
@@ -21,14 +24,7 @@ pub fn run(args: &RenderArgs) -> Result<(), String> {
         None => Camera::standard(&bounds),
     };
     let camera = PixelCamera::new(&camera, args.size.0, args.size.1);
-    let mode = match args.mode {
-        RenderMode::Shaded => Mode::Shaded,
-        RenderMode::Normals => Mode::Normals,
-        RenderMode::Depth => Mode::Depth,
-        RenderMode::HeatNodes => Mode::HeatNodes,
-        RenderMode::HeatPrims => Mode::HeatPrims,
-        RenderMode::HeatCost => Mode::HeatCost,
-    };
+    let mode = render_mode(args);
     let heat = heat_options(args)?;
     let all = mesh.all_triangles();
     let scale = (bounds.max - bounds.min).length().max(f32::MIN_POSITIVE);
@@ -50,8 +46,53 @@ pub fn run(args: &RenderArgs) -> Result<(), String> {
             (picture, frame, "cpu".to_string())
         }
     };
+    report(args, &mesh.name, &camera, &frame, &picture, &device, start)
+}
+
+/// The lecture scene of spheres, rectangles and triangles (`rayscope render spheres`): traced
+/// through `Primitive` by the CPU structures (the GPU kernels trace triangles only).
+const SHAPES: &str = "spheres";
+
+fn render_shapes(args: &RenderArgs) -> Result<(), String> {
+    use rayscope_core::Primitive;
+    let shapes = rayscope_core::shape::spheres_and_planes();
+    let ids: Vec<u32> = (0..shapes.len() as u32).collect();
+    let bounds = shapes.iter().fold(rayscope_core::geometry::Aabb::EMPTY, |a, s| a.union(s.bounds()));
+    let camera = match &args.camera {
+        Some(text) => parse_camera(text)?,
+        None => Camera::standard(&bounds),
+    };
+    let camera = PixelCamera::new(&camera, args.size.0, args.size.1);
+    let mode = render_mode(args);
+    let heat = heat_options(args)?;
+    if !args.cpu {
+        eprintln!("rayscope: the GPU kernels trace triangles only: rendering the spheres scene on the CPU");
+    }
+    let scale = (bounds.max - bounds.min).length().max(f32::MIN_POSITIVE);
+    let pool = args.accel.pool()?;
+    let options = args.accel.options()?;
+    let start = Instant::now();
+    let (frame, picture) = pool.install(|| -> Result<_, String> {
+        let accel = rayscope_core::select::build_over(&shapes, &ids, &args.accel.accel, &options)?;
+        let frame = Frame::trace_cpu_shadowed(accel.as_ref(), camera, &shapes, scale, mode.needs_shadows());
+        let picture = shade(&frame, &shapes, mode, &heat);
+        Ok((frame, picture))
+    })?;
+    report(args, "spheres and planes", &camera, &frame, &picture, "cpu", start)
+}
+
+/// Write the picture (whole or not at all) and say what was rendered.
+fn report(
+    args: &RenderArgs,
+    name: &str,
+    camera: &PixelCamera,
+    frame: &Frame,
+    picture: &rayscope_core::render::Picture,
+    device: &str,
+    start: Instant,
+) -> Result<(), String> {
     let ms = start.elapsed().as_secs_f64() * 1e3;
-    rayscope_gpu::render::save_png(&picture, &args.out)?;
+    rayscope_gpu::render::save_png(picture, &args.out)?;
     let hits = frame.samples.iter().filter(|s| s.hit.is_some()).count();
     let n = frame.samples.len().max(1) as f64;
     let mean =
@@ -59,7 +100,7 @@ pub fn run(args: &RenderArgs) -> Result<(), String> {
     let (nodes, prims) = (mean(|s| s.nodes), mean(|s| s.prims));
     if args.json {
         let out = json!({
-            "mesh": mesh.name, "accel": args.accel.accel, "mode": format!("{:?}", args.mode),
+            "mesh": name, "accel": args.accel.accel, "mode": format!("{:?}", args.mode),
             "width": camera.width, "height": camera.height, "device": device, "out": args.out,
             "ms": ms, "hits": hits, "nodes_per_pixel": nodes, "prims_per_pixel": prims,
         });
@@ -71,9 +112,20 @@ pub fn run(args: &RenderArgs) -> Result<(), String> {
             camera.width,
             camera.height,
             args.mode,
-            mesh.name,
+            name,
             args.accel.accel
         ))
+    }
+}
+
+fn render_mode(args: &RenderArgs) -> Mode {
+    match args.mode {
+        RenderMode::Shaded => Mode::Shaded,
+        RenderMode::Normals => Mode::Normals,
+        RenderMode::Depth => Mode::Depth,
+        RenderMode::HeatNodes => Mode::HeatNodes,
+        RenderMode::HeatPrims => Mode::HeatPrims,
+        RenderMode::HeatCost => Mode::HeatCost,
     }
 }
 
