@@ -230,12 +230,11 @@ fn explanations_follow_the_recording() {
 /// through every structure and layout, against brute force (rays, any hits, closest points).
 #[test]
 fn mixed_spheres_planes_and_triangles_agree_with_brute_force_in_every_structure() {
-    use rayscope_core::Primitive;
     use rayscope_core::accel::Accel;
     use rayscope_core::shape::spheres_and_planes;
     let shapes = spheres_and_planes();
     let ids: Vec<u32> = (0..shapes.len() as u32).collect();
-    let bounds = shapes.iter().fold(rayscope_core::geometry::Aabb::EMPTY, |a, s| a.union(s.bounds()));
+    let bounds = rayscope_core::shape::bounds(&shapes);
     let rays = workload::random_rays(&bounds, 3000, 31);
     let points = workload::random_points(&bounds, 400, 32);
     let brute = BruteForce::new(shapes.clone(), ids.clone());

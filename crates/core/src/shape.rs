@@ -121,6 +121,11 @@ impl Primitive for Shape {
     }
 }
 
+/// The box around every shape.
+pub fn bounds(shapes: &[Shape]) -> Aabb {
+    shapes.iter().fold(Aabb::EMPTY, |a, s| a.union(s.bounds()))
+}
+
 /// A lecture scene: a floor rectangle, a back wall, spheres of several sizes (one half sunk in
 /// the floor, two overlapping, a row of small ones) and a ring of triangles standing on the
 /// floor.

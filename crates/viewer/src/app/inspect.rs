@@ -4,6 +4,8 @@
 //! binned SAH bucket plot of its primitives (every candidate plane per axis, the cheapest
 //! marked).
 
+use std::sync::Arc;
+
 use egui::{Color32, Stroke, Ui};
 use egui_plot::{HLine, Line, Plot, Points};
 use rayscope_core::accel::bvh::inspect::{BucketSweep, SahTerms, Topology};
@@ -76,6 +78,7 @@ const MAX_TRIANGLES: usize = 3000;
 pub fn draw_selection(
     painter: &egui::Painter,
     projector: &Projector,
+    serial: u64,
     bvh: &BvhAccel<Triangle>,
     topo: &Topology,
     node: usize,
@@ -105,9 +108,7 @@ pub fn draw_selection(
     // The candidate planes of the bucket sweep on the node's box (the cheapest bright), where
     // the builder chose from them.
     if kids.is_some() && count <= 20_000 {
-        let params = &bvh.bvh().params;
-        let boxes: Vec<Aabb> = bvh.primitives()[first..first + count].iter().map(Triangle::bounds).collect();
-        let sweep = BucketSweep::of(&boxes, params);
+        let sweep = sweep_of(painter.ctx(), serial, bvh, topo, node);
         let b = nodes[node].bounds();
         for &axis in &sweep.axes {
             for k in 0..sweep.bins - 1 {
@@ -123,8 +124,29 @@ pub fn draw_selection(
     }
 }
 
+/// The bucket sweep of `node`'s primitives, computed once per build (`serial`) and node and
+/// kept in the context's memory: the panel and the planes drawn on the image read it every
+/// frame.
+fn sweep_of(
+    ctx: &egui::Context,
+    serial: u64,
+    bvh: &BvhAccel<Triangle>,
+    topo: &Topology,
+    node: usize,
+) -> Arc<BucketSweep> {
+    let id = egui::Id::NULL.with(("bucket-sweep", serial, node));
+    if let Some(s) = ctx.data(|d| d.get_temp::<Arc<BucketSweep>>(id)) {
+        return s;
+    }
+    let (first, count) = (topo.first[node] as usize, topo.count[node] as usize);
+    let boxes: Vec<Aabb> = bvh.primitives()[first..first + count].iter().map(Triangle::bounds).collect();
+    let sweep = Arc::new(BucketSweep::of(&boxes, &bvh.bvh().params));
+    ctx.data_mut(|d| d.insert_temp(id, sweep.clone()));
+    sweep
+}
+
 /// The inspector panel's contents for `node`.
-pub fn panel(ui: &mut Ui, bvh: &BvhAccel<Triangle>, topo: &Topology, node: usize) {
+pub fn panel(ui: &mut Ui, serial: u64, bvh: &BvhAccel<Triangle>, topo: &Topology, node: usize) {
     let nodes = &bvh.bvh().nodes;
     let params = &bvh.bvh().params;
     let n = &nodes[node];
@@ -156,9 +178,7 @@ pub fn panel(ui: &mut Ui, bvh: &BvhAccel<Triangle>, topo: &Topology, node: usize
                 }
             }
         });
-        let (first, count) = (topo.first[node] as usize, topo.count[node] as usize);
-        let boxes: Vec<Aabb> = bvh.primitives()[first..first + count].iter().map(Triangle::bounds).collect();
-        let sweep = BucketSweep::of(&boxes, params);
+        let sweep = sweep_of(ui.ctx(), serial, bvh, topo, node);
         let actual = SahTerms::of_node(nodes, topo, node, params).map(|t| t.cost());
         ui.vertical(|ui| {
             bucket_plot(ui, &sweep, actual);

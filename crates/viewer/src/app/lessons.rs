@@ -9,7 +9,7 @@ use rayscope_core::render::Mode;
 use super::panels::Dock;
 use super::point_inspect::PointInspection;
 use super::ray_inspect::{QueryKind, RayInspection};
-use super::sweep::{Sweep, SweepKind};
+use super::sweep::SweepKind;
 use super::viewport::query_point;
 use super::{ClickAction, OrbitCamera, Settings, ViewerApp};
 
@@ -248,9 +248,7 @@ impl ViewerApp {
                 self.dock = Some(Dock::Point);
             }
             Opens::Sweep(kind) => {
-                let aspect = cam.width as f32 / cam.height.max(1) as f32;
-                let (scene, options, heat) = (self.scene.clone(), self.applied.options, self.applied.heat);
-                self.sweep = Some(Sweep::start(kind, scene, options, &self.camera.camera(), aspect, heat));
+                self.start_sweep(kind);
                 self.dock = Some(Dock::Sweep);
             }
             Opens::RootNode => {

@@ -82,8 +82,9 @@ pub fn dock(app: &mut ViewerApp, ui: &mut Ui) {
                 }
             }
             Dock::Node => {
-                if let (Some(node), Some((bvh, topo))) = (app.selected, inspect::bvh_of(app.main.built.as_deref())) {
-                    inspect::panel(ui, bvh, topo, node);
+                let built = app.main.built.as_deref();
+                if let (Some(node), Some((bvh, topo)), Some(b)) = (app.selected, inspect::bvh_of(built), built) {
+                    inspect::panel(ui, b.serial, bvh, topo, node);
                 } else if let (Some(node), Some(kd)) = (app.kd_selected, kd_inspect::kd_of(app.main.built.as_deref())) {
                     kd_inspect::panel(ui, kd, node);
                 }

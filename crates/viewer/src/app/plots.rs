@@ -10,7 +10,7 @@ use rayscope_core::render::shade::heat_values;
 use rayscope_core::select::Structure;
 
 use super::ViewerApp;
-use super::sweep::{self, Sweep, SweepKind};
+use super::sweep::{self, SweepKind};
 
 /// Buckets of the per-pixel cost histogram.
 const COST_BUCKETS: usize = 40;
@@ -121,14 +121,7 @@ pub fn sweeps(app: &mut ViewerApp, ui: &mut Ui) {
         ui.label("sweep, measured on a small frame of this view:");
         for kind in SweepKind::ALL {
             if ui.button(kind.label()).on_hover_text("build with each value, trace, plot the costs").clicked() {
-                let cam = app.camera.camera();
-                let aspect = app
-                    .main
-                    .rendered
-                    .as_ref()
-                    .map_or(1.5, |r| r.frame.camera.width as f32 / r.frame.camera.height.max(1) as f32);
-                let (scene, options, heat) = (app.scene.clone(), app.applied.options, app.applied.heat);
-                app.sweep = Some(Sweep::start(kind, scene, options, &cam, aspect, heat));
+                app.start_sweep(kind);
             }
         }
     });

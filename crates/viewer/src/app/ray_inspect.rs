@@ -112,9 +112,13 @@ impl RayInspection {
         } else {
             s.accel().closest_hit_recorded(&ray, &mut rec)
         };
-        let mut closest = Recorder::default();
-        s.accel().closest_hit_recorded(&ray, &mut closest);
-        self.closest_steps = closest.steps.len();
+        self.closest_steps = if any {
+            let mut closest = Recorder::default();
+            s.accel().closest_hit_recorded(&ray, &mut closest);
+            closest.steps.len()
+        } else {
+            rec.steps.len()
+        };
         self.lines = explain(&rec.steps, s.inspect(), Query::Ray(ray));
         self.shown = rec.steps.len();
         (self.query, self.ray, self.rec) = (query, ray, rec);

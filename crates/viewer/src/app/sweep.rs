@@ -172,6 +172,17 @@ impl Sweep {
     }
 }
 
+impl super::ViewerApp {
+    /// Start sweep `kind` on the scene, the applied options and the current view (at the
+    /// aspect of the image on screen).
+    pub fn start_sweep(&mut self, kind: SweepKind) {
+        let frame = self.main.rendered.as_ref().map(|r| r.frame.camera);
+        let aspect = frame.map_or(1.5, |c| c.width as f32 / c.height.max(1) as f32);
+        let (scene, options, heat) = (self.scene.clone(), self.applied.options, self.applied.heat);
+        self.sweep = Some(Sweep::start(kind, scene, options, &self.camera.camera(), aspect, heat));
+    }
+}
+
 /// The sweep's plots: measured cost per pixel and SAH cost against the parameter.
 pub fn plot(ui: &mut Ui, sweep: &Sweep) {
     let running = sweep.running();

@@ -183,7 +183,8 @@ impl ViewerApp {
             if let Some(node) = self.selected {
                 let node = inspect::step(bvh, topo, node, ui);
                 self.selected = Some(node);
-                inspect::draw_selection(painter, &projector, bvh, topo, node);
+                let serial = self.main.built.as_ref().map_or(0, |b| b.serial);
+                inspect::draw_selection(painter, &projector, serial, bvh, topo, node);
             }
         }
     }

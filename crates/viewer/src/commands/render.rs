@@ -18,16 +18,8 @@ pub fn run(args: &RenderArgs) -> Result<(), String> {
         return render_shapes(args);
     }
     let mesh = mesh_source::load(&args.mesh)?;
-    let bounds = mesh.vertex_bounds();
-    let camera = match &args.camera {
-        Some(text) => parse_camera(text)?,
-        None => Camera::standard(&bounds),
-    };
-    let camera = PixelCamera::new(&camera, args.size.0, args.size.1);
-    let mode = render_mode(args);
-    let heat = heat_options(args)?;
+    let View { camera, mode, heat, scale } = view(args, &mesh.vertex_bounds())?;
     let all = mesh.all_triangles();
-    let scale = (bounds.max - bounds.min).length().max(f32::MIN_POSITIVE);
     let pool = args.accel.pool()?;
     let start = Instant::now();
     let gpu = if args.cpu { None } else { Some(render_gpu(args, &mesh, &all, scale, &camera, mode, &heat, &pool)) };
@@ -54,21 +46,12 @@ pub fn run(args: &RenderArgs) -> Result<(), String> {
 const SHAPES: &str = "spheres";
 
 fn render_shapes(args: &RenderArgs) -> Result<(), String> {
-    use rayscope_core::Primitive;
     let shapes = rayscope_core::shape::spheres_and_planes();
     let ids: Vec<u32> = (0..shapes.len() as u32).collect();
-    let bounds = shapes.iter().fold(rayscope_core::geometry::Aabb::EMPTY, |a, s| a.union(s.bounds()));
-    let camera = match &args.camera {
-        Some(text) => parse_camera(text)?,
-        None => Camera::standard(&bounds),
-    };
-    let camera = PixelCamera::new(&camera, args.size.0, args.size.1);
-    let mode = render_mode(args);
-    let heat = heat_options(args)?;
+    let View { camera, mode, heat, scale } = view(args, &rayscope_core::shape::bounds(&shapes))?;
     if !args.cpu {
         eprintln!("rayscope: the GPU kernels trace triangles only: rendering the spheres scene on the CPU");
     }
-    let scale = (bounds.max - bounds.min).length().max(f32::MIN_POSITIVE);
     let pool = args.accel.pool()?;
     let options = args.accel.options()?;
     let start = Instant::now();
@@ -116,6 +99,28 @@ fn report(
             args.accel.accel
         ))
     }
+}
+
+/// What the arguments ask to see of a scene with these bounds.
+struct View {
+    camera: PixelCamera,
+    mode: Mode,
+    heat: HeatOptions,
+    /// The scene's size (shadow rays start `1e-4 · scale` off the surface).
+    scale: f32,
+}
+
+fn view(args: &RenderArgs, bounds: &rayscope_core::geometry::Aabb) -> Result<View, String> {
+    let camera = match &args.camera {
+        Some(text) => parse_camera(text)?,
+        None => Camera::standard(bounds),
+    };
+    Ok(View {
+        camera: PixelCamera::new(&camera, args.size.0, args.size.1),
+        mode: render_mode(args),
+        heat: heat_options(args)?,
+        scale: (bounds.max - bounds.min).length().max(f32::MIN_POSITIVE),
+    })
 }
 
 fn render_mode(args: &RenderArgs) -> Mode {

@@ -80,7 +80,8 @@ impl<P> KdTree<P> {
         let (mut below, mut above): (Aabb, Aabb) = (region, region);
         below.max[axis] = pos;
         above.min[axis] = pos;
-        let (n_below, n_above) = (self.subtree_primitives(i + 1).len(), self.subtree_primitives(node.above()).len());
+        let (below_set, above_set) = (self.subtree_primitives(i + 1), self.subtree_primitives(node.above()));
+        let (n_below, n_above) = (below_set.len(), above_set.len());
         let p = &self.params;
         Some(KdTerms {
             axis,
@@ -88,7 +89,7 @@ impl<P> KdTree<P> {
             s_n: region.surface_area() as f64,
             s_below: below.surface_area() as f64,
             s_above: above.surface_area() as f64,
-            n: self.subtree_primitives(i).len(),
+            n: below_set.union(&above_set).count(),
             n_below,
             n_above,
             c_trav: p.c_trav as f64,
