@@ -16,6 +16,7 @@ mod primitive;
 pub mod render;
 pub mod select;
 pub mod shape;
+pub mod shape_terms;
 pub mod workload;
 
 pub use primitive::Primitive;

@@ -5,7 +5,7 @@ use crate::accel::bvh::{BuildParams, Builder, BvhAccel};
 use crate::accel::grid::{Grid, GridParams};
 use crate::accel::kdtree::{KdParams, KdSplit, KdTree};
 use crate::accel::octree::{Octree, OctreeParams};
-use crate::accel::{Accel, Inspect, brute::BruteForce};
+use crate::accel::{Accel, AsShape, Inspect, brute::BruteForce};
 use crate::geometry::{Triangle, WatertightTriangle};
 use crate::mesh::Mesh;
 
@@ -74,19 +74,22 @@ pub fn build_over<P: Primitive>(
     })
 }
 
-/// A structure over Möller–Trumbore triangles, kept as its concrete type: what the GPU crate
-/// flattens and the viewer inspects (node boxes, cells, split planes).
+/// A structure kept as its concrete type: what the GPU crate flattens (over triangles) and the
+/// viewer inspects (node boxes, cells, split planes), over any primitive.
 #[derive(Clone, Debug)]
-pub enum Structure {
+pub enum StructureOf<P> {
     /// One of the BVH builders.
-    Bvh(BvhAccel<Triangle>),
+    Bvh(BvhAccel<P>),
     /// A k-d tree.
-    KdTree(KdTree<Triangle>),
+    KdTree(KdTree<P>),
     /// A uniform grid.
-    Grid(Grid<Triangle>),
+    Grid(Grid<P>),
     /// An octree.
-    Octree(Octree<Triangle>),
+    Octree(Octree<P>),
 }
+
+/// A structure over Möller–Trumbore triangles: what the GPU crate flattens.
+pub type Structure = StructureOf<Triangle>;
 
 impl Structure {
     /// Build the structure called `name` (one of [`ACCEL_NAMES`]) over the mesh's usable
@@ -96,19 +99,26 @@ impl Structure {
             return Err("this path uses the Möller–Trumbore triangle test; drop --watertight".into());
         }
         let (tris, ids) = mesh.triangles();
+        Self::build_over(&tris, &ids, name, options)
+    }
+}
+
+impl<P: Primitive + AsShape> StructureOf<P> {
+    /// Build the structure called `name` (one of [`ACCEL_NAMES`]) over `prims`, reporting
+    /// `ids[i]` for `prims[i]`.
+    pub fn build_over(prims: &[P], ids: &[u32], name: &str, options: &BuildOptions) -> Result<Self, String> {
+        let kd = |split| KdTree::build(prims, ids, &KdParams { split, ..options.kd });
         Ok(match name {
-            "grid" => Structure::Grid(Grid::build(&tris, &ids, &options.grid)),
-            "octree" => Structure::Octree(Octree::build(&tris, &ids, &options.octree)),
-            "kd-sah" => Structure::KdTree(KdTree::build(&tris, &ids, &KdParams { split: KdSplit::Sah, ..options.kd })),
-            "kd-median" => {
-                Structure::KdTree(KdTree::build(&tris, &ids, &KdParams { split: KdSplit::Median, ..options.kd }))
-            }
+            "grid" => StructureOf::Grid(Grid::build(prims, ids, &options.grid)),
+            "octree" => StructureOf::Octree(Octree::build(prims, ids, &options.octree)),
+            "kd-sah" => StructureOf::KdTree(kd(KdSplit::Sah)),
+            "kd-median" => StructureOf::KdTree(kd(KdSplit::Median)),
             _ => {
                 let builder = Builder::from_label(name).ok_or_else(|| {
                     format!("unknown structure '{name}' (expected one of: {})", ACCEL_NAMES.join(", "))
                 })?;
-                let bvh = BvhAccel::build(&tris, &ids, &BuildParams { builder, ..options.bvh });
-                Structure::Bvh(if options.wide { bvh.with_wide_layout() } else { bvh })
+                let bvh = BvhAccel::build(prims, ids, &BuildParams { builder, ..options.bvh });
+                StructureOf::Bvh(if options.wide { bvh.with_wide_layout() } else { bvh })
             }
         })
     }
@@ -116,20 +126,20 @@ impl Structure {
     /// The structure's answers about the nodes and primitives a recording names.
     pub fn inspect(&self) -> &dyn Inspect {
         match self {
-            Structure::Bvh(s) => s,
-            Structure::KdTree(s) => s,
-            Structure::Grid(s) => s,
-            Structure::Octree(s) => s,
+            StructureOf::Bvh(s) => s,
+            StructureOf::KdTree(s) => s,
+            StructureOf::Grid(s) => s,
+            StructureOf::Octree(s) => s,
         }
     }
 
     /// The structure behind the common query interface.
     pub fn accel(&self) -> &dyn Accel {
         match self {
-            Structure::Bvh(s) => s,
-            Structure::KdTree(s) => s,
-            Structure::Grid(s) => s,
-            Structure::Octree(s) => s,
+            StructureOf::Bvh(s) => s,
+            StructureOf::KdTree(s) => s,
+            StructureOf::Grid(s) => s,
+            StructureOf::Octree(s) => s,
         }
     }
 }

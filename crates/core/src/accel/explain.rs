@@ -48,7 +48,7 @@ fn kind(s: &dyn Inspect, node: NodeRef) -> String {
     match s.node_kind(node) {
         Some(NodeKind::Inner(n)) => format!("inner, {n} children"),
         Some(NodeKind::Split(a, p)) => format!("split {} = {p:.4}", AXES[a]),
-        Some(NodeKind::Leaf(n)) => format!("leaf of {n} triangles"),
+        Some(NodeKind::Leaf(n)) => format!("leaf of {n} primitives"),
         Some(NodeKind::Empty) => "empty slot".into(),
         None => "?".into(),
     }
@@ -65,7 +65,10 @@ pub fn explain(steps: &[Step], s: &dyn Inspect, query: Query) -> Vec<Explained> 
     let mut leaf_exit = f32::INFINITY;
     // Children found hit (or near enough) since the last node entered: the near/far order.
     let mut box_hits: Vec<(NodeRef, f32)> = Vec::new();
-    let id = |slot: u32| s.slot_triangle(slot).map_or(slot, |t| t.1);
+    // "triangle 12", "sphere 3": the primitive's kind and its id.
+    let id = |slot: u32| {
+        s.slot_shape(slot).map_or(format!("primitive in slot {slot}"), |(p, id)| format!("{} {id}", p.kind()))
+    };
     steps
         .iter()
         .map(|step| {
@@ -148,25 +151,25 @@ pub fn explain(steps: &[Step], s: &dyn Inspect, query: Query) -> Vec<Explained> 
                         deferred = t > leaf_exit;
                         if deferred {
                             format!(
-                                "test triangle {}: hit at t = {t:.4}, beyond this leaf (exit {leaf_exit:.4}): deferred until the leaf that holds it",
+                                "test {}: hit at t = {t:.4}, beyond this leaf (exit {leaf_exit:.4}): deferred until the leaf that holds it",
                                 id(slot)
                             )
                         } else {
-                            format!("test triangle {}: hit at t = {t:.4}, the new best", id(slot))
+                            format!("test {}: hit at t = {t:.4}, the new best", id(slot))
                         }
                     }
-                    None => format!("test triangle {}: no hit nearer than {best:.4}", id(slot)),
+                    None => format!("test {}: no hit nearer than {best:.4}", id(slot)),
                 },
                 Step::PrimDistance { slot, d2 } => {
                     let d = d2.sqrt();
                     if d < best {
                         best = d;
-                        format!("measure triangle {}: {d:.4} away, the new best", id(slot))
+                        format!("measure {}: {d:.4} away, the new best", id(slot))
                     } else {
-                        format!("measure triangle {}: {d:.4} away", id(slot))
+                        format!("measure {}: {d:.4} away", id(slot))
                     }
                 }
-                Step::Repeat { slot } => format!("triangle {} already tested (mailbox): skipped", id(slot)),
+                Step::Repeat { slot } => format!("{} already tested (mailbox): skipped", id(slot)),
                 Step::Cell(v) => {
                     leaf_exit = v.t_exit;
                     let [x, y, z] = v.cell.to_array();

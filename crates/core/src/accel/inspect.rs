@@ -7,7 +7,9 @@ use super::bvh::BvhAccel;
 use super::grid::Grid;
 use super::kdtree::KdTree;
 use super::octree::Octree;
-use crate::geometry::{Aabb, Triangle};
+use crate::Primitive;
+use crate::geometry::{Aabb, Triangle, WatertightTriangle};
+use crate::shape::Shape;
 use glam::{UVec3, Vec3};
 
 /// What a node is, for drawing and explaining it.
@@ -30,8 +32,15 @@ pub trait Inspect {
     fn node_box(&self, node: NodeRef) -> Option<Aabb>;
     /// What the node is.
     fn node_kind(&self, node: NodeRef) -> Option<NodeKind>;
-    /// The triangle in `slot` of the structure's primitive array, and its mesh id.
-    fn slot_triangle(&self, slot: u32) -> Option<(Triangle, u32)>;
+    /// The primitive in `slot` of the structure's primitive array, as a shape, and its id.
+    fn slot_shape(&self, slot: u32) -> Option<(Shape, u32)>;
+    /// The triangle in `slot` and its mesh id; `None` when that primitive is no triangle.
+    fn slot_triangle(&self, slot: u32) -> Option<(Triangle, u32)> {
+        match self.slot_shape(slot)? {
+            (Shape::Triangle(t), id) => Some((t, id)),
+            _ => None,
+        }
+    }
     /// The nodes level by level from the root (a BVH's binary tree, whatever the traversal
     /// layout; a grid's non-empty cells as one level): what an overlay draws by depth.
     fn levels(&self) -> Vec<Vec<NodeRef>>;
@@ -48,11 +57,35 @@ fn levels_of(root_exists: bool, children: impl Fn(u32) -> Vec<u32>, wrap: fn(u32
     out
 }
 
-fn slot<P: Copy>(prims: &[P], ids: &[u32], s: u32) -> Option<(P, u32)> {
-    Some((*prims.get(s as usize)?, *ids.get(s as usize)?))
+/// A primitive a recording can show: every kind of primitive is one of the lecture's shapes.
+pub trait AsShape {
+    /// The primitive as a [`Shape`].
+    fn as_shape(&self) -> Shape;
 }
 
-impl Inspect for BvhAccel<Triangle> {
+impl AsShape for Triangle {
+    fn as_shape(&self) -> Shape {
+        Shape::Triangle(*self)
+    }
+}
+
+impl AsShape for WatertightTriangle {
+    fn as_shape(&self) -> Shape {
+        Shape::Triangle(self.0)
+    }
+}
+
+impl AsShape for Shape {
+    fn as_shape(&self) -> Shape {
+        *self
+    }
+}
+
+fn slot<P: AsShape>(prims: &[P], ids: &[u32], s: u32) -> Option<(Shape, u32)> {
+    Some((prims.get(s as usize)?.as_shape(), *ids.get(s as usize)?))
+}
+
+impl<P: Primitive + AsShape> Inspect for BvhAccel<P> {
     fn node_box(&self, node: NodeRef) -> Option<Aabb> {
         match node {
             NodeRef::Bvh(i) => self.bvh().nodes.get(i as usize).map(|n| n.bounds()),
@@ -92,7 +125,7 @@ impl Inspect for BvhAccel<Triangle> {
             _ => None,
         }
     }
-    fn slot_triangle(&self, s: u32) -> Option<(Triangle, u32)> {
+    fn slot_shape(&self, s: u32) -> Option<(Shape, u32)> {
         slot(self.primitives(), self.ids(), s)
     }
     fn levels(&self) -> Vec<Vec<NodeRef>> {
@@ -105,7 +138,7 @@ impl Inspect for BvhAccel<Triangle> {
     }
 }
 
-impl Inspect for KdTree<Triangle> {
+impl<P: Primitive + AsShape> Inspect for KdTree<P> {
     fn node_box(&self, node: NodeRef) -> Option<Aabb> {
         let NodeRef::Kd(i) = node else { return None };
         self.node_region(i as usize)
@@ -115,7 +148,7 @@ impl Inspect for KdTree<Triangle> {
         let n = self.nodes().get(i as usize)?;
         Some(if n.is_leaf() { NodeKind::Leaf(n.count() as u32) } else { NodeKind::Split(n.axis(), n.split()) })
     }
-    fn slot_triangle(&self, s: u32) -> Option<(Triangle, u32)> {
+    fn slot_shape(&self, s: u32) -> Option<(Shape, u32)> {
         slot(self.primitives(), self.ids(), s)
     }
     fn levels(&self) -> Vec<Vec<NodeRef>> {
@@ -128,7 +161,7 @@ impl Inspect for KdTree<Triangle> {
     }
 }
 
-impl Inspect for Octree<Triangle> {
+impl<P: Primitive + AsShape> Inspect for Octree<P> {
     fn node_box(&self, node: NodeRef) -> Option<Aabb> {
         let NodeRef::Octree(i) = node else { return None };
         self.nodes().get(i as usize).map(|n| n.bounds())
@@ -138,7 +171,7 @@ impl Inspect for Octree<Triangle> {
         let n = self.nodes().get(i as usize)?;
         Some(if n.is_leaf() { NodeKind::Leaf(n.count) } else { NodeKind::Inner(8) })
     }
-    fn slot_triangle(&self, s: u32) -> Option<(Triangle, u32)> {
+    fn slot_shape(&self, s: u32) -> Option<(Shape, u32)> {
         slot(self.primitives(), self.ids(), s)
     }
     fn levels(&self) -> Vec<Vec<NodeRef>> {
@@ -151,7 +184,7 @@ impl Inspect for Octree<Triangle> {
     }
 }
 
-impl Inspect for Grid<Triangle> {
+impl<P: Primitive + AsShape> Inspect for Grid<P> {
     fn node_box(&self, node: NodeRef) -> Option<Aabb> {
         let NodeRef::Cell(c) = node else { return None };
         let c = UVec3::from(c);
@@ -162,7 +195,7 @@ impl Inspect for Grid<Triangle> {
         let c = UVec3::from(c);
         c.cmplt(self.resolution()).all().then(|| NodeKind::Leaf(self.cell_primitives(c).len() as u32))
     }
-    fn slot_triangle(&self, s: u32) -> Option<(Triangle, u32)> {
+    fn slot_shape(&self, s: u32) -> Option<(Shape, u32)> {
         slot(self.primitives(), self.ids(), s)
     }
     fn levels(&self) -> Vec<Vec<NodeRef>> {

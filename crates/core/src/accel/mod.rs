@@ -18,7 +18,7 @@ mod record;
 mod stats;
 
 pub use counter::{Counter, Cull, NoCount, NodeRef, QueryStats, Stop, WorkTotals};
-pub use inspect::{Inspect, NodeKind};
+pub use inspect::{AsShape, Inspect, NodeKind};
 pub use query::{Accel, Hit, PointHit, Traversal};
 pub use record::{Recorder, Step};
 pub use stats::AccelStats;

@@ -8,26 +8,51 @@ use std::sync::Arc;
 
 use egui::{Color32, Stroke, Ui};
 use egui_plot::{HLine, Line, Plot, Points};
+use rayscope_core::Primitive;
+use rayscope_core::accel::Inspect;
 use rayscope_core::accel::bvh::inspect::{BucketSweep, SahTerms, Topology};
-use rayscope_core::accel::bvh::{Builder, BvhAccel};
-use rayscope_core::geometry::{Aabb, Ray, Triangle};
-use rayscope_core::select::Structure;
+use rayscope_core::accel::bvh::{Builder, Bvh};
+use rayscope_core::geometry::{Aabb, Ray};
+use rayscope_core::select::StructureOf;
 
-use super::overlay::{Projector, draw_box, draw_plane};
-use super::scene::Built;
+use super::overlay::{Projector, draw_box, draw_plane, draw_shape};
+use super::scene::{Built, Held};
+
+/// What the inspector reads of a BVH over any primitive: its nodes, its primitives by slot
+/// (node ranges index them), and its topology.
+#[derive(Clone, Copy)]
+pub struct BvhOf<'a> {
+    /// The binary tree.
+    pub bvh: &'a Bvh,
+    /// Its primitives, by slot.
+    pub prims: &'a dyn Inspect,
+    /// Parents, depths, subtree ranges.
+    pub topo: &'a Topology,
+}
+
+impl BvhOf<'_> {
+    /// The boxes of the primitives in `node`'s subtree.
+    fn boxes(&self, node: usize) -> Vec<Aabb> {
+        let (first, count) = (self.topo.first[node], self.topo.count[node]);
+        (first..first + count).filter_map(|s| self.prims.slot_shape(s)).map(|p| p.0.bounds()).collect()
+    }
+}
 
 /// The BVH and its topology, when the built structure is one.
-pub fn bvh_of(built: Option<&Built>) -> Option<(&BvhAccel<Triangle>, &Topology)> {
-    match built? {
-        Built { structure: Structure::Bvh(b), topology: Some(t), .. } => Some((b, t)),
-        _ => None,
-    }
+pub fn bvh_of(built: Option<&Built>) -> Option<BvhOf<'_>> {
+    let built = built?;
+    let bvh = match &built.structure {
+        Held::Mesh(StructureOf::Bvh(b)) => b.bvh(),
+        Held::Shapes(StructureOf::Bvh(b)) => b.bvh(),
+        _ => return None,
+    };
+    Some(BvhOf { bvh, prims: built.structure.inspect(), topo: built.topology.as_ref()? })
 }
 
 /// The node a ray picks at `depth`: from the root, into the child whose box the ray enters
 /// first, until that depth or a leaf. `None` when the ray misses the root.
-pub fn pick(bvh: &BvhAccel<Triangle>, ray: &Ray, depth: u32) -> Option<usize> {
-    let nodes = &bvh.bvh().nodes;
+pub fn pick(bvh: &Bvh, ray: &Ray, depth: u32) -> Option<usize> {
+    let nodes = &bvh.nodes;
     nodes.first()?.bounds().slab(ray, ray.t_max)?;
     let mut i = 0;
     for _ in 0..depth {
@@ -42,8 +67,8 @@ pub fn pick(bvh: &BvhAccel<Triangle>, ray: &Ray, depth: u32) -> Option<usize> {
 }
 
 /// Arrow keys: up to the parent, left / right to the children.
-pub fn step(bvh: &BvhAccel<Triangle>, topo: &Topology, node: usize, ui: &Ui) -> usize {
-    let nodes = &bvh.bvh().nodes;
+pub fn step(bvh: &Bvh, topo: &Topology, node: usize, ui: &Ui) -> usize {
+    let nodes = &bvh.nodes;
     let pressed = |k: egui::Key| ui.input(|i| i.key_pressed(k));
     if pressed(egui::Key::ArrowUp) && topo.parent[node] != u32::MAX {
         return topo.parent[node] as usize;
@@ -73,32 +98,22 @@ pub const CHILD_B: Color32 = Color32::from_rgb(60, 200, 255);
 /// Most triangles of the selected node outlined.
 const MAX_TRIANGLES: usize = 3000;
 
-/// Draw the selected node's box and its children's, and outline its triangles (coloured by
+/// Draw the selected node's box and its children's, and outline its primitives (coloured by
 /// the child that holds them).
-pub fn draw_selection(
-    painter: &egui::Painter,
-    projector: &Projector,
-    serial: u64,
-    bvh: &BvhAccel<Triangle>,
-    topo: &Topology,
-    node: usize,
-) {
-    let nodes = &bvh.bvh().nodes;
+pub fn draw_selection(painter: &egui::Painter, projector: &Projector, serial: u64, b: BvhOf, node: usize) {
+    let (nodes, topo) = (&b.bvh.nodes, b.topo);
     let kids = Topology::children(nodes, node);
-    let (first, count) = (topo.first[node] as usize, topo.count[node] as usize);
-    for (k, t) in bvh.primitives()[first..first + count].iter().enumerate().take(MAX_TRIANGLES) {
-        let in_a = kids.is_some_and(|[a, _]| ((first + k) as u32) < topo.first[a] + topo.count[a]);
+    let (first, count) = (topo.first[node], topo.count[node]);
+    for slot in (first..first + count).take(MAX_TRIANGLES) {
+        let Some((shape, _)) = b.prims.slot_shape(slot) else { continue };
+        let in_a = kids.is_some_and(|[a, _]| slot < topo.first[a] + topo.count[a]);
         let color = match kids {
             None => SELECTED,
             Some(_) if in_a => CHILD_A,
             Some(_) => CHILD_B,
         }
         .gamma_multiply(0.6);
-        for (p, q) in [(t.v0, t.v1), (t.v1, t.v2), (t.v2, t.v0)] {
-            if let Some(seg) = projector.segment(p, q) {
-                painter.line_segment(seg, Stroke::new(0.8, color));
-            }
-        }
+        draw_shape(painter, projector, &shape, Stroke::new(0.8, color));
     }
     if let Some([a, b]) = Topology::children(nodes, node) {
         draw_box(painter, projector, &nodes[a].bounds(), Stroke::new(1.5, CHILD_A));
@@ -108,7 +123,7 @@ pub fn draw_selection(
     // The candidate planes of the bucket sweep on the node's box (the cheapest bright), where
     // the builder chose from them.
     if kids.is_some() && count <= 20_000 {
-        let sweep = sweep_of(painter.ctx(), serial, bvh, topo, node);
+        let sweep = sweep_of(painter.ctx(), serial, b, node);
         let b = nodes[node].bounds();
         for &axis in &sweep.axes {
             for k in 0..sweep.bins - 1 {
@@ -127,28 +142,19 @@ pub fn draw_selection(
 /// The bucket sweep of `node`'s primitives, computed once per build (`serial`) and node and
 /// kept in the context's memory: the panel and the planes drawn on the image read it every
 /// frame.
-fn sweep_of(
-    ctx: &egui::Context,
-    serial: u64,
-    bvh: &BvhAccel<Triangle>,
-    topo: &Topology,
-    node: usize,
-) -> Arc<BucketSweep> {
+fn sweep_of(ctx: &egui::Context, serial: u64, b: BvhOf, node: usize) -> Arc<BucketSweep> {
     let id = egui::Id::NULL.with(("bucket-sweep", serial, node));
     if let Some(s) = ctx.data(|d| d.get_temp::<Arc<BucketSweep>>(id)) {
         return s;
     }
-    let (first, count) = (topo.first[node] as usize, topo.count[node] as usize);
-    let boxes: Vec<Aabb> = bvh.primitives()[first..first + count].iter().map(Triangle::bounds).collect();
-    let sweep = Arc::new(BucketSweep::of(&boxes, &bvh.bvh().params));
+    let sweep = Arc::new(BucketSweep::of(&b.boxes(node), &b.bvh.params));
     ctx.data_mut(|d| d.insert_temp(id, sweep.clone()));
     sweep
 }
 
 /// The inspector panel's contents for `node`.
-pub fn panel(ui: &mut Ui, serial: u64, bvh: &BvhAccel<Triangle>, topo: &Topology, node: usize) {
-    let nodes = &bvh.bvh().nodes;
-    let params = &bvh.bvh().params;
+pub fn panel(ui: &mut Ui, serial: u64, b: BvhOf, node: usize) {
+    let (nodes, params, topo) = (&b.bvh.nodes, &b.bvh.params, b.topo);
     let n = &nodes[node];
     ui.horizontal(|ui| {
         ui.vertical(|ui| {
@@ -178,7 +184,7 @@ pub fn panel(ui: &mut Ui, serial: u64, bvh: &BvhAccel<Triangle>, topo: &Topology
                 }
             }
         });
-        let sweep = sweep_of(ui.ctx(), serial, bvh, topo, node);
+        let sweep = sweep_of(ui.ctx(), serial, b, node);
         let actual = SahTerms::of_node(nodes, topo, node, params).map(|t| t.cost());
         ui.vertical(|ui| {
             bucket_plot(ui, &sweep, actual);

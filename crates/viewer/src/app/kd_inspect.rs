@@ -4,20 +4,44 @@
 //! terms with the empty-space bonus (`core::accel::kdtree::KdTerms`).
 
 use egui::{Stroke, Ui};
-use rayscope_core::accel::kdtree::KdTree;
+use rayscope_core::Primitive;
+use rayscope_core::accel::kdtree::{KdNode, KdTerms, KdTree};
 use rayscope_core::accel::{NodeRef, Recorder, Step};
-use rayscope_core::geometry::{Ray, Triangle};
-use rayscope_core::select::Structure;
+use rayscope_core::geometry::{Aabb, Ray};
+use rayscope_core::select::StructureOf;
 
 use super::inspect::{CHILD_A, CHILD_B, SELECTED};
 use super::overlay::{Projector, draw_box, draw_plane};
 use super::ray_inspect::colors;
-use super::scene::Built;
+use super::scene::{Built, Held};
+
+/// What the inspector reads of a k-d tree over any primitive.
+pub trait KdView {
+    /// Its nodes.
+    fn nodes(&self) -> &[KdNode];
+    /// The region of node `i`.
+    fn node_region(&self, i: usize) -> Option<Aabb>;
+    /// The SAH terms of inner node `i`.
+    fn node_terms(&self, i: usize) -> Option<KdTerms>;
+}
+
+impl<P: Primitive> KdView for KdTree<P> {
+    fn nodes(&self) -> &[KdNode] {
+        KdTree::nodes(self)
+    }
+    fn node_region(&self, i: usize) -> Option<Aabb> {
+        KdTree::node_region(self, i)
+    }
+    fn node_terms(&self, i: usize) -> Option<KdTerms> {
+        KdTree::node_terms(self, i)
+    }
+}
 
 /// The k-d tree, when the built structure is one.
-pub fn kd_of(built: Option<&Built>) -> Option<&KdTree<Triangle>> {
+pub fn kd_of(built: Option<&Built>) -> Option<&dyn KdView> {
     match &built?.structure {
-        Structure::KdTree(k) => Some(k),
+        Held::Mesh(StructureOf::KdTree(k)) => Some(k),
+        Held::Shapes(StructureOf::KdTree(k)) => Some(k),
         _ => None,
     }
 }
@@ -44,7 +68,7 @@ pub fn pick(built: &Built, ray: &Ray, depth: u32) -> Option<u32> {
 }
 
 /// Draw the node's region, its plane and its children's regions.
-pub fn draw(painter: &egui::Painter, projector: &Projector, kd: &KdTree<Triangle>, node: u32) {
+pub fn draw(painter: &egui::Painter, projector: &Projector, kd: &dyn KdView, node: u32) {
     let i = node as usize;
     let Some(region) = kd.node_region(i) else { return };
     if let Some(n) = kd.nodes().get(i).filter(|n| !n.is_leaf()) {
@@ -59,13 +83,13 @@ pub fn draw(painter: &egui::Painter, projector: &Projector, kd: &KdTree<Triangle
 }
 
 /// The inspector panel for `node`.
-pub fn panel(ui: &mut Ui, kd: &KdTree<Triangle>, node: u32) {
+pub fn panel(ui: &mut Ui, kd: &dyn KdView, node: u32) {
     let i = node as usize;
     let n = kd.nodes()[i];
     ui.strong(format!("k-d node {node}"));
     ui.small("click the image to pick the node its ray enters at the overlay's depth");
     let Some(t) = kd.node_terms(i) else {
-        ui.label(format!("a leaf of {} triangle references", n.count()));
+        ui.label(format!("a leaf of {} primitive references", n.count()));
         return;
     };
     let axis = ["x", "y", "z"][t.axis];

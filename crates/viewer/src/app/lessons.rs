@@ -57,6 +57,15 @@ pub const LESSONS: &[Lesson] = &[
         opens: Opens::Ray(QueryKind::Closest),
     },
     Lesson {
+        name: "ray-sphere-plane",
+        title: "Ray–sphere and ray–plane tests",
+        caption: "Spheres and rectangles go through the same structures as triangles. A sphere solves \
+                  a quadratic (stable form, no cancellation); a rectangle meets its plane, then its bounds.",
+        scene: super::scene::SPHERES,
+        setup: |_| {},
+        opens: Opens::Ray(QueryKind::Closest),
+    },
+    Lesson {
         name: "shadow-any-hit",
         title: "Any hit: shadow rays stop at the first blocker",
         caption: "The shadow ray from the hit toward the light only asks whether anything is in the way: \
@@ -236,7 +245,7 @@ impl ViewerApp {
         match lesson.opens {
             Opens::Nothing => {}
             Opens::Ray(query) => {
-                let shadow = r.frame.shadow_ray_of(x, y, &self.scene.triangles, self.scene.scale);
+                let shadow = r.frame.shadow_ray_of(x, y, self.scene.surfaces(), self.scene.scale);
                 let mut insp = RayInspection::new(&built.structure, cam.ray(x, y), shadow, [x, y], sample);
                 insp.record(&built.structure, query);
                 self.inspection = Some(insp);

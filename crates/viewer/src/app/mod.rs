@@ -9,6 +9,8 @@
 //! - `bench.rs`: `view --bench-orbit`, the camera orbited through the real app loop, timed.
 //! - `overlay.rs`: wireframes (BVH node boxes) projected over the image.
 //! - `inspect.rs`: the BVH node inspector (picking, SAH terms, bucket plot).
+//! - `shape_view.rs`, `mt_view.rs`: the primitive test of a ray, term by term (triangles,
+//!   spheres, rectangles).
 //! - `ray_inspect.rs`, `ray_panel.rs`: the ray inspector (a clicked ray's recorded steps, drawn
 //!   step by step over the image, and explained in the panel).
 //! - `plots.rs`: histograms of per-pixel cost and leaf sizes, SAH cost per depth.
@@ -31,6 +33,7 @@ mod ray_inspect;
 mod ray_panel;
 mod render;
 mod scene;
+mod shape_view;
 mod side;
 mod sweep;
 mod tree_browser;
@@ -168,6 +171,8 @@ pub struct ViewerApp {
     moving: bool,
     /// The pixel under the cursor, in the main image.
     hover: Option<[u32; 2]>,
+    /// Where the main image was last drawn (clicks map to its pixels).
+    image_rect: Option<egui::Rect>,
     frame_count: u32,
     screenshot: Option<ScreenshotRequest>,
     /// `view --bench-orbit`: the measurement in progress.
@@ -218,11 +223,12 @@ impl ViewerApp {
             }
             Err(e) => (None, format!("{e}; tracing on the CPU")),
         };
-        let (mesh, load_error) = match scene::load(scene) {
-            Ok(m) => (m, None),
-            Err(e) => (scene::load("bunny").unwrap_or_else(|_| rayscope_core::mesh::scenes::empty()), Some(e)),
+        let (scene_obj, load_error) = match scene::load(scene) {
+            Ok(s) => (s, None),
+            Err(e) => {
+                (scene::load("bunny").unwrap_or_else(|_| Scene::new(rayscope_core::mesh::scenes::empty())), Some(e))
+            }
         };
-        let scene_obj = Scene::new(mesh);
         let camera = OrbitCamera::standard(&scene_obj.bounds);
         let mut app = Self {
             gpu,
@@ -245,6 +251,7 @@ impl ViewerApp {
             images_shown: 0,
             moving: false,
             hover: None,
+            image_rect: None,
             frame_count: 0,
             screenshot,
             bench: None,
@@ -318,7 +325,6 @@ impl ViewerApp {
                 self.other.reset();
                 self.requested = None;
                 self.selected = None;
-                self.kd_selected = None;
                 self.kd_selected = None;
                 self.inspection = None;
                 self.point_inspection = None;

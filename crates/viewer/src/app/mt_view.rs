@@ -5,34 +5,10 @@
 
 use egui::{Align2, FontId, Stroke, Ui};
 use glam::Vec3;
-use rayscope_core::accel::Step;
 use rayscope_core::geometry::{MtTerms, Ray, Triangle, WatertightRay};
-use rayscope_core::select::Structure;
 
 use super::overlay::Projector;
-use super::ray_inspect::{RayInspection, colors};
-
-/// The triangle to explain: that of the current step when it tests one, else the hit's; with
-/// the t_max its test ran with.
-pub fn subject(s: &Structure, insp: &RayInspection) -> Option<(Triangle, u32, f32)> {
-    let k = insp.current();
-    let slot = match k.map(|k| insp.rec.steps[k]) {
-        Some(Step::Prim { slot, .. }) => Some(slot),
-        _ => None,
-    };
-    let best_before = |k: usize| k.checked_sub(1).map_or(insp.ray.t_max, |j| insp.lines[j].best.min(insp.ray.t_max));
-    match (slot, k) {
-        (Some(slot), Some(k)) => s.inspect().slot_triangle(slot).map(|(t, id)| (t, id, best_before(k))),
-        _ => {
-            let hit = insp.hit?;
-            let slot = insp.rec.steps.iter().rev().find_map(|st| match st {
-                Step::Prim { slot, t: Some(_) } => Some(*slot),
-                _ => None,
-            })?;
-            s.inspect().slot_triangle(slot).filter(|t| t.1 == hit.prim).map(|(t, id)| (t, id, insp.ray.t_max))
-        }
-    }
-}
+use super::ray_inspect::colors;
 
 /// The terms in the panel, beside a diagram of the triangle.
 pub fn panel(ui: &mut Ui, ray: &Ray, tri: &Triangle, id: u32, t_max: f32) {

@@ -6,6 +6,7 @@ use glam::Vec3;
 use rayscope_core::accel::NodeKind;
 use rayscope_core::geometry::Aabb;
 use rayscope_core::render::{Colormap, Frame, PixelCamera};
+use rayscope_core::shape::Shape;
 
 use super::scene::Built;
 
@@ -110,6 +111,25 @@ pub fn draw_box(painter: &egui::Painter, projector: &Projector, b: &Aabb, stroke
         if let Some(seg) = projector.segment(a, e) {
             painter.line_segment(seg, stroke);
         }
+    }
+}
+
+/// Draw a primitive's outline: a triangle's edges, a sphere's silhouette, a rectangle's border.
+pub fn draw_shape(painter: &egui::Painter, projector: &Projector, shape: &Shape, stroke: Stroke) {
+    match shape {
+        Shape::Triangle(t) => {
+            for (a, b) in [(t.v0, t.v1), (t.v1, t.v2), (t.v2, t.v0)] {
+                if let Some(seg) = projector.segment(a, b) {
+                    painter.line_segment(seg, stroke);
+                }
+            }
+        }
+        Shape::Sphere(s) => {
+            if let Some((c, r)) = projector.sphere(s.center, s.radius) {
+                painter.circle_stroke(c, r, stroke);
+            }
+        }
+        Shape::Rect(r) => draw_box(painter, projector, &r.bounds, stroke),
     }
 }
 

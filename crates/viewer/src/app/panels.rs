@@ -83,8 +83,8 @@ pub fn dock(app: &mut ViewerApp, ui: &mut Ui) {
             }
             Dock::Node => {
                 let built = app.main.built.as_deref();
-                if let (Some(node), Some((bvh, topo)), Some(b)) = (app.selected, inspect::bvh_of(built), built) {
-                    inspect::panel(ui, b.serial, bvh, topo, node);
+                if let (Some(node), Some(bvh), Some(b)) = (app.selected, inspect::bvh_of(built), built) {
+                    inspect::panel(ui, b.serial, bvh, node);
                 } else if let (Some(node), Some(kd)) = (app.kd_selected, kd_inspect::kd_of(app.main.built.as_deref())) {
                     kd_inspect::panel(ui, kd, node);
                 }
@@ -193,10 +193,7 @@ fn scene_section(app: &mut ViewerApp, ui: &mut Ui) {
     if let Some(e) = &app.load_error {
         ui.colored_label(egui::Color32::LIGHT_RED, e);
     }
-    let m = &app.scene.mesh;
-    let dropped = m.faces.len() - m.kept.len();
-    let text = format!("{}: {} triangles ({dropped} dropped)", short_name(&m.name), m.faces.len());
-    ui.add(egui::Label::new(text).truncate()).on_hover_text(&m.name);
+    ui.add(egui::Label::new(app.scene.summary()).truncate()).on_hover_text(&app.scene.mesh.name);
     ui.horizontal(|ui| {
         if ui.button("Frame model").clicked() {
             app.camera.frame(&app.scene.bounds);

@@ -7,7 +7,6 @@ use egui_plot::{Bar, BarChart, Legend, Plot};
 use rayscope_core::accel::bvh::inspect::sah_cost_by_depth;
 use rayscope_core::render::Mode;
 use rayscope_core::render::shade::heat_values;
-use rayscope_core::select::Structure;
 
 use super::ViewerApp;
 use super::sweep::{self, SweepKind};
@@ -88,9 +87,10 @@ pub fn panel(app: &ViewerApp, ui: &mut Ui) {
         });
         ui.vertical(|ui| {
             ui.set_width(width);
-            match app.main.built.as_deref() {
-                Some(b @ super::scene::Built { structure: Structure::Bvh(bvh), topology: Some(topo), .. }) => {
-                    let by_depth = sah_cost_by_depth(bvh.bvh(), topo);
+            let built = app.main.built.as_deref();
+            match built.zip(super::inspect::bvh_of(built)) {
+                Some((b, view)) => {
+                    let by_depth = sah_cost_by_depth(view.bvh, view.topo);
                     ui.label(format!("SAH cost by depth (total {:.2})", b.stats.sah_cost.unwrap_or(0.0)));
                     let chart = BarChart::new(
                         "SAH cost",

@@ -1,18 +1,19 @@
 //! The closest-point inspector: a query point placed in front of the clicked surface (the
 //! "query offset" setting) and the structure's closest-point search recorded and shown step by
 //! step, as for rays: boxes measured, nodes entered nearest first, nodes pruned because their
-//! box is no nearer than the best point so far, triangles measured, and the distance sphere
+//! box is no nearer than the best point so far, primitives measured, and the distance sphere
 //! shrinking as better candidates arrive.
 
 use egui::{Stroke, Ui};
 use glam::Vec3;
+use rayscope_core::Primitive;
 use rayscope_core::accel::explain::{Explained, Query, explain};
 use rayscope_core::accel::{Cull, PointHit, Recorder, Step};
-use rayscope_core::select::Structure;
 
 use super::overlay::Projector;
 use super::ray_inspect::{colors, draw_steps};
 use super::ray_panel::{legend, step_list, stepper};
+use super::scene::Held;
 
 /// What one closest-point query did.
 pub struct PointInspection {
@@ -22,6 +23,8 @@ pub struct PointInspection {
     pub point: Vec3,
     /// The answer.
     pub hit: Option<PointHit>,
+    /// The answer's primitive, by kind and id ("triangle 12").
+    pub hit_name: String,
     /// Steps and counts.
     pub rec: Recorder,
     /// The steps in words.
@@ -32,25 +35,26 @@ pub struct PointInspection {
 
 impl PointInspection {
     /// Record the closest-point query of `point` on `s`.
-    pub fn new(s: &Structure, point: Vec3, pixel: [u32; 2]) -> Self {
+    pub fn new(s: &Held, point: Vec3, pixel: [u32; 2]) -> Self {
         let mut rec = Recorder::default();
         let hit = s.accel().closest_point_recorded(point, &mut rec);
         let lines = explain(&rec.steps, s.inspect(), Query::Point(point));
         let shown = rec.steps.len();
-        Self { pixel, point, hit, rec, lines, shown }
+        let hit_name = hit.map_or(String::new(), |h| s.name_of(h.prim));
+        Self { pixel, point, hit, hit_name, rec, lines, shown }
     }
 
     /// The best point after the steps shown: from the last triangle measured that improved it.
-    fn best_point(&self, s: &Structure) -> Option<Vec3> {
+    fn best_point(&self, s: &Held) -> Option<Vec3> {
         let mut best = None;
         let mut d = f32::INFINITY;
         for step in &self.rec.steps[..self.shown] {
             if let Step::PrimDistance { slot, d2 } = *step
                 && d2.sqrt() < d
-                && let Some((t, _)) = s.inspect().slot_triangle(slot)
+                && let Some((shape, _)) = s.inspect().slot_shape(slot)
             {
                 d = d2.sqrt();
-                best = Some(t.closest_point(self.point));
+                best = Some(shape.closest_point(self.point));
             }
         }
         best
@@ -58,7 +62,7 @@ impl PointInspection {
 }
 
 /// Draw the steps shown, the query point, the best point so far and its distance sphere.
-pub fn draw(painter: &egui::Painter, projector: &Projector, s: &Structure, insp: &PointInspection) {
+pub fn draw(painter: &egui::Painter, projector: &Projector, s: &Held, insp: &PointInspection) {
     let p = insp.point;
     draw_steps(painter, projector, s, &insp.rec.steps[..insp.shown], &insp.lines, &|_, b| b.min.max(p).min(b.max));
     if let Some((c, _)) = projector.sphere(p, 0.0) {
@@ -84,15 +88,15 @@ pub fn panel(ui: &mut Ui, insp: &mut PointInspection) {
         p.x, p.y, p.z, insp.pixel[0], insp.pixel[1]
     ));
     ui.strong(format!(
-        "{} boxes measured, {} nodes entered, {pruned} pruned by distance, {} cells searched, {} triangles measured, {} repeats skipped",
+        "{} boxes measured, {} nodes entered, {pruned} pruned by distance, {} cells searched, {} primitives measured, {} repeats skipped",
         st.boxes_tested, st.nodes_visited, st.cells_walked, st.prims_tested, st.duplicates_skipped
     ));
     match insp.hit {
         Some(h) => ui.label(format!(
-            "closest: triangle {} at distance {:.5}, point ({:.3}, {:.3}, {:.3})",
-            h.prim, h.distance, h.point.x, h.point.y, h.point.z
+            "closest: {} at distance {:.5}, point ({:.3}, {:.3}, {:.3})",
+            insp.hit_name, h.distance, h.point.x, h.point.y, h.point.z
         )),
-        None => ui.label("the mesh is empty"),
+        None => ui.label("the scene is empty"),
     };
     stepper(ui, &mut insp.shown, &insp.lines, &|d| format!("distance {d:.4}"));
     ui.small(

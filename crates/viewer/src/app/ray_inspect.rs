@@ -12,9 +12,9 @@ use rayscope_core::accel::explain::{Explained, Query, explain};
 use rayscope_core::accel::{Cull, Hit, NodeKind, NodeRef, Recorder, Step};
 use rayscope_core::geometry::{Aabb, Ray};
 use rayscope_core::render::Sample;
-use rayscope_core::select::Structure;
 
-use super::overlay::{Projector, draw_box, draw_plane};
+use super::overlay::{Projector, draw_box, draw_plane, draw_shape};
+use super::scene::Held;
 
 /// Which query of the clicked pixel is shown.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -80,7 +80,7 @@ const NUMBERED: usize = 60;
 
 impl RayInspection {
     /// Record the closest hit of `ray` through `s`.
-    pub fn new(s: &Structure, ray: Ray, shadow_ray: Option<Ray>, pixel: [u32; 2], frame_sample: Sample) -> Self {
+    pub fn new(s: &Held, ray: Ray, shadow_ray: Option<Ray>, pixel: [u32; 2], frame_sample: Sample) -> Self {
         let mut insp = Self {
             pixel,
             camera_ray: ray,
@@ -100,7 +100,7 @@ impl RayInspection {
 
     /// Record `query` (the shadow query falls back to the camera ray's any hit when the pixel
     /// has no shadow ray), showing all its steps.
-    pub fn record(&mut self, s: &Structure, query: QueryKind) {
+    pub fn record(&mut self, s: &Held, query: QueryKind) {
         let (ray, any) = match (query, self.shadow_ray) {
             (QueryKind::Closest, _) => (self.camera_ray, false),
             (QueryKind::Shadow, Some(r)) => (r, true),
@@ -131,7 +131,7 @@ impl RayInspection {
 }
 
 /// Draw the steps shown over the image: earlier steps thin, the current one bright.
-pub fn draw(painter: &egui::Painter, projector: &Projector, s: &Structure, insp: &RayInspection) {
+pub fn draw(painter: &egui::Painter, projector: &Projector, s: &Held, insp: &RayInspection) {
     let ray = insp.ray;
     draw_steps(painter, projector, s, &insp.rec.steps[..insp.shown], &insp.lines, &|enter, _| ray.at(enter));
     let best = insp.current().map_or(f32::INFINITY, |k| insp.lines[k].best);
@@ -144,12 +144,12 @@ pub fn draw(painter: &egui::Painter, projector: &Projector, s: &Structure, insp:
     {
         painter.circle_stroke(p, 5.0, Stroke::new(2.0, RAY));
     }
-    // The triangle test of the current step, edges and weights drawn on it.
+    // The primitive test of the current step, its construction drawn on it.
     if let Some(k) = insp.current()
         && matches!(insp.rec.steps[k], Step::Prim { .. })
-        && let Some((tri, _, t_max)) = super::mt_view::subject(s, insp)
+        && let Some((shape, _, t_max)) = super::shape_view::subject(s, insp)
     {
-        super::mt_view::draw(painter, projector, &ray, &tri, t_max);
+        super::shape_view::draw(painter, projector, &ray, &shape, t_max);
     }
 }
 
@@ -158,7 +158,7 @@ pub fn draw(painter: &egui::Painter, projector: &Projector, s: &Structure, insp:
 pub fn draw_steps(
     painter: &egui::Painter,
     projector: &Projector,
-    s: &Structure,
+    s: &Held,
     steps: &[Step],
     lines: &[Explained],
     anchor: &dyn Fn(f32, &Aabb) -> Vec3,
@@ -205,13 +205,9 @@ pub fn draw_steps(
                 }
             }
             Step::Prim { slot, .. } | Step::PrimDistance { slot, .. } => {
-                let Some((t, _)) = inspect.slot_triangle(slot) else { continue };
+                let Some((shape, _)) = inspect.slot_shape(slot) else { continue };
                 let color = if lines[k].deferred { DEFERRED } else { TESTED };
-                for (a, b) in [(t.v0, t.v1), (t.v1, t.v2), (t.v2, t.v0)] {
-                    if let Some(seg) = projector.segment(a, b) {
-                        painter.line_segment(seg, Stroke::new(1.5 * widen, pick(now, color)));
-                    }
-                }
+                draw_shape(painter, projector, &shape, Stroke::new(1.5 * widen, pick(now, color)));
             }
             _ => {}
         }

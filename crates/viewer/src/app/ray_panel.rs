@@ -5,13 +5,14 @@
 use egui::{Color32, RichText, Ui};
 use rayscope_core::accel::explain::Explained;
 use rayscope_core::accel::{Cull, Step};
-use rayscope_core::select::Structure;
 
-use super::mt_view;
 use super::ray_inspect::{QueryKind, RayInspection, colors};
+use super::scene::Held;
+use super::shape_view;
+use rayscope_core::shape::Shape;
 
 /// The panel for `insp`; changes the query or the step shown.
-pub fn panel(ui: &mut Ui, s: &Structure, insp: &mut RayInspection) {
+pub fn panel(ui: &mut Ui, s: &Held, insp: &mut RayInspection) {
     let mut query = insp.query;
     ui.horizontal(|ui| {
         ui.label(format!("pixel {}, {}:", insp.pixel[0], insp.pixel[1]));
@@ -32,12 +33,17 @@ pub fn panel(ui: &mut Ui, s: &Structure, insp: &mut RayInspection) {
     if query != insp.query {
         insp.record(s, query);
     }
-    summary(ui, insp);
+    summary(ui, s, insp);
     stepper(ui, &mut insp.shown, &insp.lines, &|t| format!("hit at t = {t:.4}"));
-    if let Some((tri, id, t_max)) = mt_view::subject(s, insp) {
-        egui::CollapsingHeader::new("the triangle test, term by term").default_open(false).show(ui, |ui| {
-            mt_view::panel(ui, &insp.ray, &tri, id, t_max);
-        });
+    if let Some((shape, id, t_max)) = shape_view::subject(s, insp) {
+        let title = format!("the {} test, term by term", shape.kind());
+        let open = !matches!(shape, Shape::Triangle(_));
+        egui::CollapsingHeader::new(title).id_salt(("primitive test", shape.kind())).default_open(open).show(
+            ui,
+            |ui| {
+                shape_view::panel(ui, &insp.ray, &shape, id, t_max);
+            },
+        );
     }
     legend(ui, false);
     step_list(ui, &insp.lines, insp.shown);
@@ -59,7 +65,7 @@ pub fn step_list(ui: &mut Ui, lines: &[Explained], shown: usize) {
     });
 }
 
-fn summary(ui: &mut Ui, insp: &RayInspection) {
+fn summary(ui: &mut Ui, s: &Held, insp: &RayInspection) {
     let st = &insp.rec.stats;
     let count = |f: fn(&Step) -> bool| insp.rec.steps.iter().filter(|s| f(s)).count();
     let missed = count(|s| matches!(s, Step::Cull { why: Cull::Missed, .. }));
@@ -69,7 +75,7 @@ fn summary(ui: &mut Ui, insp: &RayInspection) {
         st.boxes_tested, st.nodes_visited, st.cells_walked, st.prims_tested, st.duplicates_skipped
     ));
     let answer = match insp.hit {
-        Some(h) => format!("hit: triangle {} at t = {:.5} (u {:.3}, v {:.3})", h.prim, h.t, h.uv.x, h.uv.y),
+        Some(h) => format!("hit: {} at t = {:.5} (u {:.3}, v {:.3})", s.name_of(h.prim), h.t, h.uv.x, h.uv.y),
         None => "no hit".into(),
     };
     match insp.query {
@@ -80,7 +86,7 @@ fn summary(ui: &mut Ui, insp: &RayInspection) {
                 "the image's tracer at this pixel: {} nodes or cells, {} primitives, {}",
                 f.nodes,
                 f.prims,
-                f.hit.map_or("no hit".into(), |h| format!("triangle {}", h.prim))
+                f.hit.map_or("no hit".into(), |h| s.name_of(h.prim))
             ));
         }
         QueryKind::Any | QueryKind::Shadow => {
@@ -152,7 +158,7 @@ pub fn legend(ui: &mut Ui, point: bool) {
         item(ui, colors::ENTERED, "entered (numbered in order)");
         if point {
             item(ui, colors::PRUNED, "pruned: no nearer than the best point");
-            item(ui, colors::TESTED, "triangle measured");
+            item(ui, colors::TESTED, "primitive measured");
             item(ui, colors::RAY, "query point, best point, its sphere");
         } else {
             item(ui, colors::MISSED, "missed by the ray");

@@ -117,10 +117,10 @@ pub fn trace_rows(
     if tracer == Tracer::Gpu
         && let (Some(ctx), Ok(accel)) = (gpu, &built.gpu)
         && let Ok(rays) =
-            rayscope_gpu::render::trace_rows(ctx, accel, &scene.triangles, scene.scale, frame, rows.clone(), shadows)
+            rayscope_gpu::render::trace_rows(ctx, accel, scene.triangles(), scene.scale, frame, rows.clone(), shadows)
     {
         return (rays, "gpu");
     }
     let accel = built.structure.accel();
-    (frame.trace_rows_cpu(accel, rows, &scene.triangles, scene.scale, shadows), "cpu")
+    (frame.trace_rows_cpu(accel, rows, scene.surfaces(), scene.scale, shadows), "cpu")
 }

@@ -1,5 +1,5 @@
-//! What the viewer looks at: a mesh (from a file, a bundled model or a built-in scene) and the
-//! structure built over it, rebuilt on a worker thread whenever the structure or its parameters
+//! What the viewer looks at: a mesh (from a file, a bundled model or a built-in scene), or the
+//! lecture's scene of spheres, rectangles and triangles, and the structure built over it, rebuilt on a worker thread whenever the structure or its parameters
 //! change, so the window never waits for a build.
 
 use std::sync::Arc;
@@ -10,24 +10,32 @@ use std::time::Instant;
 use rayscope_core::accel::AccelStats;
 use rayscope_core::accel::NodeRef;
 use rayscope_core::accel::bvh::inspect::Topology;
+use rayscope_core::accel::{Accel, Inspect};
 use rayscope_core::geometry::{Aabb, Triangle};
 use rayscope_core::mesh::{Mesh, scenes};
-use rayscope_core::select::{BuildOptions, Structure};
+use rayscope_core::render::Surfaces;
+use rayscope_core::select::{BuildOptions, Structure, StructureOf};
+use rayscope_core::shape::{self, Shape};
 use rayscope_gpu::{GpuAccel, GpuContext};
 
 /// Built-in scenes, by the name the scene menu shows.
-pub const BUILTIN: [&str; 6] =
-    ["bunny", "teapot", "all centroids equal", "all boxes equal", "dense cluster", "cornell box"];
+pub const BUILTIN: [&str; 7] =
+    ["bunny", "teapot", "all centroids equal", "all boxes equal", "dense cluster", "cornell box", SPHERES];
+
+/// The lecture scene of spheres, rectangles and triangles ([`shape::spheres_and_planes`]).
+pub const SPHERES: &str = "spheres and planes";
 
 /// Load a built-in scene or a file (`bunny` and `teapot` are bundled).
-pub fn load(name: &str) -> Result<Mesh, String> {
-    match name {
-        "all centroids equal" => Ok(scenes::all_centroids_equal(500, 1)),
-        "all boxes equal" => Ok(scenes::all_boxes_equal(500, 2)),
-        "dense cluster" => Ok(scenes::dense_cluster(5000, 3)),
-        "cornell box" => Ok(scenes::cornell_box()),
-        _ => crate::mesh_source::load(name),
-    }
+pub fn load(name: &str) -> Result<Scene, String> {
+    let mesh = match name {
+        SPHERES | "spheres" => return Ok(Scene::of_shapes(SPHERES, shape::spheres_and_planes())),
+        "all centroids equal" => scenes::all_centroids_equal(500, 1),
+        "all boxes equal" => scenes::all_boxes_equal(500, 2),
+        "dense cluster" => scenes::dense_cluster(5000, 3),
+        "cornell box" => scenes::cornell_box(),
+        _ => crate::mesh_source::load(name)?,
+    };
+    Ok(Scene::new(mesh))
 }
 
 /// A scene being loaded on a thread of its own (a large file takes a parse, and its triangle
@@ -44,7 +52,7 @@ impl Loading {
         let (tx, done) = channel();
         let owned = name.to_string();
         std::thread::spawn(move || {
-            let _ = tx.send(load(&owned).map(Scene::new));
+            let _ = tx.send(load(&owned));
         });
         Self { name: name.to_string(), done }
     }
@@ -60,12 +68,21 @@ impl Loading {
     }
 }
 
-/// A mesh and what the renderer needs of it.
+/// What a scene is made of.
+pub enum Prims {
+    /// A mesh's faces, indexed by primitive id (every face as loaded).
+    Triangles(Vec<Triangle>),
+    /// A lecture scene's shapes, indexed by primitive id: traced on the CPU only (the GPU
+    /// kernels test triangles).
+    Shapes(Vec<Shape>),
+}
+
+/// A mesh (or shapes) and what the renderer needs of it.
 pub struct Scene {
-    /// The mesh as loaded.
+    /// The mesh as loaded (empty, but named, for a scene of shapes).
     pub mesh: Mesh,
-    /// Every face as loaded, indexed by primitive id.
-    pub triangles: Vec<Triangle>,
+    /// Its primitives.
+    pub prims: Prims,
     /// The vertex box.
     pub bounds: Aabb,
     /// Length of the box's diagonal (shadow-ray offsets).
@@ -77,7 +94,115 @@ impl Scene {
     pub fn new(mesh: Mesh) -> Self {
         let bounds = mesh.vertex_bounds();
         let scale = if bounds.is_empty() { 1.0 } else { (bounds.max - bounds.min).length().max(f32::MIN_POSITIVE) };
-        Self { triangles: mesh.all_triangles(), mesh, bounds, scale }
+        Self { prims: Prims::Triangles(mesh.all_triangles()), mesh, bounds, scale }
+    }
+
+    /// A scene of shapes called `name`.
+    pub fn of_shapes(name: &str, shapes: Vec<Shape>) -> Self {
+        let bounds = shape::bounds(&shapes);
+        let scale = if bounds.is_empty() { 1.0 } else { (bounds.max - bounds.min).length().max(f32::MIN_POSITIVE) };
+        let mut mesh = scenes::empty();
+        mesh.name = name.to_string();
+        Self { mesh, prims: Prims::Shapes(shapes), bounds, scale }
+    }
+
+    /// Surface normals of its primitives (shading, shadow rays).
+    pub fn surfaces(&self) -> &dyn Surfaces {
+        match &self.prims {
+            Prims::Triangles(t) => t,
+            Prims::Shapes(s) => s,
+        }
+    }
+
+    /// The mesh's triangles; empty for a scene of shapes.
+    pub fn triangles(&self) -> &[Triangle] {
+        match &self.prims {
+            Prims::Triangles(t) => t,
+            Prims::Shapes(_) => &[],
+        }
+    }
+
+    /// The shapes, for a scene of them.
+    #[cfg(test)]
+    pub fn shapes(&self) -> Option<&[Shape]> {
+        match &self.prims {
+            Prims::Shapes(s) => Some(s),
+            Prims::Triangles(_) => None,
+        }
+    }
+
+    /// One line: what the scene holds.
+    pub fn summary(&self) -> String {
+        let m = &self.mesh;
+        match &self.prims {
+            Prims::Triangles(_) => {
+                format!("{}: {} triangles ({} dropped)", short(&m.name), m.faces.len(), m.faces.len() - m.kept.len())
+            }
+            Prims::Shapes(s) => {
+                let count = |k: &str| s.iter().filter(|p| p.kind() == k).count();
+                format!(
+                    "{}: {} spheres, {} rectangles, {} triangles (CPU only)",
+                    m.name,
+                    count("sphere"),
+                    count("rectangle"),
+                    count("triangle")
+                )
+            }
+        }
+    }
+}
+
+fn short(name: &str) -> &str {
+    std::path::Path::new(name).file_name().and_then(|n| n.to_str()).unwrap_or(name)
+}
+
+/// A build's structure, over the scene's kind of primitive.
+pub enum Held {
+    /// Over a mesh's triangles: the GPU traces it too.
+    Mesh(Structure),
+    /// Over a lecture scene's shapes.
+    Shapes(StructureOf<Shape>),
+}
+
+impl Held {
+    /// Build `name` over the scene's primitives.
+    pub fn build(scene: &Scene, name: &str, options: &BuildOptions) -> Result<Self, String> {
+        Ok(match &scene.prims {
+            Prims::Triangles(_) => Held::Mesh(Structure::build(&scene.mesh, name, options)?),
+            Prims::Shapes(s) => {
+                let ids: Vec<u32> = (0..s.len() as u32).collect();
+                Held::Shapes(StructureOf::build_over(s, &ids, name, options)?)
+            }
+        })
+    }
+
+    /// The structure behind the common query interface.
+    pub fn accel(&self) -> &dyn Accel {
+        match self {
+            Held::Mesh(s) => s.accel(),
+            Held::Shapes(s) => s.accel(),
+        }
+    }
+
+    /// Its answers about the nodes and primitives a recording names.
+    pub fn inspect(&self) -> &dyn Inspect {
+        match self {
+            Held::Mesh(s) => s.inspect(),
+            Held::Shapes(s) => s.inspect(),
+        }
+    }
+
+    /// "triangle 12", "sphere 3": the kind of the primitive with this id, and the id.
+    pub fn name_of(&self, id: u32) -> String {
+        let kind = match self {
+            Held::Mesh(_) => "triangle",
+            Held::Shapes(s) => {
+                let inspect = s.inspect();
+                let found = (0..).map_while(|slot| inspect.slot_shape(slot)).find(|p| p.1 == id);
+                found.map_or("primitive", |p| p.0.kind())
+            }
+        };
+        format!("{kind} {id}")
     }
 }
 
@@ -89,7 +214,7 @@ pub struct Built {
     /// Structure name (`--accel`).
     pub name: String,
     /// The CPU structure.
-    pub structure: Structure,
+    pub structure: Held,
     /// Its statistics (build time included).
     pub stats: AccelStats,
     /// The structure uploaded to the device, or why not.
@@ -121,14 +246,18 @@ impl Job {
         let owned = name.to_string();
         std::thread::spawn(move || {
             let start = Instant::now();
-            let result = Structure::build(&scene.mesh, &owned, &options).map(|structure| {
+            let result = Held::build(&scene, &owned, &options).map(|structure| {
                 let stats = structure.accel().stats();
-                let gpu = match &gpu {
-                    Some(ctx) => GpuAccel::new(ctx, &structure).map_err(|e| e.to_string()),
-                    None => Err("not uploaded: the CPU traces".to_string()),
+                let gpu = match (&gpu, &structure) {
+                    (Some(ctx), Held::Mesh(s)) => GpuAccel::new(ctx, s).map_err(|e| e.to_string()),
+                    (Some(_), Held::Shapes(_)) => {
+                        Err("spheres and rectangles trace on the CPU: the GPU kernels test triangles only".to_string())
+                    }
+                    (None, _) => Err("not uploaded: the CPU traces".to_string()),
                 };
                 let topology = match &structure {
-                    Structure::Bvh(b) => Some(Topology::of(&b.bvh().nodes)),
+                    Held::Mesh(Structure::Bvh(b)) => Some(Topology::of(&b.bvh().nodes)),
+                    Held::Shapes(StructureOf::Bvh(b)) => Some(Topology::of(&b.bvh().nodes)),
                     _ => None,
                 };
                 let levels = structure.inspect().levels();

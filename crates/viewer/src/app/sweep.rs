@@ -10,9 +10,10 @@ use std::sync::mpsc::{Receiver, TryRecvError, channel};
 use egui::{Color32, Ui};
 use egui_plot::{Line, Plot, Points};
 use rayscope_core::render::{Frame, HeatOptions, PixelCamera};
-use rayscope_core::select::{ACCEL_NAMES, BuildOptions, Structure};
+use rayscope_core::select::{ACCEL_NAMES, BuildOptions};
 use rayscope_core::workload::Camera;
 
+use super::scene::Held;
 use super::scene::Scene;
 
 /// What is swept.
@@ -119,9 +120,9 @@ impl Sweep {
         let small = PixelCamera::new(camera, WIDTH, h);
         std::thread::spawn(move || {
             for (x, label, name, options) in points {
-                let Ok(s) = Structure::build(&scene.mesh, name, &options) else { continue };
+                let Ok(s) = Held::build(&scene, name, &options) else { continue };
                 let mut frame = Frame::untraced(small);
-                frame.trace_rows_cpu(s.accel(), 0..small.height, &scene.triangles, scene.scale, false);
+                frame.trace_rows_cpu(s.accel(), 0..small.height, scene.surfaces(), scene.scale, false);
                 let n = frame.samples.len().max(1) as f64;
                 let cost = frame
                     .samples

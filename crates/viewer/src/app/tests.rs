@@ -528,7 +528,7 @@ fn long_paths_grid_depth_and_ray_counts_read_plainly() {
     // The shaded frame counts its shadow rays with its primary rays.
     let r = h.state().main.rendered.as_ref().unwrap();
     let pixels = r.frame.samples.len();
-    let shadow = r.frame.shadow_rays(&h.state().scene.triangles, h.state().scene.scale).len();
+    let shadow = r.frame.shadow_rays(h.state().scene.surfaces(), h.state().scene.scale).len();
     assert!(shadow > 0);
     assert_eq!(r.rays, pixels + shadow, "primary and shadow rays");
     // The depth slider keeps its value while a new scene's tree builds (there is no tree to

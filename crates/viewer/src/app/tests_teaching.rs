@@ -237,3 +237,91 @@ fn the_tree_browser_lists_nodes_and_selects_and_frames_them() {
     assert_eq!(h.state().selected, Some(0));
     assert_eq!(h.state().dock, Some(super::panels::Dock::Node));
 }
+
+#[test]
+fn the_sphere_scene_is_traced_by_every_structure_and_its_tests_explained() {
+    use rayscope_core::accel::Accel;
+    use rayscope_core::accel::brute::BruteForce;
+    use rayscope_core::select::ACCEL_NAMES;
+    use rayscope_core::shape::Shape;
+    let mut h = harness();
+    h.get_by_label("scene").click();
+    h.run_steps(2);
+    h.get_by_label(super::scene::SPHERES).click();
+    h.run_steps(4);
+    h.state_mut().finish_load();
+    super::tests::settle(&mut h);
+    let shapes = h.state().scene.shapes().expect("a scene of shapes").to_vec();
+    h.get_by_label_contains("24 spheres, 2 rectangles, 12 triangles");
+    let ids: Vec<u32> = (0..shapes.len() as u32).collect();
+    let brute = BruteForce::new(shapes.clone(), ids);
+    // Every structure (both BVH layouts too) gives brute force's answer, shown by kind: on the
+    // big sphere (primitive 2) and the floor (0).
+    click(&mut h, CENTRE); // opens the ray dock, which moves the image
+    for name in ACCEL_NAMES {
+        for wide in [false, true] {
+            if wide && !name.starts_with("bvh") {
+                continue;
+            }
+            apply(&mut h, |s| (s.accel, s.options.wide) = (name.to_string(), wide));
+            let built = h.state().main.built.as_ref().unwrap();
+            assert_eq!((built.name.as_str(), built.stats.layout == "bvh4"), (*name, wide));
+            for target in [2, 0] {
+                let at = screen_of(&h, target);
+                click(&mut h, at);
+                let insp = h.state().inspection.as_ref().unwrap();
+                let want = brute.closest_hit(&insp.ray).expect("the ray meets the scene");
+                let got = insp.hit.expect("the structure finds it");
+                assert_eq!((got.prim, got.t), (want.prim, want.t), "{name} wide {wide}");
+                assert_eq!(want.prim, target, "{name}: the click hit what it aimed at");
+                assert_eq!(insp.frame_sample.hit.map(|h| h.prim), Some(want.prim), "{name}: the image agrees");
+                let kind = shapes[want.prim as usize].kind();
+                h.get_by_label_contains(&format!("hit: {kind} {} at t = ", want.prim));
+            }
+        }
+    }
+    apply(&mut h, |s| (s.accel, s.options.wide) = ("bvh-sah".into(), false));
+    let at = screen_of(&h, 0);
+    click(&mut h, at);
+    h.get_by_label_contains("ray–rectangle on primitive 0");
+    h.get_by_label_contains("inside the rectangle: hit");
+    let at = screen_of(&h, 2);
+    click(&mut h, at);
+    let insp = h.state().inspection.as_ref().unwrap();
+    let Shape::Sphere(s) = shapes[2] else { panic!("primitive 2 is the big sphere") };
+    let t = s.intersect(&insp.ray, f32::INFINITY).unwrap().0;
+    h.get_by_label_contains("ray–sphere on primitive 2");
+    h.get_by_label_contains(&format!("hit at the near root t0 = {t:.4}"));
+    h.get_by_label_contains("Δ/4 = a·(r² - dist²) = ");
+    h.snapshot("viewer_sphere_test");
+    // The node inspector and the tree browser read the BVH over shapes too.
+    apply(&mut h, |s| s.click = super::ClickAction::Node);
+    h.state_mut().selected = Some(0);
+    h.state_mut().dock = Some(super::panels::Dock::Node);
+    frames(&mut h);
+    h.get_by_label_contains(&format!("node 0 · depth 0 · {} primitives", shapes.len()));
+    h.get_by_label_contains("S_A = ");
+}
+
+/// Change the settings as the panel would, without the pause for typing, and let the build and
+/// its frame finish.
+fn apply(h: &mut egui_kittest::Harness<'static, super::ViewerApp>, change: impl Fn(&mut super::Settings)) {
+    let app = h.state_mut();
+    change(&mut app.settings);
+    change(&mut app.applied);
+    app.edited.0 = app.settings.clone();
+    super::tests::settle(h);
+}
+
+/// The screen position of the middle pixel (in scan order) among those whose hit is `prim`
+/// in the frame on screen.
+fn screen_of(h: &egui_kittest::Harness<'static, super::ViewerApp>, prim: u32) -> egui::Pos2 {
+    let app = h.state();
+    let (frame, rect) = (&app.main.rendered.as_ref().unwrap().frame, app.image_rect.unwrap());
+    let cam = frame.camera;
+    let hits: Vec<usize> =
+        (0..frame.samples.len()).filter(|&i| frame.samples[i].hit.is_some_and(|h| h.prim == prim)).collect();
+    let i = hits[hits.len() / 2] as u32;
+    let (x, y) = ((i % cam.width) as f32 + 0.5, (i / cam.width) as f32 + 0.5);
+    rect.left_top() + egui::vec2(x / cam.width as f32 * rect.width(), y / cam.height as f32 * rect.height())
+}

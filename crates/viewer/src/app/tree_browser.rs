@@ -3,12 +3,10 @@
 //! the camera at its box. Rows are drawn only when their parent is open, so large trees cost
 //! nothing until expanded.
 
+use super::panels::Dock;
+use super::{ViewerApp, inspect, kd_inspect};
 use egui::Ui;
 use rayscope_core::accel::NodeRef;
-use rayscope_core::select::Structure;
-
-use super::ViewerApp;
-use super::panels::Dock;
 
 /// What a row asked for.
 enum Action {
@@ -20,15 +18,15 @@ enum Action {
 pub fn panel(app: &mut ViewerApp, ui: &mut Ui) {
     let Some(built) = app.main.built.clone() else { return };
     let mut action = None;
-    egui::ScrollArea::vertical().auto_shrink([false, false]).show(ui, |ui| match &built.structure {
-        Structure::Bvh(b) => {
-            let terms = b.bvh().sah_terms();
+    let (bvh, kd) = (inspect::bvh_of(Some(&built)), kd_inspect::kd_of(Some(&built)));
+    egui::ScrollArea::vertical().auto_shrink([false, false]).show(ui, |ui| match (bvh, kd) {
+        (Some(b), _) => {
+            let terms = b.bvh.sah_terms();
             let total: f64 = terms.iter().sum();
-            ui.small(format!("{} nodes; SAH cost {total:.2}, each row's share in %", b.bvh().nodes.len()));
-            let topo = built.topology.as_ref();
+            ui.small(format!("{} nodes; SAH cost {total:.2}, each row's share in %", b.bvh.nodes.len()));
             let row = |i: usize| {
-                let n = &b.bvh().nodes[i];
-                let prims = topo.map_or(n.count, |t| t.count[i]);
+                let n = &b.bvh.nodes[i];
+                let prims = b.topo.count[i];
                 let share = if total > 0.0 { 100.0 * terms.get(i).copied().unwrap_or(0.0) / total } else { 0.0 };
                 let kind = if n.is_leaf() { "leaf" } else { "inner" };
                 let children = if n.is_leaf() { Vec::new() } else { vec![i + 1, n.index as usize] };
@@ -36,7 +34,7 @@ pub fn panel(app: &mut ViewerApp, ui: &mut Ui) {
             };
             tree(ui, 0, &row, &|i| NodeRef::Bvh(i as u32), &mut action);
         }
-        Structure::KdTree(k) => {
+        (None, Some(k)) => {
             ui.small(format!("{} nodes", k.nodes().len()));
             let row = |i: usize| {
                 let n = k.nodes()[i];

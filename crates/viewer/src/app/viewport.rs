@@ -122,6 +122,7 @@ impl ViewerApp {
 
     /// Cursor readout, node boxes, picking and the selected node, on the main image.
     fn main_overlays(&mut self, ui: &Ui, painter: &egui::Painter, response: &egui::Response, image_rect: Rect) {
+        self.image_rect = Some(image_rect);
         let Some(r) = &self.main.rendered else { return };
         let cam = r.frame.camera;
         self.hover = response.hover_pos().filter(|p| image_rect.contains(*p)).map(|p| {
@@ -153,7 +154,7 @@ impl ViewerApp {
             && let (Some([x, y]), Some(built)) = (self.hover, &self.main.built)
         {
             let sample = r.frame.samples[(y * cam.width + x) as usize];
-            let shadow = r.frame.shadow_ray_of(x, y, &self.scene.triangles, self.scene.scale);
+            let shadow = r.frame.shadow_ray_of(x, y, self.scene.surfaces(), self.scene.scale);
             self.inspection = Some(RayInspection::new(&built.structure, cam.ray(x, y), shadow, [x, y], sample));
             self.dock = Some(super::panels::Dock::Ray);
         }
@@ -172,19 +173,19 @@ impl ViewerApp {
                 kd_inspect::draw(painter, &projector, kd, node);
             }
         }
-        if let Some((bvh, topo)) = inspect::bvh_of(self.main.built.as_deref()) {
+        if let Some(b) = inspect::bvh_of(self.main.built.as_deref()) {
             if response.clicked()
                 && self.settings.click == ClickAction::Node
                 && let Some([x, y]) = self.hover
             {
-                self.selected = inspect::pick(bvh, &cam.ray(x, y), self.settings.box_depth);
+                self.selected = inspect::pick(b.bvh, &cam.ray(x, y), self.settings.box_depth);
                 self.dock = self.selected.map(|_| super::panels::Dock::Node);
             }
             if let Some(node) = self.selected {
-                let node = inspect::step(bvh, topo, node, ui);
+                let node = inspect::step(b.bvh, b.topo, node, ui);
                 self.selected = Some(node);
                 let serial = self.main.built.as_ref().map_or(0, |b| b.serial);
-                inspect::draw_selection(painter, &projector, serial, bvh, topo, node);
+                inspect::draw_selection(painter, &projector, serial, b, node);
             }
         }
     }

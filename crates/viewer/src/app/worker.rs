@@ -242,7 +242,7 @@ fn shade_all(req: &Request, frames: Vec<Arc<Frame>>, made: Vec<Made>) -> Vec<Ren
         .into_iter()
         .zip(made)
         .map(|(frame, (ms, rays, device))| {
-            let picture: Picture = shade(&frame, &req.scene.triangles, mode, &heat);
+            let picture: Picture = shade(&frame, req.scene.surfaces(), mode, &heat);
             Rendered { frame, picture, device, ms, rays, key }
         })
         .collect()
