@@ -74,6 +74,8 @@ pub struct Settings {
     pub box_depth: u32,
     /// Draw every level up to `box_depth`, not only that level.
     pub boxes_up_to: bool,
+    /// What colours the node boxes (BVHs: depth, SAH share or children's overlap).
+    pub box_color: overlay::BoxColor,
     /// While the camera moves, render at 1/this of the resolution.
     pub moving_downscale: u32,
     /// Show a second structure beside the first, same camera, one heat scale.
@@ -103,6 +105,7 @@ impl Default for Settings {
             show_boxes: false,
             box_depth: 3,
             boxes_up_to: false,
+            box_color: overlay::BoxColor::Depth,
             moving_downscale: 3,
             compare: false,
             compare_accel: "bvh-median".into(),

@@ -3,7 +3,7 @@
 
 use egui::{Color32, Pos2, Rect, Stroke};
 use glam::Vec3;
-use rayscope_core::accel::NodeKind;
+use rayscope_core::accel::{NodeKind, NodeRef};
 use rayscope_core::geometry::Aabb;
 use rayscope_core::render::{Colormap, Frame, PixelCamera};
 use rayscope_core::shape::Shape;
@@ -139,13 +139,41 @@ pub fn depth_color(d: u32, max: u32) -> Color32 {
     Color32::from_rgb(r, g, b)
 }
 
+/// What colours the overlay's outlines.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BoxColor {
+    /// The node's depth (turbo, root blue).
+    Depth,
+    /// A BVH node's subtree share of the SAH cost, relative to the costliest of its depth.
+    SahShare,
+    /// How much a BVH node's two children overlap (0 disjoint, 1 the whole node).
+    Overlap,
+}
+
+impl BoxColor {
+    /// Its name in the menu.
+    pub fn label(self) -> &'static str {
+        match self {
+            BoxColor::Depth => "depth",
+            BoxColor::SahShare => "SAH share",
+            BoxColor::Overlap => "children overlap",
+        }
+    }
+}
+
+/// Colour of `t` in 0..1 (turbo).
+fn heat_color(t: f32) -> Color32 {
+    let [r, g, b, _] = Colormap::Turbo.color(t.clamp(0.0, 1.0));
+    Color32::from_rgb(r, g, b)
+}
+
 /// Most outlines the depth overlay draws in one frame (more hide the image and cost the
 /// painter more than the frame).
 pub const MAX_OUTLINES: usize = 4000;
 
-/// The structure's nodes at `depth` (or every level up to it) coloured by depth: boxes, k-d
-/// split planes (clipped to their node's region), grid cells. Returns how many were drawn and
-/// how many there were.
+/// The structure's nodes at `depth` (or every level up to it) coloured by `color` (by depth
+/// where the structure has no such measure): boxes, k-d split planes (clipped to their
+/// node's region), grid cells. Returns how many were drawn and how many there were.
 ///
 /// With `frame` (the image under the overlay), boxes behind the mesh are drawn faded.
 pub fn draw_levels(
@@ -155,6 +183,7 @@ pub fn draw_levels(
     frame: Option<&Frame>,
     depth: u32,
     up_to: bool,
+    color: BoxColor,
 ) -> (usize, usize) {
     let inspect = built.structure.inspect();
     let max = built.levels.len().saturating_sub(1) as u32;
@@ -165,12 +194,22 @@ pub fn draw_levels(
     let total: usize = chosen.clone().map(|(_, l)| l.len()).sum();
     let mut drawn = 0;
     for (d, level) in chosen {
-        let stroke = Stroke::new(1.0, depth_color(d as u32, max));
+        let by_depth = depth_color(d as u32, max);
+        let metric = |node: NodeRef| match (node, &built.metrics, color) {
+            (NodeRef::Bvh(i), Some(m), BoxColor::SahShare) => m.sah_share.get(i as usize).copied(),
+            (NodeRef::Bvh(i), Some(m), BoxColor::Overlap) => m.overlap.get(i as usize).copied(),
+            _ => None,
+        };
+        // SAH shares relative to the costliest node of this depth: the level's hot spots.
+        let top =
+            if color == BoxColor::SahShare { level.iter().filter_map(|&n| metric(n)).fold(0.0, f32::max) } else { 1.0 };
         for &node in level {
             if drawn >= MAX_OUTLINES {
                 return (drawn, total);
             }
             let Some(b) = inspect.node_box(node) else { continue };
+            let stroke =
+                Stroke::new(1.0, metric(node).map_or(by_depth, |v| heat_color(v / top.max(f32::MIN_POSITIVE))));
             let hidden = frame.is_some_and(|f| projector.hidden(f, &b));
             let stroke = if hidden { Stroke::new(0.6, stroke.color.gamma_multiply(0.3)) } else { stroke };
             match inspect.node_kind(node) {

@@ -6,6 +6,7 @@ use egui::{ComboBox, DragValue, Slider, Ui};
 use rayscope_core::render::{Colormap, HeatScale, Mode};
 use rayscope_core::select::ACCEL_NAMES;
 
+use super::overlay::BoxColor;
 use super::render::{Rendered, Tracer, TracerChoice};
 use super::scene::BUILTIN;
 use super::side::Side;
@@ -308,6 +309,24 @@ fn structure_section(app: &mut ViewerApp, ui: &mut Ui) {
 }
 
 /// The depth colours of the overlay, root to deepest level.
+/// A turbo colour bar between two words, with a hover text saying what it measures.
+fn metric_legend(ui: &mut Ui, low: &str, high: &str, what: &str) {
+    ui.horizontal(|ui| {
+        ui.small(low);
+        let (rect, response) = ui.allocate_exact_size(egui::vec2(90.0, 10.0), egui::Sense::hover());
+        let steps = 24;
+        for k in 0..steps {
+            let x0 = rect.left() + rect.width() * k as f32 / steps as f32;
+            let x1 = rect.left() + rect.width() * (k + 1) as f32 / steps as f32;
+            let r = egui::Rect::from_min_max(egui::pos2(x0, rect.top()), egui::pos2(x1, rect.bottom()));
+            ui.painter().rect_filled(r, 0.0, overlay::depth_color(k, steps - 1));
+        }
+        response.on_hover_text(what);
+        ui.small(high);
+    });
+    ui.small(what);
+}
+
 fn depth_legend(ui: &mut Ui, max: u32) {
     ui.horizontal(|ui| {
         ui.small("depth 0");
@@ -456,7 +475,28 @@ fn overlay_section(app: &mut ViewerApp, ui: &mut Ui) {
     ui.checkbox(&mut s.show_boxes, what)
         .on_hover_text("outlines of the structure's nodes, coloured by depth (turbo: root blue, deepest red)");
     if s.show_boxes {
-        depth_legend(ui, app.main.built.as_ref().map_or(0, |b| b.levels.len().saturating_sub(1) as u32));
+        if s.accel.starts_with("bvh") {
+            ComboBox::from_label("colour by").selected_text(s.box_color.label()).show_ui(ui, |ui| {
+                for c in [BoxColor::Depth, BoxColor::SahShare, BoxColor::Overlap] {
+                    ui.selectable_value(&mut s.box_color, c, c.label());
+                }
+            });
+        }
+        match s.box_color {
+            BoxColor::SahShare if s.accel.starts_with("bvh") => metric_legend(
+                ui,
+                "least",
+                "costliest of its depth",
+                "each box's subtree: its share of the tree's SAH cost, against the costliest subtree of the same depth",
+            ),
+            BoxColor::Overlap if s.accel.starts_with("bvh") => metric_legend(
+                ui,
+                "0: children apart",
+                "1: overlap fills it",
+                "each box: the area where its two children's boxes overlap over its own area (rays there visit both)",
+            ),
+            _ => depth_legend(ui, app.main.built.as_ref().map_or(0, |b| b.levels.len().saturating_sub(1) as u32)),
+        }
         // The range of the tree on screen; while a new one builds, the slider keeps its value.
         let levels = app.main.built.as_ref().map_or(0, |b| b.levels.len() as u32);
         if levels > 1 {

@@ -84,7 +84,7 @@ pub fn panel(ui: &mut Ui, insp: &mut PointInspection) {
     let pruned = insp.rec.steps.iter().filter(|s| matches!(s, Step::Cull { why: Cull::Farther { .. }, .. })).count();
     let p = insp.point;
     ui.label(format!(
-        "closest point to ({:.3}, {:.3}, {:.3}), placed in front of pixel {}, {}",
+        "closest point to ({:.3}, {:.3}, {:.3}), placed at pixel {}, {}; shift + drag moves it",
         p.x, p.y, p.z, insp.pixel[0], insp.pixel[1]
     ));
     ui.strong(format!(

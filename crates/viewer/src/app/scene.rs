@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use rayscope_core::accel::AccelStats;
 use rayscope_core::accel::NodeRef;
-use rayscope_core::accel::bvh::inspect::Topology;
+use rayscope_core::accel::bvh::inspect::{NodeMetrics, Topology};
 use rayscope_core::accel::{Accel, Inspect};
 use rayscope_core::geometry::{Aabb, Triangle};
 use rayscope_core::mesh::{Mesh, scenes};
@@ -223,6 +223,8 @@ pub struct Built {
     pub total_ms: f64,
     /// Parents, depths and subtree ranges (BVH structures).
     pub topology: Option<Topology>,
+    /// Per-node SAH shares and children's overlap (BVH structures), for colouring the boxes.
+    pub metrics: Option<NodeMetrics>,
     /// The nodes level by level, for the overlay by depth.
     pub levels: Vec<Vec<NodeRef>>,
 }
@@ -255,14 +257,16 @@ impl Job {
                     }
                     (None, _) => Err("not uploaded: the CPU traces".to_string()),
                 };
-                let topology = match &structure {
-                    Held::Mesh(Structure::Bvh(b)) => Some(Topology::of(&b.bvh().nodes)),
-                    Held::Shapes(StructureOf::Bvh(b)) => Some(Topology::of(&b.bvh().nodes)),
+                let bvh = match &structure {
+                    Held::Mesh(Structure::Bvh(b)) => Some(b.bvh()),
+                    Held::Shapes(StructureOf::Bvh(b)) => Some(b.bvh()),
                     _ => None,
                 };
+                let topology = bvh.map(|b| Topology::of(&b.nodes));
+                let metrics = bvh.map(NodeMetrics::of);
                 let levels = structure.inspect().levels();
                 let total_ms = start.elapsed().as_secs_f64() * 1e3;
-                Built { serial, name: owned, structure, stats, gpu, total_ms, topology, levels }
+                Built { serial, name: owned, structure, stats, gpu, total_ms, topology, metrics, levels }
             });
             let _ = tx.send(result);
         });

@@ -108,6 +108,43 @@ fn a_click_finds_the_closest_point_step_by_step_for_every_structure() {
 }
 
 #[test]
+fn shift_drag_moves_the_query_point_and_searches_again() {
+    use rayscope_core::accel::Accel;
+    use rayscope_core::accel::brute::BruteForce;
+    let mut h = harness();
+    h.get_by_label("finds the closest point").click();
+    h.run();
+    click(&mut h, CENTRE);
+    let (before, eye) = (h.state().point_inspection.as_ref().unwrap().point, h.state().camera.eye());
+    let shift = |h: &mut egui_kittest::Harness<'static, super::ViewerApp>, m| {
+        h.event(egui::Event::ModifiersChanged(m));
+        h.run();
+    };
+    shift(&mut h, egui::Modifiers::SHIFT);
+    h.drag_at(CENTRE);
+    h.run();
+    let to = CENTRE + egui::vec2(60.0, -40.0);
+    for k in 1..=6 {
+        h.hover_at(CENTRE + (to - CENTRE) * (k as f32 / 6.0));
+        h.run();
+    }
+    h.drop_at(to);
+    h.run();
+    shift(&mut h, egui::Modifiers::NONE);
+    let app = h.state();
+    let insp = app.point_inspection.as_ref().unwrap();
+    assert_eq!(app.camera.eye(), eye, "the drag moved the point, not the camera");
+    assert!(insp.point.distance(before) > 1e-3, "the point moved: {before} -> {}", insp.point);
+    // In the plane facing the camera at the old depth.
+    let forward = app.main.rendered.as_ref().unwrap().frame.camera.forward;
+    assert!(((insp.point - before).dot(forward)).abs() < 1e-3 * app.scene.scale);
+    let (tris, ids) = app.scene.mesh.triangles();
+    let brute = BruteForce::new(tris, ids).closest_point(insp.point).unwrap();
+    assert!((insp.hit.unwrap().distance - brute.distance).abs() <= 1e-5 * brute.distance.max(1.0));
+    h.get_by_label_contains("shift + drag moves it");
+}
+
+#[test]
 fn every_lesson_opens_with_its_inspector_and_caption() {
     use super::lessons::{LESSONS, Opens};
     let mut h = harness();
@@ -162,6 +199,30 @@ fn every_structure_is_overlaid_by_depth() {
         assert!(built.levels.len() > depth as usize && !built.levels[depth as usize].is_empty(), "{name}");
         h.snapshot(snapshot);
     }
+}
+
+#[test]
+fn bvh_boxes_are_coloured_by_sah_share_or_by_overlap_with_a_legend() {
+    use super::overlay::BoxColor;
+    let mut h = harness();
+    h.get_by_label("BVH node boxes by depth").click();
+    h.run();
+    h.state_mut().settings.box_depth = 4;
+    // (The menu sits below the fold of the side panel at this window size: set it directly.)
+    for (color, item, legend, snapshot) in [
+        (BoxColor::SahShare, "SAH share", "costliest of its depth", "viewer_boxes_sah_share"),
+        (BoxColor::Overlap, "children overlap", "1: overlap fills it", "viewer_boxes_overlap"),
+    ] {
+        h.state_mut().settings.box_color = color;
+        h.run();
+        h.get_by_label("colour by");
+        assert_eq!(color.label(), item);
+        h.get_by_label_contains(legend);
+        frames(&mut h);
+        h.snapshot(snapshot);
+    }
+    let m = h.state().main.built.as_ref().unwrap().metrics.clone().expect("a BVH has node metrics");
+    assert!((m.sah_share[0] - 1.0).abs() < 1e-6 && m.overlap.iter().any(|&o| o > 0.0));
 }
 
 #[test]

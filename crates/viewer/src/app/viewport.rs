@@ -65,7 +65,8 @@ impl ViewerApp {
         self.moving = self.bench.as_ref().is_some_and(|b| b.orbiting());
         // A drag that holds still is not a move: the view refines to full resolution.
         let d = response.drag_delta();
-        if response.dragged_by(egui::PointerButton::Primary) && d != egui::Vec2::ZERO {
+        // Shift + drag moves the closest-point query point instead (`main_overlays`).
+        if response.dragged_by(egui::PointerButton::Primary) && d != egui::Vec2::ZERO && !self.moving_point(ui) {
             self.camera.orbit(d.x, d.y);
             self.moving = true;
         }
@@ -96,6 +97,11 @@ impl ViewerApp {
             self.inspection = None;
             ui.ctx().request_repaint();
         }
+    }
+
+    /// True while shift is held over a closest-point query: a drag moves the point.
+    fn moving_point(&self, ui: &Ui) -> bool {
+        self.settings.click == ClickAction::Point && self.point_inspection.is_some() && ui.input(|i| i.modifiers.shift)
     }
 
     /// Draw side `k`'s image into `rect`; returns the image's rectangle (without the legend).
@@ -135,7 +141,7 @@ impl ViewerApp {
             && let Some(built) = self.main.built.as_deref()
         {
             let (depth, up_to) = (self.settings.box_depth, self.settings.boxes_up_to);
-            overlay::draw_levels(painter, &projector, built, Some(&r.frame), depth, up_to);
+            overlay::draw_levels(painter, &projector, built, Some(&r.frame), depth, up_to, self.settings.box_color);
         }
         if response.clicked()
             && self.settings.click == ClickAction::Point
@@ -145,6 +151,18 @@ impl ViewerApp {
             let point = query_point(&cam.ray(x, y), &sample, &self.scene, self.settings.point_offset);
             self.point_inspection = Some(PointInspection::new(&built.structure, point, [x, y]));
             self.dock = Some(super::panels::Dock::Point);
+        }
+        // Shift + drag: the point follows the cursor in the plane facing the camera at its
+        // depth, searched again at every move.
+        if response.dragged_by(egui::PointerButton::Primary)
+            && self.moving_point(ui)
+            && let (Some([x, y]), Some(built), Some(old)) = (self.hover, &self.main.built, &self.point_inspection)
+        {
+            let ray = cam.ray(x, y);
+            let t = (old.point - ray.origin).dot(cam.forward) / ray.direction.dot(cam.forward);
+            if t.is_finite() && t > 0.0 && [x, y] != old.pixel {
+                self.point_inspection = Some(PointInspection::new(&built.structure, ray.at(t), [x, y]));
+            }
         }
         if let (Some(insp), Some(built)) = (&self.point_inspection, &self.main.built) {
             point_inspect::draw(painter, &projector, &built.structure, insp);

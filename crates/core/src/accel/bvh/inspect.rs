@@ -49,6 +49,46 @@ impl Topology {
     }
 }
 
+/// What colours a node when an overlay asks "where is this BVH slow": each node's subtree
+/// share of the SAH cost, and how much its two children overlap.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct NodeMetrics {
+    /// The SAH terms of the node's subtree (itself and everything below) as a fraction of the
+    /// tree's total: the nodes of one depth split the cost below that depth between them.
+    pub sah_share: Vec<f32>,
+    /// For an inner node, the surface area of its children's box intersection over its own:
+    /// 0 for disjoint children, 1 when one child's box covers the other's and fills the node.
+    /// Rays in the overlap must visit both children. 0 for leaves.
+    pub overlap: Vec<f32>,
+}
+
+impl NodeMetrics {
+    /// Of a BVH in depth-first order.
+    pub fn of(bvh: &Bvh) -> Self {
+        let (nodes, terms) = (&bvh.nodes, bvh.sah_terms());
+        let total: f64 = terms.iter().sum();
+        let mut subtree = terms.clone();
+        for i in (0..nodes.len()).rev() {
+            if let Some([a, b]) = Topology::children(nodes, i) {
+                subtree[i] += subtree[a] + subtree[b];
+            }
+        }
+        let share = subtree.iter().map(|&s| if total > 0.0 { (s / total) as f32 } else { 0.0 }).collect();
+        let overlap = (0..nodes.len())
+            .map(|i| match Topology::children(nodes, i) {
+                Some([a, b]) => {
+                    let (x, y) = (nodes[a].bounds(), nodes[b].bounds());
+                    let common = crate::geometry::Aabb::new(x.min.max(y.min), x.max.min(y.max));
+                    let area = nodes[i].bounds().surface_area();
+                    if common.is_empty() || area <= 0.0 { 0.0 } else { (common.surface_area() / area).min(1.0) }
+                }
+                None => 0.0,
+            })
+            .collect();
+        Self { sah_share: share, overlap }
+    }
+}
+
 /// The tree's SAH cost split by depth: `out[d]` sums the terms of the nodes at depth `d`
 /// (their sum is [`Bvh::sah_cost`]): where in the tree the expected cost of a ray is spent.
 pub fn sah_cost_by_depth(bvh: &Bvh, topo: &Topology) -> Vec<f64> {
@@ -153,5 +193,43 @@ mod tests {
         let total = bvh.bvh().sah_cost();
         assert!((by_depth.iter().sum::<f64>() - total).abs() < 1e-9 * total);
         assert_eq!(by_depth.len() as u32, topo.depth.iter().max().unwrap() + 1);
+    }
+
+    #[test]
+    fn subtree_shares_split_the_cost_and_overlap_tells_apart_clean_and_tangled_splits() {
+        let build = |mesh: &crate::mesh::Mesh| {
+            let (tris, ids) = mesh.triangles();
+            BvhAccel::build(&tris, &ids, &BuildParams::default())
+        };
+        let bvh = build(&scenes::soup(800, 10.0, 5));
+        let (nodes, m) = (&bvh.bvh().nodes, NodeMetrics::of(bvh.bvh()));
+        let topo = Topology::of(nodes);
+        assert!((m.sah_share[0] - 1.0).abs() < 1e-6, "the root's subtree is the whole cost");
+        // A node's share is its own term plus its children's; one depth's shares sum to at most 1.
+        let terms = bvh.bvh().sah_terms();
+        let total: f64 = terms.iter().sum();
+        for (i, term) in terms.iter().enumerate() {
+            if let Some([a, b]) = Topology::children(nodes, i) {
+                let own = (term / total) as f32;
+                assert!((m.sah_share[i] - own - m.sah_share[a] - m.sah_share[b]).abs() < 1e-5);
+            }
+        }
+        for d in 0..=*topo.depth.iter().max().unwrap() {
+            let sum: f32 = (0..nodes.len()).filter(|&i| topo.depth[i] == d).map(|i| m.sah_share[i]).sum();
+            assert!(sum <= 1.0 + 1e-5, "depth {d}: {sum}");
+        }
+        assert!(m.overlap.iter().all(|&o| (0.0..=1.0).contains(&o)));
+        // Equal boxes: every split has children filling the same box. Two far clusters: the
+        // root's children are disjoint.
+        let tangled = build(&scenes::all_boxes_equal(200, 2));
+        let t = NodeMetrics::of(tangled.bvh());
+        assert!(t.overlap[0] > 0.9, "{}", t.overlap[0]);
+        let mut two = scenes::soup(100, 1.0, 3);
+        let far = scenes::soup(100, 1.0, 4);
+        let base = two.positions.len() as u32;
+        two.positions.extend(far.positions.iter().map(|p| *p + glam::Vec3::splat(50.0)));
+        two.faces.extend(far.faces.iter().map(|f| f.map(|v| v + base)));
+        two.kept = (0..two.faces.len() as u32).collect();
+        assert_eq!(NodeMetrics::of(build(&two).bvh()).overlap[0], 0.0);
     }
 }
