@@ -41,6 +41,11 @@ pub trait Inspect {
             _ => None,
         }
     }
+    /// The node's children: a BVH's two (or a wide slot's), a k-d node's below and above, an
+    /// octree node's eight; none for leaves and grid cells.
+    fn children(&self, node: NodeRef) -> Vec<NodeRef>;
+    /// The primitive slots a leaf or a grid cell lists; none for inner nodes.
+    fn leaf_slots(&self, node: NodeRef) -> Vec<u32>;
     /// The nodes level by level from the root (a BVH's binary tree, whatever the traversal
     /// layout; a grid's non-empty cells as one level): what an overlay draws by depth.
     fn levels(&self) -> Vec<Vec<NodeRef>>;
@@ -128,6 +133,42 @@ impl<P: Primitive + AsShape> Inspect for BvhAccel<P> {
     fn slot_shape(&self, s: u32) -> Option<(Shape, u32)> {
         slot(self.primitives(), self.ids(), s)
     }
+    fn children(&self, node: NodeRef) -> Vec<NodeRef> {
+        let lanes = |i: u32| -> Vec<NodeRef> {
+            let Some(n) = self.wide().and_then(|w| w.nodes.get(i as usize)) else { return Vec::new() };
+            (0..4u8)
+                .filter(|&k| n.lo_x[k as usize] <= n.hi_x[k as usize])
+                .map(|lane| NodeRef::Bvh4Slot { node: i, lane })
+                .collect()
+        };
+        match node {
+            NodeRef::Bvh(i) => match self.bvh().nodes.get(i as usize) {
+                Some(n) if !n.is_leaf() => vec![NodeRef::Bvh(i + 1), NodeRef::Bvh(n.index)],
+                _ => Vec::new(),
+            },
+            NodeRef::Bvh4Root => lanes(0),
+            NodeRef::Bvh4Slot { node, lane } => match self.wide().and_then(|w| w.nodes.get(node as usize)) {
+                Some(n) if n.count[lane as usize] == 0 && n.lo_x[lane as usize] <= n.hi_x[lane as usize] => {
+                    lanes(n.child[lane as usize])
+                }
+                _ => Vec::new(),
+            },
+            _ => Vec::new(),
+        }
+    }
+    fn leaf_slots(&self, node: NodeRef) -> Vec<u32> {
+        match node {
+            NodeRef::Bvh(i) => match self.bvh().nodes.get(i as usize) {
+                Some(n) if n.is_leaf() => (n.index..n.index + n.count).collect(),
+                _ => Vec::new(),
+            },
+            NodeRef::Bvh4Slot { node, lane } => match self.wide().and_then(|w| w.nodes.get(node as usize)) {
+                Some(n) => (n.child[lane as usize]..n.child[lane as usize] + n.count[lane as usize]).collect(),
+                None => Vec::new(),
+            },
+            _ => Vec::new(),
+        }
+    }
     fn levels(&self) -> Vec<Vec<NodeRef>> {
         let nodes = &self.bvh().nodes;
         let children = |i: u32| {
@@ -151,6 +192,20 @@ impl<P: Primitive + AsShape> Inspect for KdTree<P> {
     fn slot_shape(&self, s: u32) -> Option<(Shape, u32)> {
         slot(self.primitives(), self.ids(), s)
     }
+    fn children(&self, node: NodeRef) -> Vec<NodeRef> {
+        let NodeRef::Kd(i) = node else { return Vec::new() };
+        match self.nodes().get(i as usize) {
+            Some(n) if !n.is_leaf() => vec![NodeRef::Kd(i + 1), NodeRef::Kd(n.above() as u32)],
+            _ => Vec::new(),
+        }
+    }
+    fn leaf_slots(&self, node: NodeRef) -> Vec<u32> {
+        let NodeRef::Kd(i) = node else { return Vec::new() };
+        match self.nodes().get(i as usize) {
+            Some(n) if n.is_leaf() => self.refs()[n.data as usize..n.data as usize + n.count()].to_vec(),
+            _ => Vec::new(),
+        }
+    }
     fn levels(&self) -> Vec<Vec<NodeRef>> {
         let nodes = self.nodes();
         let children = |i: u32| {
@@ -173,6 +228,17 @@ impl<P: Primitive + AsShape> Inspect for Octree<P> {
     }
     fn slot_shape(&self, s: u32) -> Option<(Shape, u32)> {
         slot(self.primitives(), self.ids(), s)
+    }
+    fn children(&self, node: NodeRef) -> Vec<NodeRef> {
+        let NodeRef::Octree(i) = node else { return Vec::new() };
+        match self.nodes().get(i as usize) {
+            Some(n) if !n.is_leaf() => (n.index..n.index + 8).map(NodeRef::Octree).collect(),
+            _ => Vec::new(),
+        }
+    }
+    fn leaf_slots(&self, node: NodeRef) -> Vec<u32> {
+        let NodeRef::Octree(i) = node else { return Vec::new() };
+        self.nodes().get(i as usize).map_or(Vec::new(), |n| self.leaf_primitives(n).to_vec())
     }
     fn levels(&self) -> Vec<Vec<NodeRef>> {
         let nodes = self.nodes();
@@ -198,6 +264,14 @@ impl<P: Primitive + AsShape> Inspect for Grid<P> {
     fn slot_shape(&self, s: u32) -> Option<(Shape, u32)> {
         slot(self.primitives(), self.ids(), s)
     }
+    fn children(&self, _: NodeRef) -> Vec<NodeRef> {
+        Vec::new()
+    }
+    fn leaf_slots(&self, node: NodeRef) -> Vec<u32> {
+        let NodeRef::Cell(c) = node else { return Vec::new() };
+        let c = UVec3::from(c);
+        if c.cmplt(self.resolution()).all() { self.cell_primitives(c).to_vec() } else { Vec::new() }
+    }
     fn levels(&self) -> Vec<Vec<NodeRef>> {
         let r = self.resolution();
         let mut cells = Vec::new();
@@ -216,6 +290,7 @@ impl<P: Primitive + AsShape> Inspect for Grid<P> {
 
 #[cfg(test)]
 mod tests {
+    use crate::accel::NodeRef;
     use crate::mesh::scenes;
     use crate::select::{ACCEL_NAMES, BuildOptions, Structure};
 
@@ -235,6 +310,35 @@ mod tests {
                 assert!(all.iter().all(|n| s.inspect().node_box(**n).is_some()), "{name}");
                 if *name != "grid" {
                     assert_eq!(levels.len(), stats.depth + 1, "{name}: one level per depth");
+                }
+                // Children lead from one level to the next; leaves list every primitive (BVH:
+                // exactly once; space partitions: at least once).
+                let inspect = s.inspect();
+                for pair in levels.windows(2) {
+                    let mut below: Vec<_> = pair[0].iter().flat_map(|&n| inspect.children(n)).collect();
+                    let mut next = pair[1].clone();
+                    below.sort_by_key(|n| format!("{n}"));
+                    next.sort_by_key(|n| format!("{n}"));
+                    assert_eq!(below, next, "{name}");
+                }
+                let mut listed = vec![0u32; mesh.kept.len()];
+                for &n in &all {
+                    let slots = inspect.leaf_slots(*n);
+                    assert!(slots.is_empty() || inspect.children(*n).is_empty(), "{name}: {n} is inner and a leaf");
+                    slots.iter().for_each(|&k| listed[k as usize] += 1);
+                }
+                assert!(listed.iter().all(|&c| c >= 1), "{name}: every primitive in a leaf");
+                if name.starts_with("bvh") {
+                    assert!(listed.iter().all(|&c| c == 1), "{name}");
+                }
+                if wide && name.starts_with("bvh") {
+                    // The four-wide layout's own tree, from its root slots down.
+                    let (mut stack, mut seen) = (vec![NodeRef::Bvh4Root], vec![0u32; mesh.kept.len()]);
+                    while let Some(n) = stack.pop() {
+                        inspect.leaf_slots(n).iter().for_each(|&k| seen[k as usize] += 1);
+                        stack.extend(inspect.children(n));
+                    }
+                    assert!(seen.iter().all(|&c| c == 1), "{name}: four-wide leaves hold every primitive once");
                 }
             }
         }

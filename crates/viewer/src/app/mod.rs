@@ -8,6 +8,7 @@
 //! - `frames.rs`: asking the worker for frames and showing what it sends back.
 //! - `bench.rs`: `view --bench-orbit`, the camera orbited through the real app loop, timed.
 //! - `overlay.rs`: wireframes (BVH node boxes) projected over the image.
+//! - `cell_inspect.rs`: the octree and grid inspector (node or cell, children, what it lists).
 //! - `inspect.rs`: the BVH node inspector (picking, SAH terms, bucket plot).
 //! - `shape_view.rs`, `mt_view.rs`: the primitive test of a ray, term by term (triangles,
 //!   spheres, rectangles).
@@ -20,6 +21,7 @@
 
 mod bench;
 mod camera;
+mod cell_inspect;
 mod frames;
 mod inspect;
 mod kd_inspect;
@@ -186,6 +188,8 @@ pub struct ViewerApp {
     pub selected: Option<usize>,
     /// The k-d node under inspection.
     pub kd_selected: Option<u32>,
+    /// The octree node or grid cell in the node inspector.
+    pub cell_selected: Option<rayscope_core::accel::NodeRef>,
     /// The ray under inspection.
     inspection: Option<ray_inspect::RayInspection>,
     /// The closest-point query under inspection.
@@ -261,6 +265,7 @@ impl ViewerApp {
             hide_timings: false,
             selected: None,
             kd_selected: None,
+            cell_selected: None,
             inspection: None,
             point_inspection: None,
             lesson: None,
@@ -329,6 +334,7 @@ impl ViewerApp {
                 self.requested = None;
                 self.selected = None;
                 self.kd_selected = None;
+                self.cell_selected = None;
                 self.inspection = None;
                 self.point_inspection = None;
                 self.sweep = None;
@@ -409,6 +415,7 @@ impl ViewerApp {
         if main {
             self.selected = None;
             self.kd_selected = None;
+            self.cell_selected = None;
             self.inspection = None;
             self.point_inspection = None;
         }

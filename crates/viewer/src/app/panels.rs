@@ -11,7 +11,8 @@ use super::render::{Rendered, Tracer, TracerChoice};
 use super::scene::BUILTIN;
 use super::side::Side;
 use super::{
-    ClickAction, ViewerApp, inspect, kd_inspect, lessons, overlay, plots, point_inspect, ray_panel, tree_browser,
+    ClickAction, ViewerApp, cell_inspect, inspect, kd_inspect, lessons, overlay, plots, point_inspect, ray_panel,
+    tree_browser,
 };
 
 /// The bottom dock's tabs.
@@ -39,7 +40,8 @@ pub fn dock(app: &mut ViewerApp, ui: &mut Ui) {
     }
     let bvh_node = app.selected.zip(inspect::bvh_of(app.main.built.as_deref()).map(|_| ()));
     let kd_node = app.kd_selected.zip(kd_inspect::kd_of(app.main.built.as_deref()).map(|_| ()));
-    let node = bvh_node.or(kd_node.map(|(n, _)| (n as usize, ())));
+    let cell_node = app.cell_selected.filter(|_| app.main.built.as_deref().is_some_and(cell_inspect::handles));
+    let node = bvh_node.or(kd_node.map(|(n, _)| (n as usize, ()))).or(cell_node.map(|_| (0, ())));
     let tabs: Vec<(Dock, &str)> = [
         app.inspection.as_ref().map(|_| (Dock::Ray, "ray steps")),
         app.point_inspection.as_ref().map(|_| (Dock::Point, "closest point")),
@@ -66,7 +68,7 @@ pub fn dock(app: &mut ViewerApp, ui: &mut Ui) {
                 if ui.button("close").clicked() {
                     match open {
                         Dock::Ray => app.inspection = None,
-                        Dock::Node => (app.selected, app.kd_selected) = (None, None),
+                        Dock::Node => (app.selected, app.kd_selected, app.cell_selected) = (None, None, None),
                         Dock::Plots | Dock::Sweep => app.settings.show_plots = false,
                         Dock::Tree => app.settings.show_tree = false,
                         Dock::Point => app.point_inspection = None,
@@ -88,6 +90,8 @@ pub fn dock(app: &mut ViewerApp, ui: &mut Ui) {
                     inspect::panel(ui, b.serial, bvh, node);
                 } else if let (Some(node), Some(kd)) = (app.kd_selected, kd_inspect::kd_of(app.main.built.as_deref())) {
                     kd_inspect::panel(ui, kd, node);
+                } else if let (Some(node), Some(b)) = (app.cell_selected, built.filter(|b| cell_inspect::handles(b))) {
+                    cell_inspect::panel(ui, b, node);
                 }
             }
             Dock::Plots => plots::panel(app, ui),
@@ -437,19 +441,13 @@ fn mode_section(app: &mut ViewerApp, ui: &mut Ui) {
 fn overlay_section(app: &mut ViewerApp, ui: &mut Ui) {
     ui.heading("Overlays");
     let s = &mut app.settings;
-    let pickable = s.accel.starts_with("bvh") || s.accel.starts_with("kd");
-    if !pickable && s.click == ClickAction::Node {
-        // Node picking is for BVHs; elsewhere a click inspects the ray.
-        s.click = ClickAction::Ray;
-    }
     ui.label("a click on the image:");
     ui.radio_value(&mut s.click, ClickAction::Ray, "inspects its ray")
         .on_hover_text("record the pixel's ray and step through its traversal");
-    ui.add_enabled_ui(pickable, |ui| {
-        ui.radio_value(&mut s.click, ClickAction::Node, "picks a node")
-            .on_hover_text("the node the ray enters at the overlay's depth: its SAH terms (and a BVH's bucket plot)")
-            .on_disabled_hover_text("BVHs and k-d trees only");
-    });
+    ui.radio_value(&mut s.click, ClickAction::Node, "picks a node").on_hover_text(
+        "the node the ray enters at the overlay's depth (grid: the cell of its hit): SAH terms and a BVH's \
+         bucket plot, an octree node's children, what a leaf or cell lists",
+    );
     ui.radio_value(&mut s.click, ClickAction::Point, "finds the closest point")
         .on_hover_text("a query point in front of the surface: step through its closest-point search");
     if s.click == ClickAction::Point {
@@ -457,12 +455,12 @@ fn overlay_section(app: &mut ViewerApp, ui: &mut Ui) {
             .on_hover_text("how far in front of the clicked surface the point lies, as a fraction of the scene's size");
     }
     if s.click != ClickAction::Node {
-        (app.selected, app.kd_selected) = (None, None);
+        (app.selected, app.kd_selected, app.cell_selected) = (None, None, None);
     }
     if s.click != ClickAction::Ray {
         app.inspection = None;
     }
-    if pickable && ui.checkbox(&mut s.show_tree, "tree browser").changed() && s.show_tree {
+    if s.accel != "grid" && ui.checkbox(&mut s.show_tree, "tree browser").changed() && s.show_tree {
         app.dock = Some(Dock::Tree);
     }
     let s = &mut app.settings;

@@ -204,7 +204,7 @@ fn a_slow_frame_shows_its_rows_as_it_goes() {
 }
 
 #[test]
-fn panels_close_and_node_picking_is_for_bvhs_only() {
+fn panels_close_and_node_picking_works_on_every_structure() {
     let mut h = harness();
     click(&mut h, CENTRE);
     assert!(h.state().inspection.is_some());
@@ -229,7 +229,7 @@ fn panels_close_and_node_picking_is_for_bvhs_only() {
     };
     h.event(up);
     frames(&mut h);
-    // Node picking on a grid falls back to ray inspection.
+    // Node picking stays on for a grid: it picks cells.
     h.get_by_label("picks a node").click();
     h.run();
     assert_eq!(h.state().settings.click, super::ClickAction::Node);
@@ -237,7 +237,7 @@ fn panels_close_and_node_picking_is_for_bvhs_only() {
     h.run_steps(2);
     h.get_by_label("grid").click();
     settle(&mut h);
-    assert_eq!(h.state().settings.click, super::ClickAction::Ray, "node picking is for trees");
+    assert_eq!(h.state().settings.click, super::ClickAction::Node, "a grid's cells are picked too");
 }
 
 #[test]

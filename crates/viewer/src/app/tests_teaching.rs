@@ -278,6 +278,55 @@ fn a_click_picks_a_kd_node_and_shows_its_sah_terms() {
 }
 
 #[test]
+fn a_click_picks_an_octree_node_or_a_grid_cell_and_says_what_it_lists() {
+    use rayscope_core::accel::{NodeKind, NodeRef};
+    let mut h = harness();
+    apply(&mut h, |s| (s.accel, s.click, s.box_depth) = ("octree".into(), super::ClickAction::Node, 3));
+    click(&mut h, CENTRE);
+    let node = h.state().cell_selected.expect("the click picked an octree node");
+    let built = h.state().main.built.as_ref().unwrap();
+    assert!(built.levels[3].contains(&node), "the node at the overlay's depth: {node}");
+    h.get_by_label_contains(&format!("{node} · depth 3"));
+    h.get_by_label_contains("children (octants, outlined); references below each:");
+    h.snapshot("viewer_octree_node");
+    // Deeper than the tree: the deepest node the ray entered, a leaf.
+    apply(&mut h, |s| s.box_depth = 40);
+    click(&mut h, CENTRE);
+    let app = h.state();
+    let (node, built) = (app.cell_selected.unwrap(), app.main.built.as_ref().unwrap());
+    let inspect = built.structure.inspect();
+    let Some(NodeKind::Leaf(n)) = inspect.node_kind(node) else { panic!("{node} is a leaf") };
+    // How many of its primitives other leaves list, counted here from the leaves themselves.
+    let others = |slot: u32| {
+        built.levels.iter().flatten().filter(|&&m| m != node && inspect.leaf_slots(m).contains(&slot)).count()
+    };
+    let shared = inspect.leaf_slots(node).into_iter().filter(|&s| others(s) > 0).count();
+    h.get_by_label_contains(&format!("lists {n} primitives"));
+    h.get_by_label_contains(&format!("{shared} of them are listed in other leaves too"));
+    // The grid: the cell where the pixel's hit counted lists the hit triangle.
+    apply(&mut h, |s| s.accel = "grid".into());
+    click(&mut h, CENTRE);
+    let app = h.state();
+    let node = app.cell_selected.expect("the click picked a cell");
+    assert!(matches!(node, NodeRef::Cell(_)));
+    // (The click nudged the camera: pick again through the frame now on screen.)
+    let (r, built) = (app.main.rendered.as_ref().unwrap(), app.main.built.as_ref().unwrap());
+    let [x, y] = app.hover.unwrap();
+    let hit = r.frame.samples[(y * r.frame.camera.width + x) as usize].hit.expect("the centre hits the bunny").prim;
+    let node = super::cell_inspect::pick(built, &r.frame.camera.ray(x, y), 0).unwrap();
+    let inspect = built.structure.inspect();
+    let ids: Vec<u32> = inspect.leaf_slots(node).iter().map(|&s| inspect.slot_shape(s).unwrap().1).collect();
+    assert!(ids.contains(&hit), "{node} lists triangle {hit}: {ids:?}");
+    h.get_by_label_contains("of them are listed in other cells too");
+    h.snapshot("viewer_grid_cell");
+    // The octree in the tree browser.
+    apply(&mut h, |s| (s.accel, s.show_tree) = ("octree".into(), true));
+    h.state_mut().dock = Some(super::panels::Dock::Tree);
+    frames(&mut h);
+    h.get_by_label_contains("octree node 0 · 8 octants");
+}
+
+#[test]
 fn the_tree_browser_lists_nodes_and_selects_and_frames_them() {
     let mut h = harness();
     h.get_by_label("tree browser").click();

@@ -1,4 +1,4 @@
-//! The tree browser: the built tree (BVH or k-d) as collapsible rows, each with its counts and
+//! The tree browser: the built tree (BVH, k-d or octree) as collapsible rows, each with its counts and
 //! its share of the tree's SAH cost; "select" opens the node inspector on it, "frame" points
 //! the camera at its box. Rows are drawn only when their parent is open, so large trees cost
 //! nothing until expanded.
@@ -6,7 +6,7 @@
 use super::panels::Dock;
 use super::{ViewerApp, inspect, kd_inspect};
 use egui::Ui;
-use rayscope_core::accel::NodeRef;
+use rayscope_core::accel::{NodeKind, NodeRef};
 
 /// What a row asked for.
 enum Action {
@@ -47,8 +47,28 @@ pub fn panel(app: &mut ViewerApp, ui: &mut Ui) {
             };
             tree(ui, 0, &row, &|i| NodeRef::Kd(i as u32), &mut action);
         }
+        (None, None) if matches!(built.levels.first().and_then(|l| l.first()), Some(NodeRef::Octree(_))) => {
+            let inspect = built.structure.inspect();
+            ui.small(format!("{} nodes", built.levels.iter().map(Vec::len).sum::<usize>()));
+            let row = |i: usize| {
+                let node = NodeRef::Octree(i as u32);
+                let kids: Vec<usize> = inspect
+                    .children(node)
+                    .iter()
+                    .filter_map(|k| match k {
+                        NodeRef::Octree(j) => Some(*j as usize),
+                        _ => None,
+                    })
+                    .collect();
+                match inspect.node_kind(node) {
+                    Some(NodeKind::Leaf(n)) => (format!("octree node {i} · leaf · {n} refs"), kids),
+                    _ => (format!("octree node {i} · {} octants", kids.len()), kids),
+                }
+            };
+            tree(ui, 0, &row, &|i| NodeRef::Octree(i as u32), &mut action);
+        }
         _ => {
-            ui.label("the tree browser shows BVHs and k-d trees");
+            ui.label("the tree browser shows BVHs, k-d trees and octrees (a grid has no tree)");
         }
     });
     match action {
@@ -56,6 +76,7 @@ pub fn panel(app: &mut ViewerApp, ui: &mut Ui) {
             match node {
                 NodeRef::Bvh(i) => app.selected = Some(i as usize),
                 NodeRef::Kd(i) => app.kd_selected = Some(i),
+                NodeRef::Octree(_) => app.cell_selected = Some(node),
                 _ => {}
             }
             app.settings.click = super::ClickAction::Node;

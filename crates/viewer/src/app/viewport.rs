@@ -10,7 +10,7 @@ use super::ClickAction;
 use super::point_inspect::{self, PointInspection};
 use super::ray_inspect::{self, RayInspection};
 use super::scene::Scene;
-use super::{ViewerApp, inspect, kd_inspect, overlay};
+use super::{ViewerApp, cell_inspect, inspect, kd_inspect, overlay};
 
 impl ViewerApp {
     /// The image(s), their interaction and overlays.
@@ -189,6 +189,18 @@ impl ViewerApp {
             }
             if let Some(node) = self.kd_selected {
                 kd_inspect::draw(painter, &projector, kd, node);
+            }
+        }
+        if let Some(built) = self.main.built.as_deref().filter(|b| cell_inspect::handles(b)) {
+            if response.clicked()
+                && self.settings.click == ClickAction::Node
+                && let Some([x, y]) = self.hover
+            {
+                self.cell_selected = cell_inspect::pick(built, &cam.ray(x, y), self.settings.box_depth);
+                self.dock = self.cell_selected.map(|_| super::panels::Dock::Node);
+            }
+            if let Some(node) = self.cell_selected {
+                cell_inspect::draw(painter, &projector, built, node);
             }
         }
         if let Some(b) = inspect::bvh_of(self.main.built.as_deref()) {
