@@ -44,16 +44,39 @@ impl Projector {
         inside.then_some([x as u32, y as u32])
     }
 
-    /// True when the surface seen at the centre of `b` lies nearer the eye than any point of
-    /// `b`: the box is behind the mesh there (a one-sample depth test, cheap enough for
-    /// thousands of boxes a frame).
-    pub fn hidden(&self, frame: &Frame, b: &Aabb) -> bool {
-        let Some([x, y]) = self.pixel_of(b.centroid()) else { return false };
+    /// True when the surface `frame` sees at `p`'s pixel lies nearer the eye than `p`: the
+    /// point is behind the mesh (points on the surface itself, within a relative 1e-3, are not).
+    pub fn behind_surface(&self, frame: &Frame, p: Vec3) -> bool {
+        let Some([x, y]) = self.pixel_of(p) else { return false };
         let Some(sample) = frame.samples.get((y * frame.camera.width + x) as usize) else { return false };
         let Some(hit) = sample.hit else { return false };
         let ray = frame.camera.ray(x, y);
         let surface = (ray.at(hit.t) - self.camera.eye).length();
-        b.distance_squared(self.camera.eye).sqrt() > surface
+        (p - self.camera.eye).length() > surface * (1.0 + 1e-3)
+    }
+
+    /// Draw segment `a`–`b`, the pieces behind `frame`'s surface faded: each piece (one per
+    /// ~12 points on screen, at most 8) depth-tested at its middle against the image's depth.
+    pub fn segment_over(&self, painter: &egui::Painter, frame: &Frame, a: Vec3, b: Vec3, stroke: Stroke) {
+        let faded = Stroke::new(0.6, stroke.color.gamma_multiply(0.3));
+        for (p0, p1, behind) in self.pieces_over(frame, a, b) {
+            if let Some(seg) = self.segment(p0, p1) {
+                painter.line_segment(seg, if behind { faded } else { stroke });
+            }
+        }
+    }
+
+    /// The pieces of `a`–`b` that [`Self::segment_over`] draws, each with whether it is behind
+    /// the surface.
+    pub fn pieces_over(&self, frame: &Frame, a: Vec3, b: Vec3) -> Vec<(Vec3, Vec3, bool)> {
+        let Some([sa, sb]) = self.segment(a, b) else { return Vec::new() };
+        let pieces = ((sa - sb).length() / 12.0).ceil().clamp(1.0, 8.0) as usize;
+        (0..pieces)
+            .map(|k| {
+                let (p0, p1) = (a.lerp(b, k as f32 / pieces as f32), a.lerp(b, (k + 1) as f32 / pieces as f32));
+                (p0, p1, self.behind_surface(frame, p0.lerp(p1, 0.5)))
+            })
+            .collect()
     }
 
     /// Screen position of a camera-space point in front of the eye.
@@ -175,7 +198,8 @@ pub const MAX_OUTLINES: usize = 4000;
 /// where the structure has no such measure): boxes, k-d split planes (clipped to their
 /// node's region), grid cells. Returns how many were drawn and how many there were.
 ///
-/// With `frame` (the image under the overlay), boxes behind the mesh are drawn faded.
+/// With `frame` (the image under the overlay), the parts of outlines behind the mesh are drawn
+/// faded.
 pub fn draw_levels(
     painter: &egui::Painter,
     projector: &Projector,
@@ -210,11 +234,19 @@ pub fn draw_levels(
             let Some(b) = inspect.node_box(node) else { continue };
             let stroke =
                 Stroke::new(1.0, metric(node).map_or(by_depth, |v| heat_color(v / top.max(f32::MIN_POSITIVE))));
-            let hidden = frame.is_some_and(|f| projector.hidden(f, &b));
-            let stroke = if hidden { Stroke::new(0.6, stroke.color.gamma_multiply(0.3)) } else { stroke };
-            match inspect.node_kind(node) {
-                Some(NodeKind::Split(axis, at)) => draw_plane(painter, projector, &b, axis, at, stroke),
-                _ => draw_box(painter, projector, &b, stroke),
+            let edges: Vec<(Vec3, Vec3)> = match inspect.node_kind(node) {
+                Some(NodeKind::Split(axis, at)) => plane_edges(&b, axis, at).to_vec(),
+                _ => box_edges(&b).to_vec(),
+            };
+            for (p, q) in edges {
+                match frame {
+                    Some(f) => projector.segment_over(painter, f, p, q, stroke),
+                    None => {
+                        if let Some(seg) = projector.segment(p, q) {
+                            painter.line_segment(seg, stroke);
+                        }
+                    }
+                }
             }
             drawn += 1;
         }
@@ -224,6 +256,15 @@ pub fn draw_levels(
 
 /// The split plane `axis = at` clipped to the region `b`, as a rectangle.
 pub fn draw_plane(painter: &egui::Painter, projector: &Projector, b: &Aabb, axis: usize, at: f32, stroke: Stroke) {
+    for (p, q) in plane_edges(b, axis, at) {
+        if let Some(seg) = projector.segment(p, q) {
+            painter.line_segment(seg, stroke);
+        }
+    }
+}
+
+/// The four edges of the plane `axis = at` clipped to `b`.
+fn plane_edges(b: &Aabb, axis: usize, at: f32) -> [(Vec3, Vec3); 4] {
     let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
     let corner = |cu: f32, cv: f32| {
         let mut p = Vec3::ZERO;
@@ -238,11 +279,7 @@ pub fn draw_plane(painter: &egui::Painter, projector: &Projector, b: &Aabb, axis
         corner(b.max[u], b.max[v]),
         corner(b.min[u], b.max[v]),
     ];
-    for k in 0..4 {
-        if let Some(seg) = projector.segment(q[k], q[(k + 1) % 4]) {
-            painter.line_segment(seg, stroke);
-        }
-    }
+    [0, 1, 2, 3].map(|k| (q[k], q[(k + 1) % 4]))
 }
 
 #[cfg(test)]
@@ -262,7 +299,7 @@ mod tests {
     }
 
     #[test]
-    fn boxes_behind_the_surface_are_hidden_and_boxes_before_it_are_not() {
+    fn outlines_behind_the_surface_are_faded_piece_by_piece() {
         use rayscope_core::mesh::scenes;
         use rayscope_core::select::{BuildOptions, Structure};
         let mesh = scenes::flat_grid(8);
@@ -275,11 +312,14 @@ mod tests {
         let p = Projector::new(pc, Rect::from_min_size(Pos2::ZERO, egui::vec2(64.0, 48.0)));
         let ray = pc.ray(32, 24);
         let hit = frame.samples[24 * 64 + 32].hit.expect("the centre pixel sees the grid");
-        let small = |t: f32| {
-            let c = ray.at(t);
-            Aabb::new(c - Vec3::splat(1e-3), c + Vec3::splat(1e-3))
-        };
-        assert!(p.hidden(&frame, &small(hit.t * 1.5)), "behind the surface");
-        assert!(!p.hidden(&frame, &small(hit.t * 0.5)), "in front of it");
+        assert!(p.behind_surface(&frame, ray.at(hit.t * 1.5)), "behind the surface");
+        assert!(!p.behind_surface(&frame, ray.at(hit.t * 0.5)), "in front of it");
+        assert!(!p.behind_surface(&frame, ray.at(hit.t)), "on it");
+        // A segment across the image from in front of the surface to behind it: its first
+        // pieces drawn, its last faded.
+        let at = |x: u32, f: f32| pc.ray(x, 24).at(frame.samples[24 * 64 + x as usize].hit.unwrap().t * f);
+        let pieces = p.pieces_over(&frame, at(16, 0.8), at(48, 1.2));
+        assert!(pieces.len() > 2, "{}", pieces.len());
+        assert!(!pieces[0].2 && pieces.last().unwrap().2, "{pieces:?}");
     }
 }
