@@ -12,6 +12,7 @@
 //! - `inspect.rs`: the BVH node inspector (picking, SAH terms, bucket plot).
 //! - `shape_view.rs`, `mt_view.rs`: the primitive test of a ray, term by term (triangles,
 //!   spheres, rectangles).
+//! - `point_inspect.rs`, `point_slice.rs`: the closest-point inspector and its cost over a slice.
 //! - `ray_inspect.rs`, `ray_panel.rs`: the ray inspector (a clicked ray's recorded steps, drawn
 //!   step by step over the image, and explained in the panel).
 //! - `plots.rs`: histograms of per-pixel cost and leaf sizes, SAH cost per depth.
@@ -31,6 +32,7 @@ mod overlay;
 mod panels;
 mod plots;
 mod point_inspect;
+mod point_slice;
 mod ray_inspect;
 mod ray_panel;
 mod render;
@@ -89,6 +91,8 @@ pub struct Settings {
     /// Closest-point clicks: the query point lies this far in front of the clicked surface,
     /// as a fraction of the scene's size.
     pub point_offset: f32,
+    /// Closest-point clicks: draw the query cost over the plane through the point.
+    pub point_slice: bool,
     /// Show the plots panel.
     pub show_plots: bool,
     /// Show the tree browser.
@@ -113,6 +117,7 @@ impl Default for Settings {
             compare_accel: "bvh-median".into(),
             click: ClickAction::Ray,
             point_offset: 0.08,
+            point_slice: false,
             show_plots: false,
             show_tree: false,
             tracer: TracerChoice::Auto,
@@ -190,6 +195,8 @@ pub struct ViewerApp {
     pub kd_selected: Option<u32>,
     /// The octree node or grid cell in the node inspector.
     pub cell_selected: Option<rayscope_core::accel::NodeRef>,
+    /// The closest-point cost over the query point's slice plane.
+    slice: Option<point_slice::Slice>,
     /// The ray under inspection.
     inspection: Option<ray_inspect::RayInspection>,
     /// The closest-point query under inspection.
@@ -266,6 +273,7 @@ impl ViewerApp {
             selected: None,
             kd_selected: None,
             cell_selected: None,
+            slice: None,
             inspection: None,
             point_inspection: None,
             lesson: None,

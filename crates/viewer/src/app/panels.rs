@@ -453,6 +453,10 @@ fn overlay_section(app: &mut ViewerApp, ui: &mut Ui) {
     if s.click == ClickAction::Point {
         ui.add(egui::Slider::new(&mut s.point_offset, 0.0..=0.5).text("query offset"))
             .on_hover_text("how far in front of the clicked surface the point lies, as a fraction of the scene's size");
+        ui.checkbox(&mut s.point_slice, "cost over the point's slice").on_hover_text(
+            "the closest-point query's cost at every point of the plane through it facing you: \
+             expensive far from the mesh and between surfaces",
+        );
     }
     if s.click != ClickAction::Node {
         (app.selected, app.kd_selected, app.cell_selected) = (None, None, None);

@@ -145,6 +145,37 @@ fn shift_drag_moves_the_query_point_and_searches_again() {
 }
 
 #[test]
+fn the_closest_point_cost_is_drawn_over_the_points_slice_plane() {
+    use rayscope_core::accel::QueryStats;
+    let mut h = harness();
+    h.get_by_label("finds the closest point").click();
+    h.run();
+    click(&mut h, CENTRE);
+    h.get_by_label("cost over the point's slice"); // below the fold here: set it directly
+    h.state_mut().settings.point_slice = true;
+    h.run();
+    h.state_mut().slice.as_mut().expect("the slice started").finish();
+    frames(&mut h);
+    let app = h.state();
+    let slice = app.slice.as_ref().unwrap();
+    assert_eq!(slice.cost.len(), (slice.cols * slice.rows) as usize);
+    // Every cell's point lies on the plane through the query point facing the camera.
+    let cam = app.main.rendered.as_ref().unwrap().frame.camera;
+    let depth = (app.point_inspection.as_ref().unwrap().point - cam.eye).dot(cam.forward);
+    assert!(slice.points.iter().all(|p| ((*p - cam.eye).dot(cam.forward) - depth).abs() < 1e-3 * depth));
+    // Costs are the structure's own counts at those points, and they vary over the plane.
+    let accel = app.main.built.as_ref().unwrap().structure.accel();
+    for i in [0, slice.cost.len() / 2, slice.cost.len() - 1] {
+        let mut s = QueryStats::default();
+        accel.closest_point_counted(slice.points[i], &mut s);
+        assert_eq!(slice.cost[i], (s.nodes_visited + s.cells_walked + s.prims_tested) as f32, "cell {i}");
+    }
+    let (lo, hi) = slice.cost.iter().fold((f32::MAX, 0.0f32), |(a, b), &c| (a.min(c), b.max(c)));
+    assert!(hi > 2.0 * lo, "{lo}..{hi}");
+    h.snapshot("viewer_closest_point_slice");
+}
+
+#[test]
 fn every_lesson_opens_with_its_inspector_and_caption() {
     use super::lessons::{LESSONS, Opens};
     let mut h = harness();

@@ -4,13 +4,13 @@
 use egui::{Color32, Rect, Sense, Ui};
 use glam::Vec3;
 use rayscope_core::geometry::Ray;
-use rayscope_core::render::{LEGEND_HEIGHT, Sample};
+use rayscope_core::render::{LEGEND_HEIGHT, PixelCamera, Sample};
 
 use super::ClickAction;
 use super::point_inspect::{self, PointInspection};
 use super::ray_inspect::{self, RayInspection};
 use super::scene::Scene;
-use super::{ViewerApp, cell_inspect, inspect, kd_inspect, overlay};
+use super::{ViewerApp, cell_inspect, inspect, kd_inspect, overlay, point_slice};
 
 impl ViewerApp {
     /// The image(s), their interaction and overlays.
@@ -99,6 +99,26 @@ impl ViewerApp {
         }
     }
 
+    /// The closest-point cost over the query point's slice plane: (re)started when the build,
+    /// the view or the plane's depth changed, drawn once computed.
+    fn slice_overlay(&mut self, ui: &Ui, painter: &egui::Painter, cam: &PixelCamera, rect: Rect) {
+        let wanted = self.settings.click == ClickAction::Point && self.settings.point_slice;
+        let (Some(insp), Some(built), true) = (&self.point_inspection, &self.main.built, wanted) else {
+            self.slice = None;
+            return;
+        };
+        let key = point_slice::SliceKey::new(built.serial, cam, insp.point);
+        if self.slice.as_ref().is_none_or(|s| s.key != key) {
+            self.slice = Some(point_slice::Slice::start(built.clone(), *cam, insp.point, self.settings.heat));
+        }
+        if let Some(slice) = &mut self.slice {
+            if !slice.poll() {
+                ui.ctx().request_repaint_after(std::time::Duration::from_millis(30));
+            }
+            slice.draw(painter, rect);
+        }
+    }
+
     /// True while shift is held over a closest-point query: a drag moves the point.
     fn moving_point(&self, ui: &Ui) -> bool {
         self.settings.click == ClickAction::Point && self.point_inspection.is_some() && ui.input(|i| i.modifiers.shift)
@@ -129,8 +149,8 @@ impl ViewerApp {
     /// Cursor readout, node boxes, picking and the selected node, on the main image.
     fn main_overlays(&mut self, ui: &Ui, painter: &egui::Painter, response: &egui::Response, image_rect: Rect) {
         self.image_rect = Some(image_rect);
-        let Some(r) = &self.main.rendered else { return };
-        let cam = r.frame.camera;
+        let Some(frame) = self.main.rendered.as_ref().map(|r| r.frame.clone()) else { return };
+        let cam = frame.camera;
         self.hover = response.hover_pos().filter(|p| image_rect.contains(*p)).map(|p| {
             let x = ((p.x - image_rect.left()) / image_rect.width() * cam.width as f32) as u32;
             let y = ((p.y - image_rect.top()) / image_rect.height() * cam.height as f32) as u32;
@@ -141,13 +161,13 @@ impl ViewerApp {
             && let Some(built) = self.main.built.as_deref()
         {
             let (depth, up_to) = (self.settings.box_depth, self.settings.boxes_up_to);
-            overlay::draw_levels(painter, &projector, built, Some(&r.frame), depth, up_to, self.settings.box_color);
+            overlay::draw_levels(painter, &projector, built, Some(&frame), depth, up_to, self.settings.box_color);
         }
         if response.clicked()
             && self.settings.click == ClickAction::Point
             && let (Some([x, y]), Some(built)) = (self.hover, &self.main.built)
         {
-            let sample = r.frame.samples[(y * cam.width + x) as usize];
+            let sample = frame.samples[(y * cam.width + x) as usize];
             let point = query_point(&cam.ray(x, y), &sample, &self.scene, self.settings.point_offset);
             self.point_inspection = Some(PointInspection::new(&built.structure, point, [x, y]));
             self.dock = Some(super::panels::Dock::Point);
@@ -164,6 +184,7 @@ impl ViewerApp {
                 self.point_inspection = Some(PointInspection::new(&built.structure, ray.at(t), [x, y]));
             }
         }
+        self.slice_overlay(ui, painter, &cam, image_rect);
         if let (Some(insp), Some(built)) = (&self.point_inspection, &self.main.built) {
             point_inspect::draw(painter, &projector, &built.structure, insp);
         }
@@ -171,8 +192,8 @@ impl ViewerApp {
             && self.settings.click == ClickAction::Ray
             && let (Some([x, y]), Some(built)) = (self.hover, &self.main.built)
         {
-            let sample = r.frame.samples[(y * cam.width + x) as usize];
-            let shadow = r.frame.shadow_ray_of(x, y, self.scene.surfaces(), self.scene.scale);
+            let sample = frame.samples[(y * cam.width + x) as usize];
+            let shadow = frame.shadow_ray_of(x, y, self.scene.surfaces(), self.scene.scale);
             self.inspection = Some(RayInspection::new(&built.structure, cam.ray(x, y), shadow, [x, y], sample));
             self.dock = Some(super::panels::Dock::Ray);
         }
