@@ -89,7 +89,7 @@ pub fn explain(steps: &[Step], s: &dyn Inspect, query: Query) -> Vec<Explained> 
                         box_hits.push((node, enter));
                     }
                     let verdict = if enter <= exit { "hit" } else { "no overlap" };
-                    format!("slab test {node} ({}): [{enter:.4}, {exit:.4}] → {verdict}", kind(s, node))
+                    format!("slab test {node} ({}): [{enter:.4}, {exit:.4}] -> {verdict}", kind(s, node))
                 }
                 Step::BoxDistance { node, d2 } => {
                     box_hits.push((node, d2.sqrt()));

@@ -20,6 +20,10 @@ pub enum Opens {
     Nothing,
     /// The ray inspector on that query.
     Ray(QueryKind),
+    /// The ray inspector stopped on the first slab test (the root's box), its numbers per axis.
+    SlabTest,
+    /// The ray inspector stopped on the test that found the hit, that test's panel open.
+    HitTest,
     /// The closest-point inspector.
     Point,
     /// The node inspector on the root (the bucket plot of the first split).
@@ -55,6 +59,24 @@ pub const LESSONS: &[Lesson] = &[
         scene: "bunny",
         setup: |_| {},
         opens: Opens::Ray(QueryKind::Closest),
+    },
+    Lesson {
+        name: "slab-test",
+        title: "The slab test: a ray against a box",
+        caption: "Per axis the ray is inside the box's slab for t in [(min - o)/d, (max - o)/d]; it hits \
+                  the box when the latest entry comes before the earliest exit (and before the best hit).",
+        scene: "bunny",
+        setup: |_| {},
+        opens: Opens::SlabTest,
+    },
+    Lesson {
+        name: "moller-trumbore",
+        title: "Ray–triangle: Möller–Trumbore",
+        caption: "The test that found the hit, term by term: edges, the determinant (zero when parallel), \
+                  u and v against the edges, then t; the watertight test's answer beside it.",
+        scene: "bunny",
+        setup: |_| {},
+        opens: Opens::HitTest,
     },
     Lesson {
         name: "ray-sphere-plane",
@@ -244,10 +266,14 @@ impl ViewerApp {
         let sample = r.frame.samples[(y * cam.width + x) as usize];
         match lesson.opens {
             Opens::Nothing => {}
-            Opens::Ray(query) => {
+            Opens::Ray(_) | Opens::SlabTest | Opens::HitTest => {
                 let shadow = r.frame.shadow_ray_of(x, y, self.scene.surfaces(), self.scene.scale);
                 let mut insp = RayInspection::new(&built.structure, cam.ray(x, y), shadow, [x, y], sample);
-                insp.record(&built.structure, query);
+                match lesson.opens {
+                    Opens::Ray(query) => insp.record(&built.structure, query),
+                    Opens::SlabTest => insp.focus_first_box(),
+                    _ => insp.focus_hit_test(),
+                }
                 self.inspection = Some(insp);
                 self.dock = Some(Dock::Ray);
             }

@@ -51,6 +51,8 @@ pub struct RayInspection {
     pub shown: usize,
     /// What the image's tracer (the GPU, usually) found and counted for that pixel.
     pub frame_sample: Sample,
+    /// Open the primitive test's panel on the next frame (a lesson asks for it).
+    pub open_test: bool,
 }
 
 /// Colours of the overlay (the legend in the panel uses the same).
@@ -93,6 +95,7 @@ impl RayInspection {
             closest_steps: 0,
             shown: 0,
             frame_sample,
+            open_test: false,
         };
         insp.record(s, QueryKind::Closest);
         insp
@@ -122,6 +125,19 @@ impl RayInspection {
         self.lines = explain(&rec.steps, s.inspect(), Query::Ray(ray));
         self.shown = rec.steps.len();
         (self.query, self.ray, self.rec) = (query, ray, rec);
+    }
+
+    /// Stop on the test that found the answer, its panel open (a miss: on the last step).
+    pub fn focus_hit_test(&mut self) {
+        let last_hit = self.rec.steps.iter().rposition(|s| matches!(s, Step::Prim { t: Some(_), .. }));
+        self.shown = last_hit.map_or(self.rec.steps.len(), |k| k + 1);
+        self.open_test = true;
+    }
+
+    /// Stop on the first slab test (the root's box).
+    pub fn focus_first_box(&mut self) {
+        let first = self.rec.steps.iter().position(|s| matches!(s, Step::Box { .. }));
+        self.shown = first.map_or(self.rec.steps.len(), |k| k + 1);
     }
 
     /// The step under the slider (the last one shown).

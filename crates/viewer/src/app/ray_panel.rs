@@ -38,12 +38,12 @@ pub fn panel(ui: &mut Ui, s: &Held, insp: &mut RayInspection) {
     if let Some((shape, id, t_max)) = shape_view::subject(s, insp) {
         let title = format!("the {} test, term by term", shape.kind());
         let open = !matches!(shape, Shape::Triangle(_));
-        egui::CollapsingHeader::new(title).id_salt(("primitive test", shape.kind())).default_open(open).show(
-            ui,
-            |ui| {
-                shape_view::panel(ui, &insp.ray, &shape, id, t_max);
-            },
-        );
+        let header = egui::CollapsingHeader::new(title).id_salt(("primitive test", shape.kind())).default_open(open);
+        let header = if insp.open_test { header.open(Some(true)) } else { header };
+        insp.open_test = false;
+        header.show(ui, |ui| {
+            shape_view::panel(ui, &insp.ray, &shape, id, t_max);
+        });
     }
     legend(ui, false);
     step_list(ui, &insp.lines, insp.shown);

@@ -190,6 +190,16 @@ fn every_lesson_opens_with_its_inspector_and_caption() {
         match lesson.opens {
             Opens::Nothing => assert!(app.inspection.is_none() && app.point_inspection.is_none()),
             Opens::Ray(q) => assert_eq!(app.inspection.as_ref().map(|i| i.query), Some(q), "{}", lesson.name),
+            Opens::SlabTest => {
+                let insp = app.inspection.as_ref().expect("the ray inspector");
+                assert!(matches!(insp.rec.steps[insp.shown - 1], Step::Box { .. }));
+                assert!(insp.lines[insp.shown - 1].detail.is_some(), "the slab's numbers per axis");
+            }
+            Opens::HitTest => {
+                let insp = app.inspection.as_ref().expect("the ray inspector");
+                assert!(matches!(insp.rec.steps[insp.shown - 1], Step::Prim { t: Some(_), .. }));
+                h.get_by_label_contains("Möller–Trumbore on triangle");
+            }
             Opens::Point => assert!(app.point_inspection.is_some(), "{}", lesson.name),
             Opens::RootNode => assert_eq!(app.selected, Some(0), "{}", lesson.name),
             Opens::Sweep(kind) => assert_eq!(app.sweep.as_ref().map(|s| s.kind), Some(kind), "{}", lesson.name),
@@ -465,4 +475,20 @@ fn screen_of(h: &egui_kittest::Harness<'static, super::ViewerApp>, prim: u32) ->
     let i = hits[hits.len() / 2] as u32;
     let (x, y) = ((i % cam.width) as f32 + 0.5, (i / cam.width) as f32 + 0.5);
     rect.left_top() + egui::vec2(x / cam.width as f32 * rect.width(), y / cam.height as f32 * rect.height())
+}
+
+#[test]
+fn the_readme_shows_every_lesson_with_its_snapshot_and_caption() {
+    let readme = include_str!("../../../../README.md");
+    for lesson in super::lessons::LESSONS {
+        let entry = format!("**{}** (`--lesson {}`): {}", lesson.title, lesson.name, squash(lesson.caption));
+        assert!(readme.contains(&entry), "README lacks: {entry}");
+        let picture = format!("(crates/viewer/tests/snapshots/lesson_{}.png)", lesson.name);
+        assert!(readme.contains(&picture), "README lacks {picture}");
+    }
+}
+
+/// A caption as one line (its source wraps with `\` continuations).
+fn squash(text: &str) -> String {
+    text.split_whitespace().collect::<Vec<_>>().join(" ")
 }
