@@ -113,7 +113,7 @@ pub fn explain(steps: &[Step], s: &dyn Inspect, query: Query) -> Vec<Explained> 
                     box_hits.clear();
                     match ray {
                         Some(_) if exit.is_nan() => format!("enter {node} ({}) at t = {enter:.4}{order}", kind(s, node)),
-                        Some(_) => format!("enter {node} ({}) over t ∈ [{enter:.4}, {exit:.4}]{order}", kind(s, node)),
+                        Some(_) => format!("enter {node} ({}) over t in [{enter:.4}, {exit:.4}]{order}", kind(s, node)),
                         None => format!("enter {node} ({}), box {:.4} away{order}", kind(s, node), enter.sqrt()),
                     }
                 }
@@ -182,7 +182,7 @@ pub fn explain(steps: &[Step], s: &dyn Inspect, query: Query) -> Vec<Explained> 
                         AXES[next]
                     ));
                     let n = kind(s, NodeRef::Cell(v.cell.to_array()));
-                    format!("walk cell ({x}, {y}, {z}) ({n}) over t ∈ [{:.4}, {:.4}]", v.t_enter, v.t_exit)
+                    format!("walk cell ({x}, {y}, {z}) ({n}) over t in [{:.4}, {:.4}]", v.t_enter, v.t_exit)
                 }
                 Step::Stop(why) => match why {
                     Stop::AnyHit => "stop: any hit ends the query at the first hit found".into(),

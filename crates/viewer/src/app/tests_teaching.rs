@@ -492,3 +492,49 @@ fn the_readme_shows_every_lesson_with_its_snapshot_and_caption() {
 fn squash(text: &str) -> String {
     text.split_whitespace().collect::<Vec<_>>().join(" ")
 }
+
+#[test]
+fn every_character_in_the_sources_strings_has_a_glyph_in_both_fonts() {
+    // A glyph no font has is tofu in the window (and a panic under kittest): collect every
+    // non-ASCII character on the code lines of core and the viewer, and lay each one out in
+    // both families.
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut chars = std::collections::BTreeSet::new();
+    for dir in [root.join("src"), root.join("../core/src")] {
+        let mut stack = vec![dir];
+        while let Some(d) = stack.pop() {
+            for entry in std::fs::read_dir(&d).unwrap().flatten() {
+                let path = entry.path();
+                if path.is_dir() {
+                    stack.push(path);
+                } else if path.extension().is_some_and(|e| e == "rs") {
+                    let text = std::fs::read_to_string(&path).unwrap();
+                    let code = text.lines().filter(|l| !l.trim_start().starts_with("//"));
+                    chars.extend(
+                        code.flat_map(|l| l.split("//").next().unwrap_or("").chars()).filter(|c| !c.is_ascii()),
+                    );
+                }
+            }
+        }
+    }
+    assert!(chars.contains(&'λ'), "the scan found the panels' Greek");
+    let mut missing = Vec::new();
+    for &c in &chars {
+        for mono in [false, true] {
+            let laid_out = std::panic::catch_unwind(|| {
+                let mut h = egui_kittest::Harness::new_ui(move |ui| {
+                    if mono {
+                        ui.monospace(c.to_string());
+                    } else {
+                        ui.label(c.to_string());
+                    }
+                });
+                h.run();
+            });
+            if laid_out.is_err() {
+                missing.push((c, if mono { "monospace" } else { "proportional" }));
+            }
+        }
+    }
+    assert!(missing.is_empty(), "no glyph for {missing:?}");
+}
