@@ -157,3 +157,42 @@ fn unknown_extensions_and_missing_files_are_errors() {
     let e = Mesh::load("/definitely/not/here.ply").unwrap_err().to_string();
     assert!(e.contains("not/here.ply"));
 }
+
+/// `gltf_doc` with one piece of its text replaced (the test fails if the piece is missing).
+fn gltf_edited(from: &str, to: &str) -> String {
+    let doc = gltf_doc(4, &[0, 1, 2], [0.0; 3]);
+    assert!(doc.contains(from), "{from} not in {doc}");
+    doc.replace(from, to)
+}
+
+#[test]
+fn gltf_cycles_bad_accessors_and_outside_uris_are_one_line_errors() {
+    let nodes = r#""nodes": [{"mesh": 0, "translation": [0, 0, 0]}]"#;
+    for (name, to, roots) in [
+        ("cycle", r#""nodes": [{"mesh": 0, "children": [1]}, {"children": [0]}]"#, "[0]"),
+        ("self-child", r#""nodes": [{"mesh": 0, "children": [0]}]"#, "[0]"),
+        ("two-parents", r#""nodes": [{"children": [2]}, {"children": [2]}, {"mesh": 0}]"#, "[0, 1]"),
+    ] {
+        let scene = format!(r#""scenes": [{{"nodes": {roots}}}]"#);
+        let doc = gltf_edited(nodes, to).replace(r#""scenes": [{"nodes": [0]}]"#, &scene);
+        let e = load_err(&scratch(&format!("{name}.gltf"), doc.as_bytes()));
+        assert!(e.contains("is reached twice") && e.contains(&format!("{name}.gltf")), "{name}: {e}");
+    }
+    let vec3 = r#""count": 3, "type": "VEC3""#;
+    let e = load_err(&scratch("vec2.gltf", gltf_edited(vec3, r#""count": 3, "type": "VEC2""#).as_bytes()));
+    assert!(e.contains("POSITION accessor 0 is Vec2") && e.contains("VEC3 of FLOAT"), "{e}");
+    let e = load_err(&scratch("overrun.gltf", gltf_edited(vec3, r#""count": 4, "type": "VEC3""#).as_bytes()));
+    assert!(e.contains("accessor 0 needs 48 bytes of buffer view 0 (36 bytes long"), "{e}");
+    let e = load_err(&scratch(
+        "float-index.gltf",
+        gltf_edited(r#""componentType": 5123"#, r#""componentType": 5126"#).as_bytes(),
+    ));
+    assert!(e.contains("index accessor 1 is Scalar of F32"), "{e}");
+    let doc = gltf_doc(4, &[0, 1, 2], [0.0; 3]);
+    let start = doc.find(r#""uri": ""#).unwrap() + 8;
+    let end = start + doc[start..].find('"').unwrap();
+    for uri in ["../outside.bin", "/etc/passwd", "file:///etc/passwd", "a/../../b.bin"] {
+        let e = load_err(&scratch("outside.gltf", format!("{}{uri}{}", &doc[..start], &doc[end..]).as_bytes()));
+        assert!(e.contains(&format!("the URI '{uri}' points outside the model's folder")), "{uri}: {e}");
+    }
+}

@@ -6,12 +6,14 @@
 //! - [`workload`]: the standard rays and points of `workload.md`, and their file formats.
 //! - [`render`]: images without a GPU: camera, traced frames, shading, heatmaps with a legend.
 //! - [`select`]: build any structure by its `--accel` name.
+//! - [`output`]: output files written whole or not at all.
 
 #![warn(missing_docs)]
 
 pub mod accel;
 pub mod geometry;
 pub mod mesh;
+pub mod output;
 mod primitive;
 pub mod render;
 pub mod select;

@@ -4,7 +4,6 @@
 //! Everything derives from the mesh's vertex box, computed in f64 and rounded to f32, so that
 //! other tools given the same mesh generate the same rays.
 
-use std::io::Write;
 use std::path::Path;
 
 use glam::{DVec3, Vec3};
@@ -172,13 +171,9 @@ pub fn read_points(path: &Path) -> Result<Vec<Vec3>, String> {
     Ok(f.chunks_exact(3).map(|p| Vec3::new(p[0], p[1], p[2])).collect())
 }
 
+/// Write little-endian words to `path`, whole or not at all.
 fn write_words(path: &Path, words: impl Iterator<Item = [u8; 4]>) -> Result<(), String> {
-    let file = std::fs::File::create(path).map_err(|e| format!("{}: cannot create: {e}", path.display()))?;
-    let mut w = std::io::BufWriter::new(file);
-    for word in words {
-        w.write_all(&word).map_err(|e| format!("{}: write failed: {e}", path.display()))?;
-    }
-    w.flush().map_err(|e| format!("{}: write failed: {e}", path.display()))
+    crate::output::write_whole(path, |w| words.into_iter().try_for_each(|word| w.write_all(&word)))
 }
 
 /// Write a `.rays` file.

@@ -84,10 +84,27 @@ fn trace_shadows(
     Ok(plain.len())
 }
 
-/// Write a picture as an 8-bit RGBA PNG.
+/// Write a picture as an 8-bit RGBA PNG, whole or not at all.
 pub fn save_png(picture: &Picture, path: &Path) -> Result<(), String> {
-    image::save_buffer(path, picture.bytes(), picture.width, picture.height, image::ExtendedColorType::Rgba8)
-        .map_err(|e| format!("{}: cannot write PNG: {e}", path.display()))
+    save_rgba(path, picture.bytes(), picture.width, picture.height)
+}
+
+/// Check that `path` names a PNG (the one format built in), before any work is done.
+pub fn image_format(path: &Path) -> Result<image::ImageFormat, String> {
+    match image::ImageFormat::from_path(path) {
+        Ok(image::ImageFormat::Png) => Ok(image::ImageFormat::Png),
+        _ => Err(format!("{}: images are written as PNG: name the file .png", path.display())),
+    }
+}
+
+/// Encode 8-bit RGBA pixels as PNG and write them whole (a temporary file renamed into place:
+/// `core::output`).
+pub fn save_rgba(path: &Path, bytes: &[u8], width: u32, height: u32) -> Result<(), String> {
+    let format = image_format(path)?;
+    let mut encoded = std::io::Cursor::new(Vec::new());
+    image::write_buffer_with_format(&mut encoded, bytes, width, height, image::ExtendedColorType::Rgba8, format)
+        .map_err(|e| format!("{}: cannot encode the image: {e}", path.display()))?;
+    rayscope_core::output::write_whole(path, |w| w.write_all(encoded.get_ref()))
 }
 
 /// Read a PNG into a picture (for golden-image comparisons).

@@ -466,3 +466,42 @@ fn render_spheres_gives_one_picture_from_every_structure() {
     let distinct: std::collections::HashSet<[u8; 4]> = pixels.into_iter().collect();
     assert!(distinct.len() > 300, "only {} distinct normal colours", distinct.len());
 }
+
+#[test]
+fn outputs_are_checked_first_written_whole_and_never_over_an_input() {
+    let dir = scratch().join("outputs");
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = |args: &[&str]| {
+        let o = rayscope(args);
+        (
+            o.status.success(),
+            String::from_utf8_lossy(&o.stdout).into_owned(),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
+    };
+    let p = |name: &str| dir.join(name).to_str().unwrap().to_string();
+    // A kept file is not touched by a refused render: wrong format, a folder, the mesh itself.
+    std::fs::write(p("keep.jpg"), b"precious").unwrap();
+    let (good, _, err) = out(&["render", "bunny", "--cpu", "--size", "8", "--out", &p("keep.jpg")]);
+    assert!(!good && err.contains("keep.jpg: images are written as PNG"), "{err}");
+    assert_eq!(std::fs::read(p("keep.jpg")).unwrap(), b"precious");
+    let (good, _, err) = out(&["render", "bunny", "--cpu", "--size", "8", "--out", dir.to_str().unwrap()]);
+    assert!(!good && err.contains("is a folder"), "{err}");
+    // trace: the rays file given as the output is refused, and left as it was.
+    ok(&["bench", "bunny", "--write-workloads", &p("w"), "--workload", "random", "--count", "500"]);
+    let rays = dir.join("w/random.rays");
+    let before = std::fs::read(&rays).unwrap();
+    let (good, _, err) = out(&["trace", "bunny", "--rays", rays.to_str().unwrap(), "--out", rays.to_str().unwrap()]);
+    assert!(!good && err.contains("is also an input"), "{err}");
+    assert_eq!(std::fs::read(&rays).unwrap(), before);
+    // Success: one line on what was written, the file whole, no temporary left beside it.
+    let (good, said, err) = out(&["trace", "bunny", "--rays", rays.to_str().unwrap(), "--out", &p("hits.bin")]);
+    assert!(good, "{err}");
+    assert!(said.contains("hits.bin: 500 closest hits") && said.lines().count() == 1, "{said}");
+    assert_eq!(std::fs::metadata(p("hits.bin")).unwrap().len(), 500 * 16);
+    let names: Vec<String> =
+        std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert!(names.iter().all(|n| !n.ends_with(".tmp")), "{names:?}");
+    let (good, said, _) = out(&["render", "bunny", "--cpu", "--size", "16", "--out", &p("img.png")]);
+    assert!(good && said.contains("img.png: 16x16"), "{said}");
+}

@@ -19,6 +19,7 @@ pub(super) fn load(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
 fn load_inner(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
     let err = |m: String| MeshError::new(path, m);
     let gltf::Gltf { document, blob } = gltf::Gltf::from_slice(bytes).map_err(|e| err(format!("invalid glTF: {e}")))?;
+    check_buffer_uris(path, &document)?;
     let buffers =
         gltf::import_buffers(&document, path.parent(), blob).map_err(|e| err(format!("cannot load buffers: {e}")))?;
 
@@ -38,7 +39,17 @@ fn load_inner(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
         Some(scene) => {
             let mut stack: Vec<(gltf::Node, Mat4)> = scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
             stack.reverse();
+            // glTF node hierarchies are trees: a node reached twice is a cycle (which would
+            // never end) or a node with two parents (which could multiply without bound).
+            let mut reached = vec![false; document.nodes().len()];
             while let Some((node, parent)) = stack.pop() {
+                if std::mem::replace(&mut reached[node.index()], true) {
+                    return Err(err(format!(
+                        "node {} is reached twice in scene {}: the node hierarchy has a cycle or a node with two parents (glTF requires a tree)",
+                        node.index(),
+                        scene.index()
+                    )));
+                }
                 let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
                 if let Some(mesh) = node.mesh() {
                     add_mesh(mesh, world)?;
@@ -66,6 +77,29 @@ fn add_primitive(
     faces: &mut Vec<[u32; 3]>,
 ) -> Result<(), MeshError> {
     let err = |m: String| MeshError::new(path, format!("{what}: {m}"));
+    let position = prim.get(&gltf::Semantic::Positions).ok_or_else(|| err("has no POSITION attribute".into()))?;
+    use gltf::accessor::{DataType, Dimensions};
+    if position.dimensions() != Dimensions::Vec3 || position.data_type() != DataType::F32 {
+        return Err(err(format!(
+            "POSITION accessor {} is {:?} of {:?}; glTF positions are VEC3 of FLOAT",
+            position.index(),
+            position.dimensions(),
+            position.data_type()
+        )));
+    }
+    check_accessor(&position, buffers).map_err(|m| err(format!("POSITION {m}")))?;
+    if let Some(ix) = prim.indices() {
+        let int = matches!(ix.data_type(), DataType::U8 | DataType::U16 | DataType::U32);
+        if ix.dimensions() != Dimensions::Scalar || !int {
+            return Err(err(format!(
+                "index accessor {} is {:?} of {:?}; glTF indices are SCALAR unsigned integers",
+                ix.index(),
+                ix.dimensions(),
+                ix.data_type()
+            )));
+        }
+        check_accessor(&ix, buffers).map_err(|m| err(format!("indices {m}")))?;
+    }
     let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
     let local: Vec<Vec3> = reader
         .read_positions()
@@ -100,5 +134,67 @@ fn add_primitive(
     let base = positions.len() as u32;
     positions.extend(local);
     faces.extend(tris.into_iter().map(|f| f.map(|i| i + base)));
+    Ok(())
+}
+
+/// Refuse buffer URIs that leave the model's folder (an absolute path, `..`, another scheme):
+/// a model must not make the tool read files elsewhere (`/etc/passwd` as vertex data).
+/// Embedded `data:` URIs and files beside the model (or below it) are fine.
+fn check_buffer_uris(path: &Path, document: &gltf::Document) -> Result<(), MeshError> {
+    for buffer in document.buffers() {
+        let gltf::buffer::Source::Uri(uri) = buffer.source() else { continue };
+        if uri.starts_with("data:") {
+            continue;
+        }
+        let p = Path::new(uri);
+        let outside = p.is_absolute()
+            || uri.contains(':')
+            || uri.starts_with('/')
+            || uri.starts_with('\\')
+            || p.components().any(|c| matches!(c, std::path::Component::ParentDir))
+            || uri.contains("%2e%2e")
+            || uri.contains("%2E%2E");
+        if outside {
+            return Err(MeshError::new(
+                path,
+                format!(
+                    "buffer {}: the URI '{uri}' points outside the model's folder; copy the file beside the model",
+                    buffer.index()
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Check that an accessor's elements lie inside its buffer view and the view inside its
+/// buffer, so that reading it cannot run past the data (the gltf crate would stop early and
+/// the loader would report a wrong cause).
+fn check_accessor(a: &gltf::Accessor, buffers: &[gltf::buffer::Data]) -> Result<(), String> {
+    let view =
+        a.view().ok_or_else(|| format!("accessor {} has no buffer view (sparse accessors are not read)", a.index()))?;
+    let elem = a.size();
+    let stride = view.stride().unwrap_or(elem);
+    let need = match a.count() {
+        0 => 0,
+        n => a.offset() + (n - 1) * stride + elem,
+    };
+    if stride < elem || need > view.length() {
+        return Err(format!(
+            "accessor {} needs {need} bytes of buffer view {} ({} bytes long, stride {stride})",
+            a.index(),
+            view.index(),
+            view.length()
+        ));
+    }
+    let have = buffers.get(view.buffer().index()).map_or(0, |b| b.0.len());
+    if view.offset() + view.length() > have {
+        return Err(format!(
+            "buffer view {} ends at byte {} of buffer {}, which holds {have}",
+            view.index(),
+            view.offset() + view.length(),
+            view.buffer().index()
+        ));
+    }
     Ok(())
 }

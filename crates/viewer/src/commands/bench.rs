@@ -34,6 +34,11 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
     if args.runs == 0 {
         return Err("--runs must be at least 1".into());
     }
+    if let Some(dir) = &args.write_workloads {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create the folder: {e}", dir.display()))?;
+        rayscope_core::output::check_output(&dir.join("triangles.f32"), &[std::path::Path::new(&args.mesh)])?;
+    }
+    let start = Instant::now();
     let mesh = mesh_source::load(&args.mesh)?;
     let pool = args.accel.pool()?;
     let mut results = Vec::new();
@@ -41,7 +46,9 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
         let (build_ms, accel) = time_build(&mesh, &name, args, &pool)?;
         let inputs = pool.install(|| generate(&mesh, accel.as_ref(), args));
         if let Some(dir) = &args.write_workloads {
-            return write_workloads(dir, &mesh, &inputs);
+            let files = write_workloads(dir, &mesh, &inputs)?;
+            let ms = start.elapsed().as_secs_f64() * 1e3;
+            return super::emit(&format!("{}: wrote {} in {ms:.0} ms\n", dir.display(), files.join(", ")));
         }
         let (device, timing, workloads) = if args.gpu.gpu {
             let ctx = super::gpu::context(&args.gpu).map_err(|e| e.to_string())?;
@@ -132,19 +139,22 @@ fn generate(mesh: &Mesh, accel: &dyn Accel, args: &BenchArgs) -> Inputs {
 
 /// Write the rays and points, plus `triangles.f32` (every face as loaded, 9 × f32, so that the
 /// position of a face in the file is its primitive index) for tools that cannot read the mesh.
-fn write_workloads(dir: &std::path::Path, mesh: &Mesh, inputs: &Inputs) -> Result<(), String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+/// Returns what was written, file by file ("primary.rays (1000 rays)").
+fn write_workloads(dir: &std::path::Path, mesh: &Mesh, inputs: &Inputs) -> Result<Vec<String>, String> {
     let corners: Vec<glam::Vec3> = mesh.all_triangles().iter().flat_map(|t| [t.v0, t.v1, t.v2]).collect();
     workload::write_points(&dir.join("triangles.f32"), &corners)?;
+    let mut files = vec![format!("triangles.f32 ({} triangles)", corners.len() / 3)];
     for (name, rays) in [("primary", &inputs.primary), ("diffuse", &inputs.diffuse), ("random", &inputs.random)] {
         if !rays.is_empty() {
             workload::write_rays(&dir.join(format!("{name}.rays")), rays)?;
+            files.push(format!("{name}.rays ({} rays)", rays.len()));
         }
     }
     if !inputs.points.is_empty() {
         workload::write_points(&dir.join("points.points"), &inputs.points)?;
+        files.push(format!("points.points ({} points)", inputs.points.len()));
     }
-    Ok(())
+    Ok(files)
 }
 
 /// Median seconds of `runs` calls of `f` after a warm-up.

@@ -14,6 +14,8 @@ use crate::mesh_source;
 
 /// Run `rayscope render`.
 pub fn run(args: &RenderArgs) -> Result<(), String> {
+    rayscope_core::output::check_output(&args.out, &[std::path::Path::new(&args.mesh)])?;
+    rayscope_gpu::render::image_format(&args.out)?;
     if args.mesh == SHAPES && !std::path::Path::new(SHAPES).exists() {
         return render_shapes(args);
     }

@@ -37,6 +37,11 @@ pub fn run(args: &ViewArgs) -> Result<(), String> {
         })?),
         None => None,
     };
+    if let Some(path) = &args.screenshot {
+        let inputs: Vec<&std::path::Path> = args.mesh.iter().map(std::path::Path::new).collect();
+        rayscope_core::output::check_output(path, &inputs)?;
+        rayscope_gpu::render::image_format(path)?;
+    }
     if !has_display() {
         return Err("no display to open a window on (DISPLAY is unset); run it under X11 or Xvfb, \
                     or use `rayscope render` for images"
@@ -109,9 +114,11 @@ fn open(
             None => Err("the window closed before the orbit was measured".into()),
         };
     }
-    if args.screenshot.is_some() {
+    if let Some(path) = &args.screenshot {
         return match done.lock().map_err(|e| e.to_string())?.take() {
-            Some(r) => r,
+            Some(r) => {
+                r.and_then(|_| crate::commands::emit(&format!("{}: screenshot of the window\n", path.display())))
+            }
             None => Err("the window closed before the screenshot was taken".into()),
         };
     }
