@@ -196,3 +196,23 @@ fn gltf_cycles_bad_accessors_and_outside_uris_are_one_line_errors() {
         assert!(e.contains(&format!("the URI '{uri}' points outside the model's folder")), "{uri}: {e}");
     }
 }
+
+#[test]
+fn obj_byte_order_marks_old_mac_line_ends_and_polylines_load_right() {
+    let plain = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\n";
+    let reference = Mesh::load(scratch("plain.obj", plain.as_bytes())).unwrap();
+    assert_eq!(reference.faces, vec![[0, 1, 2]]);
+    assert_eq!(reference.positions[1], Vec3::new(1.0, 0.0, 0.0));
+    let bom = format!("\u{feff}{plain}");
+    let cr = plain.replace('\n', "\r");
+    let crlf = plain.replace('\n', "\r\n");
+    for (name, text) in [("bom.obj", bom.as_str()), ("cr.obj", &cr), ("crlf.obj", &crlf)] {
+        let m = Mesh::load(scratch(name, text.as_bytes())).unwrap();
+        assert_eq!(m.positions, reference.positions, "{name}");
+        assert_eq!(m.faces, reference.faces, "{name}");
+    }
+    // Polylines and points are not surfaces: skipped and counted, not made into triangles.
+    let lines = format!("{plain}l 1 2 3 4\np 4\nl 2 3\n");
+    let m = Mesh::load(scratch("lines.obj", lines.as_bytes())).unwrap();
+    assert_eq!((m.faces.len(), m.skipped_elements), (1, 3));
+}

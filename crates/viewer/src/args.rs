@@ -141,8 +141,19 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
         Some((w, h)) => parse(w).zip(parse(h)),
         None => parse(s).map(|n| (n, n)),
     };
-    size.ok_or_else(|| format!("{s}: expected N or WxH, each between 1 and 16384"))
+    let (w, h) = size.ok_or_else(|| format!("{s}: expected N or WxH, each between 1 and 16384"))?;
+    if w as u64 * h as u64 > MAX_PIXELS {
+        return Err(format!(
+            "{s}: {} pixels is more than the {MAX_PIXELS} (7680x4320) an image may have (a frame keeps ~40 bytes per pixel)",
+            w as u64 * h as u64
+        ));
+    }
+    Ok((w, h))
 }
+
+/// Most pixels of an image (8K UHD): the frame, its heat values and the picture take ~40 bytes
+/// per pixel, so about 1.3 GB at most.
+const MAX_PIXELS: u64 = 7680 * 4320;
 
 /// Parse `X,Y,Z` cells per axis.
 fn parse_resolution(s: &str) -> Result<[u32; 3], String> {

@@ -468,6 +468,27 @@ fn render_spheres_gives_one_picture_from_every_structure() {
 }
 
 #[test]
+fn sizes_and_resolutions_past_the_memory_budget_are_refused_or_coarsened() {
+    let out = rayscope(&["render", "bunny", "--size", "16384x16384", "--mode", "heat-nodes"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("(7680x4320) an image may have"), "{err}");
+    let out = rayscope(&["stats", "bunny", "--accel", "grid", "--grid-res", "134217728,1,1"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("the product at most 16777216"), "{err}");
+    // Within the cell limit but past the reference budget: built coarser, and said so.
+    let out = rayscope(&["stats", "bunny", "--accel", "grid", "--grid-res", "16000000,1,1", "--json"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success() && err.contains("rayscope: note: grid built at"), "{err}");
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let refs = json.pointer("/0/primitive_references").or(json.pointer("/structures/0/primitive_references"));
+    let notes = json.to_string();
+    assert!(notes.contains("instead of 16000000x1x1"), "{notes}");
+    if let Some(r) = refs.and_then(|r| r.as_u64()) {
+        assert!(r <= 32 * 3674 + (1 << 20), "{r}");
+    }
+}
+
+#[test]
 fn outputs_are_checked_first_written_whole_and_never_over_an_input() {
     let dir = scratch().join("outputs");
     std::fs::create_dir_all(&dir).unwrap();

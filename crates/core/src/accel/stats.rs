@@ -28,6 +28,8 @@ pub struct AccelStats {
     pub leaf_size_histogram: Vec<usize>,
     /// Wall time of the build in milliseconds.
     pub build_ms: f64,
+    /// What the build changed from what was asked, and why (a budget met), in sentences.
+    pub notes: Vec<String>,
 }
 
 impl AccelStats {

@@ -8,7 +8,8 @@ use super::{Mesh, MeshError, check_indices};
 
 pub(super) fn load(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
     let options = tobj::LoadOptions { triangulate: true, single_index: false, ..Default::default() };
-    let mut reader = bytes;
+    let (text, skipped) = normalized(bytes);
+    let mut reader = &text[..];
     // Materials are not needed; an empty material set keeps a missing .mtl from failing the load.
     let (models, _) = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         tobj::load_obj_buf(&mut reader, &options, |_| Ok(Default::default()))
@@ -30,5 +31,28 @@ pub(super) fn load(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
         positions.extend(local);
         faces.extend(tris.into_iter().map(|f| f.map(|i| i + base)));
     }
-    Ok(Mesh::new("", positions, faces))
+    let mut mesh = Mesh::new("", positions, faces);
+    mesh.skipped_elements = skipped;
+    Ok(mesh)
+}
+
+/// The file as tobj should read it: without a UTF-8 byte-order mark (which would hide the first
+/// record), with `\n` line ends (old Mac files end lines with `\r` alone, which tobj reads as
+/// one long line), and without polyline (`l`) and point (`p`) records, which are not surfaces
+/// (tobj would make triangles of them). Returns the text and the records skipped.
+fn normalized(bytes: &[u8]) -> (Vec<u8>, usize) {
+    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+    let mut out = Vec::with_capacity(bytes.len() + 1);
+    let mut skipped = 0;
+    for line in bytes.split(|&b| b == b'\n' || b == b'\r') {
+        let record = line.trim_ascii_start();
+        let keyword = record.split(|b| b.is_ascii_whitespace()).next().unwrap_or_default();
+        if keyword == b"l" || keyword == b"p" {
+            skipped += 1;
+            continue;
+        }
+        out.extend_from_slice(line);
+        out.push(b'\n');
+    }
+    (out, skipped)
 }

@@ -558,6 +558,10 @@ pub fn stats(app: &mut ViewerApp, ui: &mut Ui) {
             row("prims / pixel", &|s| s.rendered.as_ref().map(|r| format!("{:.2}", mean(r, |p| p.prims))));
             row("Mrays/s", &|s| s.rendered.as_ref().map(|r| t(format!("{:.2} ({})", r.mrays_per_s(), r.device))));
         });
+        // What a build changed from what was asked (a budget met).
+        for note in sides.iter().filter_map(|s| s.built.as_ref()).flat_map(|b| &b.stats.notes) {
+            ui.colored_label(egui::Color32::from_rgb(255, 200, 90), note);
+        }
         if let Some(r) = &app.main.rendered {
             let ms = app.timing(format!("{:.1} ms", r.ms));
             let (w, h) = (r.frame.camera.width, r.frame.camera.height);

@@ -24,7 +24,11 @@ pub fn build(
     let options = args.options()?;
     let start = Instant::now();
     let accel = pool.install(|| rayscope_core::select::build(mesh, name, &options))?;
-    Ok((accel, start.elapsed().as_secs_f64() * 1e3))
+    let ms = start.elapsed().as_secs_f64() * 1e3;
+    for note in accel.stats().notes {
+        eprintln!("rayscope: note: {note}");
+    }
+    Ok((accel, ms))
 }
 
 /// Write `text` to standard output. A closed pipe (`rayscope stats … | head`) ends the program

@@ -3,7 +3,7 @@ use std::time::Instant;
 use glam::{UVec3, Vec3};
 use rayon::prelude::*;
 
-use super::{Grid, GridParams, MAX_CELLS};
+use super::{Grid, GridParams, MAX_CELLS, REF_SLACK, REFS_PER_PRIMITIVE};
 use crate::Primitive;
 use crate::geometry::Aabb;
 
@@ -38,29 +38,25 @@ impl<P: Primitive> Grid<P> {
         assert_eq!(prims.len(), ids.len(), "one id per primitive");
         let start = Instant::now();
         let bounds = prims.iter().fold(Aabb::EMPTY, |b, p| b.union(p.bounds()));
-        let res = match params.resolution {
+        let asked = match params.resolution {
             Some(r) => UVec3::from_array(r).max(UVec3::ONE),
             None => resolution_for(&bounds, prims.len(), params.density),
         };
-        assert!(res.as_u64vec3().element_product() <= MAX_CELLS, "at most {MAX_CELLS} cells");
-        let extent = if bounds.is_empty() { Vec3::ZERO } else { bounds.extent() };
-        let cell_size = extent / res.as_vec3();
-        let inv_cell_size = Vec3::select(cell_size.cmpgt(Vec3::ZERO), cell_size.recip(), Vec3::ZERO);
-        let mut grid = Grid {
-            bounds,
-            res,
-            cell_size,
-            inv_cell_size,
-            cell_start: Vec::new(),
-            cell_prims: Vec::new(),
-            prims: prims.to_vec(),
-            ids: ids.to_vec(),
-            build_time: Default::default(),
-        };
+        let budget = REFS_PER_PRIMITIVE * prims.len() as u64 + REF_SLACK;
+        let mut grid = Grid::<P>::empty(bounds, asked);
+        // Coarsen by 4/5 per axis until the cells and the primitives' box cells fit.
+        while grid.res.as_u64vec3().element_product() > MAX_CELLS || box_cells(&grid, prims) > budget {
+            let res = (grid.res.as_vec3() * 0.8).as_uvec3().max(UVec3::ONE);
+            grid = Grid::empty(bounds, if res == grid.res { UVec3::ONE } else { res });
+        }
+        grid.coarsened_from = (grid.res != asked).then_some(asked);
+        grid.prims = prims.to_vec();
+        grid.ids = ids.to_vec();
+        let (res, cell_size) = (grid.res, grid.cell_size);
         let cells = if prims.is_empty() { 0 } else { res.as_u64vec3().element_product() as usize };
 
         // (cell, primitive) pairs in primitive order, then a stable counting sort by cell.
-        let pad = cell_size * 1e-6 + Vec3::splat(f32::MIN_POSITIVE);
+        let pad = pad(cell_size);
         let pairs: Vec<(u32, u32)> = prims
             .par_iter()
             .enumerate()
@@ -99,6 +95,44 @@ impl<P: Primitive> Grid<P> {
         grid.build_time = start.elapsed();
         grid
     }
+
+    /// A grid of `res` cells over `bounds`, holding nothing yet.
+    fn empty(bounds: Aabb, res: UVec3) -> Self {
+        let extent = if bounds.is_empty() { Vec3::ZERO } else { bounds.extent() };
+        let cell_size = extent / res.as_vec3();
+        let inv_cell_size = Vec3::select(cell_size.cmpgt(Vec3::ZERO), cell_size.recip(), Vec3::ZERO);
+        Grid {
+            bounds,
+            res,
+            cell_size,
+            inv_cell_size,
+            cell_start: Vec::new(),
+            cell_prims: Vec::new(),
+            prims: Vec::new(),
+            ids: Vec::new(),
+            build_time: Default::default(),
+            coarsened_from: None,
+        }
+    }
+}
+
+/// The widening of cells and boxes in the build (a millionth of a cell).
+fn pad(cell_size: Vec3) -> Vec3 {
+    cell_size * 1e-6 + Vec3::splat(f32::MIN_POSITIVE)
+}
+
+/// The cells the primitives' (widened) boxes cover: an upper bound on the references the build
+/// would list, in O(N).
+fn box_cells<P: Primitive>(grid: &Grid<P>, prims: &[P]) -> u64 {
+    let pad = pad(grid.cell_size);
+    prims
+        .par_iter()
+        .map(|p| {
+            let b = p.bounds();
+            let (lo, hi) = (grid.cell_of(b.min - pad), grid.cell_of(b.max + pad));
+            (hi - lo + UVec3::ONE).as_u64vec3().element_product()
+        })
+        .sum()
 }
 
 #[cfg(test)]
@@ -113,5 +147,49 @@ mod tests {
         let flat = Aabb::new(Vec3::ZERO, Vec3::new(1.0, 0.0, 1.0));
         assert_eq!(resolution_for(&flat, 50, 2.0), UVec3::new(10, 1, 10));
         assert_eq!(resolution_for(&Aabb::EMPTY, 0, 2.0), UVec3::ONE);
+    }
+
+    /// Brute force's closest hits on rays through the scene's box from outside, compared.
+    fn agrees_with_brute_force(grid: &Grid<crate::geometry::Triangle>, mesh: &crate::mesh::Mesh) {
+        use crate::accel::Accel;
+        use crate::accel::brute::BruteForce;
+        let (tris, ids) = mesh.triangles();
+        let brute = BruteForce::new(tris, ids);
+        let b = mesh.vertex_bounds();
+        for k in 0..200 {
+            let f = k as f32 / 200.0;
+            let target = b.min + (b.max - b.min) * Vec3::new(f, (f * 7.0).fract(), (f * 13.0).fract());
+            let origin = b.centroid() + (b.max - b.min) * Vec3::new(1.5, 0.7, -1.1);
+            let ray = crate::geometry::Ray::new(origin, target - origin);
+            let (g, w) = (grid.closest_hit(&ray), brute.closest_hit(&ray));
+            assert_eq!(g.map(|h| h.t), w.map(|h| h.t), "ray {k}");
+        }
+    }
+
+    #[test]
+    fn references_stay_within_the_budget_on_identical_triangles_and_absurd_resolutions() {
+        use crate::accel::Accel;
+        use crate::mesh::scenes;
+        let n = 20_000;
+        let budget = (REFS_PER_PRIMITIVE * n as u64 + REF_SLACK) as usize;
+        // 20,000 copies of one large triangle: every cell its box covers would list all of them.
+        let mut same = scenes::soup(1, 10.0, 3);
+        same.faces = vec![same.faces[0]; n];
+        same.kept = (0..n as u32).collect();
+        let (tris, ids) = same.triangles();
+        let grid = Grid::build(&tris, &ids, &GridParams::default());
+        let stats = grid.stats();
+        assert!(stats.primitive_references <= budget, "{}", stats.primitive_references);
+        assert!(grid.coarsened_from.is_some() && stats.notes[0].contains("instead of"), "{:?}", stats.notes);
+        agrees_with_brute_force(&grid, &same);
+        // A resolution of 2^24 cells along one axis on an ordinary soup.
+        let soup = scenes::soup(n, 0.05, 4);
+        let (tris, ids) = soup.triangles();
+        let grid = Grid::build(&tris, &ids, &GridParams { resolution: Some([1 << 24, 1, 1]), ..GridParams::default() });
+        assert!(grid.stats().primitive_references <= budget && grid.coarsened_from.is_some());
+        agrees_with_brute_force(&grid, &soup);
+        // The default grid of an ordinary soup is not touched.
+        let grid = Grid::build(&tris, &ids, &GridParams::default());
+        assert!(grid.coarsened_from.is_none() && grid.stats().notes.is_empty());
     }
 }

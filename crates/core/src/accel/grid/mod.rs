@@ -35,8 +35,16 @@ impl Default for GridParams {
     }
 }
 
-/// Most cells a grid may have (cell offsets alone take 4 bytes each).
-pub const MAX_CELLS: u64 = 1 << 27;
+/// Most cells a grid may have (cell offsets alone take 4 bytes each: 64 MiB).
+pub const MAX_CELLS: u64 = 1 << 24;
+
+/// A grid lists at most `REFS_PER_PRIMITIVE · N + REF_SLACK` primitive references: a
+/// resolution whose primitives' boxes would cover more cells than that (an upper bound on the
+/// references) is coarsened until they fit, so build time and memory stay O(N) on any input
+/// (thousands of identical or coplanar triangles, a resolution of 10^8 cells along one axis).
+pub const REFS_PER_PRIMITIVE: u64 = 32;
+/// See [`REFS_PER_PRIMITIVE`].
+pub const REF_SLACK: u64 = 1 << 20;
 
 /// A built uniform grid over primitives `P`.
 #[derive(Clone, Debug)]
@@ -52,6 +60,8 @@ pub struct Grid<P> {
     prims: Vec<P>,
     ids: Vec<u32>,
     build_time: Duration,
+    /// The resolution asked for, when the reference budget made the grid coarser.
+    coarsened_from: Option<UVec3>,
 }
 
 impl<P> Grid<P> {

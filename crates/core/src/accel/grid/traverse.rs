@@ -59,6 +59,18 @@ impl<P: Primitive> Traversal for Grid<P> {
         }
         // Leaves of a grid are its non-empty cells.
         s.leaves -= s.empty_leaves;
+        if let Some(a) = self.coarsened_from {
+            s.notes.push(format!(
+                "grid built at {}x{}x{} instead of {}x{}x{}: the finer grid would list more than its budget of {} references per primitive",
+                self.res.x,
+                self.res.y,
+                self.res.z,
+                a.x,
+                a.y,
+                a.z,
+                super::REFS_PER_PRIMITIVE
+            ));
+        }
         s
     }
 }
