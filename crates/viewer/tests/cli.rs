@@ -380,6 +380,16 @@ fn viewer_opens_under_xvfb_and_saves_a_screenshot() {
     // The teapot is drawn: many pixels of the shaded surface's warm grey, not only UI colours.
     let warm = pixels.iter().filter(|p| p[0] > 90 && p[0] as i32 > p[2] as i32 + 10).count();
     assert!(warm > 2000, "only {warm} shaded pixels in the screenshot");
+    // A scene that does not load: an error naming it, no screenshot of the bunny in its place.
+    let missing = scratch().join("missing.png");
+    let out = Command::new(env!("CARGO_BIN_EXE_rayscope"))
+        .args(["view", "nosuch.ply", "--screenshot", missing.to_str().unwrap(), "--frames", "2"])
+        .env("DISPLAY", &x.1)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("nosuch.ply") && err.contains("no screenshot written"), "{err}");
+    assert!(!missing.exists());
 }
 
 /// `view --bench-orbit` orbits through the real window and prints its timings as JSON.

@@ -248,7 +248,8 @@ impl ViewerApp {
             gpu,
             gpu_note,
             scene: Arc::new(scene_obj),
-            scene_name: scene.to_string(),
+            // What is shown: the bunny in place of a scene that failed to load.
+            scene_name: if load_error.is_some() { "bunny".to_string() } else { scene.to_string() },
             path_input: String::new(),
             load_error,
             loading: None,
@@ -487,6 +488,13 @@ impl ViewerApp {
             return;
         }
         let req = self.screenshot.take().expect("checked above");
+        // A scene that failed to load was replaced by the bunny: no screenshot of the wrong
+        // scene, and the error is the command's.
+        if let Some(e) = &self.load_error {
+            *req.done.lock().expect("screenshot result") = Some(Err(format!("{e} (no screenshot written)")));
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            return;
+        }
         let c = ctx.clone();
         ctx.request_screenshot(move |image| {
             let [w, h] = image.size;
