@@ -165,6 +165,29 @@ pub fn read_rays(path: &Path) -> Result<Vec<Ray>, String> {
     Ok(f.chunks_exact(6).map(|r| Ray::new(Vec3::new(r[0], r[1], r[2]), Vec3::new(r[3], r[4], r[5]))).collect())
 }
 
+/// Rays no query can answer: a NaN or infinite component, or a zero direction. They come back
+/// as misses; callers say how many there were. Returns the count and the first one's index.
+pub fn unusable_rays(rays: &[Ray]) -> Option<(usize, usize)> {
+    count_first(rays.iter().map(|r| !r.is_valid()))
+}
+
+/// Points with a NaN or infinite coordinate (answered with the empty-mesh marker): the count
+/// and the first one's index.
+pub fn unusable_points(points: &[Vec3]) -> Option<(usize, usize)> {
+    count_first(points.iter().map(|p| !p.is_finite()))
+}
+
+fn count_first(bad: impl Iterator<Item = bool>) -> Option<(usize, usize)> {
+    let (mut count, mut first) = (0, None);
+    for (i, b) in bad.enumerate() {
+        if b {
+            count += 1;
+            first.get_or_insert(i);
+        }
+    }
+    first.map(|f| (count, f))
+}
+
 /// Read a `.points` file (3 × f32 per point).
 pub fn read_points(path: &Path) -> Result<Vec<Vec3>, String> {
     let f = read_f32_records(path, 3, "point")?;

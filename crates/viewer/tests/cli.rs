@@ -533,6 +533,23 @@ fn outputs_are_checked_first_written_whole_and_never_over_an_input() {
     let names: Vec<String> =
         std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     assert!(names.iter().all(|n| !n.ends_with(".tmp")), "{names:?}");
+    // Unusable rays: counted on stderr with the first index, written as misses.
+    let good_ray = workload::read_rays(&rays).unwrap()[0];
+    let bad = [
+        rayscope_core::geometry::Ray::new(glam::Vec3::NAN, glam::Vec3::X),
+        rayscope_core::geometry::Ray::new(glam::Vec3::ZERO, glam::Vec3::ZERO),
+        good_ray,
+        rayscope_core::geometry::Ray::new(glam::Vec3::ZERO, glam::Vec3::new(f32::INFINITY, 0.0, 0.0)),
+    ];
+    workload::write_rays(&dir.join("bad.rays"), &bad).unwrap();
+    let (good, said, err) = out(&["trace", "bunny", "--rays", &p("bad.rays"), "--out", &p("bad-hits.bin")]);
+    assert!(
+        good && err.contains("3 of 4 rays have a NaN or infinite component or a zero direction (the first is ray 0)"),
+        "{err}"
+    );
+    assert!(said.contains("3 unusable rays"), "{said}");
+    let hits = read_hits(&dir.join("bad-hits.bin"));
+    assert!(hits[0].is_none() && hits[1].is_none() && hits[3].is_none());
     let (good, said, _) = out(&["render", "bunny", "--cpu", "--size", "16", "--out", &p("img.png")]);
     assert!(good && said.contains("img.png: 16x16"), "{said}");
 }

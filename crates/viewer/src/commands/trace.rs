@@ -17,6 +17,14 @@ pub fn run_trace(args: &TraceArgs) -> Result<(), String> {
     let start = Instant::now();
     let mesh = mesh_source::load(&args.mesh)?;
     let rays = workload::read_rays(&args.rays)?;
+    let unusable = workload::unusable_rays(&rays);
+    if let Some((n, first)) = unusable {
+        eprintln!(
+            "rayscope: warning: {}: {n} of {} rays have a NaN or infinite component or a zero direction (the first is ray {first}): written as misses",
+            args.rays.display(),
+            rays.len()
+        );
+    }
     let pool = args.accel.pool()?;
     let (hits, device) = if args.gpu.gpu {
         let scene = super::gpu::open(&mesh, &args.accel, &args.gpu, &pool)?;
@@ -28,7 +36,8 @@ pub fn run_trace(args: &TraceArgs) -> Result<(), String> {
     workload::write_hits(&args.out, &hits)?;
     let found = hits.iter().filter(|h| h.is_some()).count();
     let what = if args.any_hit { "any hits" } else { "closest hits" };
-    done(&args.out, format!("{} {what} ({found} hit) of {} on the {device}", hits.len(), mesh.name), start)
+    let skipped = unusable.map_or(String::new(), |(n, _)| format!(", {n} unusable rays"));
+    done(&args.out, format!("{} {what} ({found} hit{skipped}) of {} on the {device}", hits.len(), mesh.name), start)
 }
 
 /// Run `rayscope closest`.
@@ -37,6 +46,14 @@ pub fn run_closest(args: &ClosestArgs) -> Result<(), String> {
     let start = Instant::now();
     let mesh = mesh_source::load(&args.mesh)?;
     let points = workload::read_points(&args.points)?;
+    let unusable = workload::unusable_points(&points);
+    if let Some((n, first)) = unusable {
+        eprintln!(
+            "rayscope: warning: {}: {n} of {} points have a NaN or infinite coordinate (the first is point {first}): written as no answer",
+            args.points.display(),
+            points.len()
+        );
+    }
     let pool = args.accel.pool()?;
     let (hits, device) = if args.gpu.gpu {
         let scene = super::gpu::open(&mesh, &args.accel, &args.gpu, &pool)?;
@@ -46,7 +63,8 @@ pub fn run_closest(args: &ClosestArgs) -> Result<(), String> {
         (pool.install(|| accel.closest_points(&points)), "cpu")
     };
     workload::write_closest(&args.out, &hits)?;
-    done(&args.out, format!("{} closest points on {} on the {device}", hits.len(), mesh.name), start)
+    let skipped = unusable.map_or(String::new(), |(n, _)| format!(" ({n} unusable points)"));
+    done(&args.out, format!("{} closest points{skipped} on {} on the {device}", hits.len(), mesh.name), start)
 }
 
 /// One line on success: the file, what it holds, the time taken.
