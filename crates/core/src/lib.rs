@@ -3,7 +3,7 @@
 //! - [`geometry`]: rays, boxes, triangles (Möller–Trumbore and watertight), spheres, planes.
 //! - [`mesh`]: loading glTF, PLY and OBJ into a [`mesh::Mesh`]; procedural test scenes.
 //! - [`accel`]: the structures and the [`accel::Accel`] query trait.
-//! - [`workload`]: the standard rays and points of `workload.md`, and their file formats.
+//! - [`workload`]: the standard rays and points of `docs/workloads.md`, and their file formats.
 //! - [`render`]: images without a GPU: camera, traced frames, shading, heatmaps with a legend.
 //! - [`select`]: build any structure by its `--accel` name.
 //! - [`output`]: output files written whole or not at all.

@@ -1,4 +1,4 @@
-//! The standard workloads of `workload.md`: camera, ray sets, query points, and the raw
+//! The standard workloads of `docs/workloads.md`: camera, ray sets, query points, and the raw
 //! little-endian file formats for rays, points, hits and closest points.
 //!
 //! Everything derives from the mesh's vertex box, computed in f64 and rounded to f32, so that
@@ -44,7 +44,7 @@ impl Camera {
         Self { eye, forward, right, up, tan_half_fov: (vfov_degrees.to_radians() / 2.0).tan() }
     }
 
-    /// The standard view of `workload.md` for a mesh with this vertex box.
+    /// The standard view of `docs/workloads.md` for a mesh with this vertex box.
     pub fn standard(bounds: &Aabb) -> Self {
         let (lo, hi) = (bounds.min.as_dvec3(), bounds.max.as_dvec3());
         let c = (lo + hi) / 2.0;

@@ -21,7 +21,7 @@ pub struct Cli {
 pub enum Command {
     /// Build a structure and print its statistics.
     Stats(StatsArgs),
-    /// Trace rays from a file and write hits (formats of workload.md).
+    /// Trace rays from a file and write hits (formats of docs/workloads.md).
     Trace(TraceArgs),
     /// Answer closest-point queries from a file and write the results.
     Closest(ClosestArgs),
@@ -272,7 +272,7 @@ pub struct BenchArgs {
     /// Write the generated workloads as .rays / .points files into this folder and exit.
     #[arg(long)]
     pub write_workloads: Option<PathBuf>,
-    /// Print one JSON object (see workload.md).
+    /// Print one JSON object (see docs/workloads.md).
     #[arg(long)]
     pub json: bool,
     #[command(flatten)]
@@ -315,7 +315,7 @@ impl From<ColormapArg> for rayscope_core::render::Colormap {
 /// Standard views (`--view`).
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum View {
-    /// The camera of workload.md's primary rays.
+    /// The camera of docs/workloads.md's primary rays.
     Standard,
 }
 

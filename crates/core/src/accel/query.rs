@@ -12,7 +12,7 @@ use crate::geometry::Ray;
 pub struct Hit {
     /// Distance along the ray, in units of the direction's length.
     pub t: f32,
-    /// Index of the primitive in the mesh's triangle list as loaded (see `workload.md`).
+    /// Index of the primitive in the mesh's triangle list as loaded (see `docs/workloads.md`).
     pub prim: u32,
     /// Barycentrics (triangles) or surface parameters (other primitives).
     pub uv: Vec2,

@@ -1,7 +1,7 @@
 //! Triangle meshes: loading (glTF, PLY, OBJ), validation, and procedural test scenes.
 //!
 //! A [`Mesh`] keeps every face as loaded, in file order, so that primitive indices match other
-//! tools (see `workload.md`); faces that are degenerate or non-finite are listed as dropped and
+//! tools (see `docs/workloads.md`); faces that are degenerate or non-finite are listed as dropped and
 //! never reach a structure.
 
 mod gltf;
@@ -137,7 +137,7 @@ impl Mesh {
         self.faces.iter().map(|&f| self.triangle_of(f)).collect()
     }
 
-    /// Box of the finite vertices of all faces, dropped ones included: the box `workload.md`
+    /// Box of the finite vertices of all faces, dropped ones included: the box `docs/workloads.md`
     /// derives the standard camera and ray sets from.
     pub fn vertex_bounds(&self) -> Aabb {
         let points = self.faces.iter().flatten().map(|&i| self.positions[i as usize]);

@@ -1,5 +1,5 @@
 //! The viewer's camera: orbit about a target (drag), pan (right or middle drag), zoom (wheel),
-//! fly (WASD, Q/E), frame the model, and the standard view of `workload.md`.
+//! fly (WASD, Q/E), frame the model, and the standard view of `docs/workloads.md`.
 
 use glam::DVec3;
 use rayscope_core::geometry::Aabb;
@@ -23,7 +23,7 @@ pub struct OrbitCamera {
 const PITCH_LIMIT: f64 = 89.0 * std::f64::consts::PI / 180.0;
 
 impl OrbitCamera {
-    /// The standard view of `workload.md` for a mesh with this box.
+    /// The standard view of `docs/workloads.md` for a mesh with this box.
     pub fn standard(bounds: &Aabb) -> Self {
         let cam = Camera::standard(bounds);
         let c = if bounds.is_empty() { DVec3::ZERO } else { (bounds.min.as_dvec3() + bounds.max.as_dvec3()) / 2.0 };

@@ -1,4 +1,4 @@
-//! `rayscope bench`: the build and the standard workloads of `workload.md`, timed.
+//! `rayscope bench`: the build and the standard workloads of `docs/workloads.md`, timed.
 //!
 //! Each figure is the median of `--runs` timed runs after one warm-up. Counters (nodes and
 //! primitives per ray) come from one extra counted run, so the timed runs pay nothing for them.
@@ -171,7 +171,7 @@ fn time<R>(runs: usize, mut f: impl FnMut() -> R) -> f64 {
     )
 }
 
-/// One ray workload's JSON row (the fields of workload.md, and a few more).
+/// One ray workload's JSON row (the fields of docs/workloads.md, and a few more).
 fn ray_row(rays: usize, seconds: f64, any_seconds: f64, work: &WorkTotals, hits: usize) -> Value {
     let n = rays as f64;
     json!({
@@ -187,7 +187,7 @@ fn ray_row(rays: usize, seconds: f64, any_seconds: f64, work: &WorkTotals, hits:
     })
 }
 
-/// The JSON row of the closest-point workload (workload.md names).
+/// The JSON row of the closest-point workload (docs/workloads.md names).
 fn points_row(queries: usize, seconds: f64, work: &WorkTotals) -> Value {
     json!({
         "queries": queries,
