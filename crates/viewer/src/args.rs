@@ -39,7 +39,7 @@ pub struct AccelArgs {
     /// Structure: bvh-sah, bvh-sweep, bvh-median, bvh-midpoint, kd-sah, kd-median, grid, octree, brute (or `all`: every one but brute).
     #[arg(long, default_value = "bvh-sah")]
     pub accel: String,
-    /// Buckets per axis of the binned SAH builder.
+    /// Buckets per axis of the binned SAH builder (2 to 64).
     #[arg(long, default_value_t = 16)]
     pub bins: usize,
     /// Binned SAH: bin only the axis of largest centre extent (faster build, slightly worse tree).
@@ -89,8 +89,9 @@ pub struct AccelArgs {
 impl AccelArgs {
     /// The build options these arguments describe, checked.
     pub fn options(&self) -> Result<BuildOptions, String> {
-        if !(2..=256).contains(&self.bins) {
-            return Err(format!("--bins must be between 2 and 256, got {}", self.bins));
+        let most = rayscope_core::accel::bvh::MAX_BINS;
+        if !(2..=most).contains(&self.bins) {
+            return Err(format!("--bins must be between 2 and {most}, got {}", self.bins));
         }
         if self.max_leaf == 0 {
             return Err("--max-leaf must be at least 1".into());

@@ -213,6 +213,7 @@ fn errors_are_one_line_and_a_nonzero_exit() {
             dir.join("o").display().to_string(),
         ],
         vec!["bench".into(), "teapot".into(), "--bins".into(), "1".into()],
+        vec!["stats".into(), "teapot".into(), "--bins".into(), "100".into()],
     ];
     for args in cases {
         let args: Vec<&str> = args.iter().map(String::as_str).collect();

@@ -225,9 +225,10 @@ fn structure_section(app: &mut ViewerApp, ui: &mut Ui) {
     let o = &mut s.options;
     if s.accel.starts_with("bvh") {
         if s.accel == "bvh-sah" {
-            ui.add(Slider::new(&mut o.bvh.bins, 2..=64).text("buckets B")).on_hover_text(
-                "candidate planes per axis: B - 1 bucket boundaries; more buckets, closer to the full sweep",
-            );
+            ui.add(Slider::new(&mut o.bvh.bins, 2..=rayscope_core::accel::bvh::MAX_BINS).text("buckets B"))
+                .on_hover_text(
+                    "candidate planes per axis: B - 1 bucket boundaries; more buckets, closer to the full sweep",
+                );
             ui.checkbox(&mut o.bvh.all_axes, "bin all three axes").on_hover_text(
                 "off: only the axis of largest centre extent is tried (faster build, slightly worse tree)",
             );

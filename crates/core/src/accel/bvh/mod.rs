@@ -20,7 +20,7 @@ mod validate;
 pub mod wide;
 
 pub use accel::BvhAccel;
-pub use build::{BuildParams, Builder};
+pub use build::{BuildParams, Builder, MAX_BINS};
 pub use node::BvhNode;
 pub use wide::{Bvh4, Bvh4Node};
 
