@@ -12,7 +12,7 @@ use std::time::Instant;
 
 use glam::Vec3;
 
-use super::{KdNode, KdParams, KdSplit, KdTree};
+use super::{KdNode, KdParams, KdSplit, KdTree, REF_SLACK, REFS_PER_PRIMITIVE};
 use crate::Primitive;
 use crate::geometry::Aabb;
 
@@ -74,6 +74,12 @@ struct Build<'a, P> {
     prims: &'a [P],
     params: &'a KdParams,
     max_depth: usize,
+    /// References made by splits beyond one per primitive (straddlers listed on both sides).
+    duplicates: u64,
+    /// Most duplicates the tree may make ([`REFS_PER_PRIMITIVE`]); past it, nodes become leaves.
+    budget: u64,
+    /// Nodes made leaves because the budget was spent.
+    stopped: usize,
     nodes: Vec<KdNode>,
     refs: Vec<u32>,
     side: Vec<Side>,
@@ -95,6 +101,9 @@ impl<P: Primitive> KdTree<P> {
             prims,
             params,
             max_depth,
+            duplicates: 0,
+            budget: REFS_PER_PRIMITIVE * n as u64 + REF_SLACK,
+            stopped: 0,
             nodes: Vec::new(),
             refs: Vec::new(),
             side: vec![Side::Both; n],
@@ -121,6 +130,7 @@ impl<P: Primitive> KdTree<P> {
             depth: b.depth,
             sah_cost: b.sah,
             build_time: start.elapsed(),
+            stopped_by_budget: b.stopped,
         }
     }
 }
@@ -189,6 +199,10 @@ impl<P: Primitive> Build<'_, P> {
         if n == 0 || depth >= self.max_depth {
             return self.leaf(v, &events);
         }
+        if self.duplicates > self.budget {
+            self.stopped += 1;
+            return self.leaf(v, &events);
+        }
         let plane = match self.params.split {
             KdSplit::Sah => match self.best_plane(v, &events, n) {
                 Some(p) if p.cost < self.params.c_isect * n as f32 => p,
@@ -243,6 +257,7 @@ impl<P: Primitive> Build<'_, P> {
             // No separation at all (only possible for the median split): stop here.
             return self.leaf(v, &events);
         }
+        self.duplicates += (count_below + count_above).saturating_sub(n) as u64;
         drop(events);
         new_below.sort_unstable_by(order);
         new_above.sort_unstable_by(order);
@@ -278,4 +293,41 @@ fn merge(a: Vec<Event>, b: Vec<Event>) -> Vec<Event> {
     out.extend_from_slice(&a[i..]);
     out.extend_from_slice(&b[j..]);
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::accel::Accel;
+    use crate::accel::brute::BruteForce;
+    use crate::geometry::Ray;
+    use crate::mesh::scenes;
+
+    #[test]
+    fn overlapping_coplanar_triangles_stay_within_the_reference_budget() {
+        // 1,000 large triangles overlapping in the plane z = 0 (without the budget: 38,627
+        // references per triangle and most of a minute).
+        let mut flat = scenes::soup(1000, 0.6, 11);
+        flat.positions.iter_mut().for_each(|p| p.z = 0.0);
+        let (tris, ids) = flat.triangles();
+        let n = tris.len() as u64;
+        let kd = KdTree::build(&tris, &ids, &KdParams::default());
+        let stats = kd.stats();
+        assert!(stats.primitive_references as u64 <= (REFS_PER_PRIMITIVE + 2) * n + REF_SLACK);
+        assert!(kd.stopped_by_budget > 0 && stats.notes[0].contains("budget"), "{:?}", stats.notes);
+        // Still exact: rays through the plane from both sides.
+        let brute = BruteForce::new(tris.clone(), ids.clone());
+        for k in 0..300 {
+            let f = k as f32 / 300.0;
+            let target = glam::Vec3::new(f, (f * 7.0).fract(), 0.0);
+            let origin = glam::Vec3::new(0.5, 0.5, if k % 2 == 0 { 2.0 } else { -2.0 });
+            let ray = Ray::new(origin, target - origin);
+            assert_eq!(kd.closest_hit(&ray).map(|h| h.t), brute.closest_hit(&ray).map(|h| h.t), "ray {k}");
+        }
+        // An ordinary mesh never meets the budget.
+        let soup = scenes::soup(2000, 0.05, 12);
+        let (tris, ids) = soup.triangles();
+        let kd = KdTree::build(&tris, &ids, &KdParams::default());
+        assert!(kd.stopped_by_budget == 0 && kd.stats().notes.is_empty());
+    }
 }

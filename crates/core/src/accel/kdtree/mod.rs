@@ -115,7 +115,18 @@ pub struct KdTree<P> {
     depth: usize,
     sah_cost: f64,
     build_time: Duration,
+    /// Nodes made leaves because the build had listed its budget of references.
+    stopped_by_budget: usize,
 }
+
+/// A k-d tree duplicates at most `REFS_PER_PRIMITIVE · N + REF_SLACK` references (primitives
+/// straddling a plane are listed on both sides): past that, every node still to be split
+/// becomes a leaf, so that time and memory stay O(N) on any input (a thousand overlapping
+/// triangles in one plane made 38,627 references per triangle without it). Its leaves then
+/// hold at most `(REFS_PER_PRIMITIVE + 2) · N + REF_SLACK` references.
+pub const REFS_PER_PRIMITIVE: u64 = 32;
+/// See [`REFS_PER_PRIMITIVE`].
+pub const REF_SLACK: u64 = 1 << 20;
 
 impl<P> KdTree<P> {
     /// Nodes, root first, depth-first.

@@ -171,6 +171,13 @@ impl<P: Primitive> Traversal for KdTree<P> {
         for node in self.nodes.iter().filter(|n| n.is_leaf()) {
             s.add_leaf(node.count());
         }
+        if self.stopped_by_budget > 0 {
+            s.notes.push(format!(
+                "k-d tree: {} nodes left unsplit, the build having listed its budget of {} references per primitive",
+                self.stopped_by_budget,
+                super::REFS_PER_PRIMITIVE
+            ));
+        }
         s
     }
 }

@@ -42,6 +42,8 @@ impl<P: Primitive> Octree<P> {
             ids: ids.to_vec(),
             depth: 0,
             build_time: Default::default(),
+            duplicates: 0,
+            stopped_by_budget: 0,
         };
         if n > 0 {
             let bounds = prims.iter().fold(Aabb::EMPTY, |b, p| b.union(p.bounds()));
@@ -66,7 +68,12 @@ impl<P: Primitive> Octree<P> {
         let node = &mut self.nodes[at];
         node.min = bounds.min.to_array();
         node.max = bounds.max.to_array();
-        let children: Option<Vec<Vec<u32>>> = (items.len() > leaf_size && depth < max_depth).then(|| {
+        let splittable = items.len() > leaf_size && depth < max_depth;
+        let budget = super::REFS_PER_PRIMITIVE * self.prims.len() as u64 + super::REF_SLACK;
+        if splittable && self.duplicates > budget {
+            self.stopped_by_budget += 1;
+        }
+        let children: Option<Vec<Vec<u32>>> = (splittable && self.duplicates <= budget).then(|| {
             (0..8)
                 .map(|k| {
                     let b = padded(&octant(&bounds, k));
@@ -79,6 +86,7 @@ impl<P: Primitive> Octree<P> {
             // crossing one point, identical boxes): stop. One such child is progress, since
             // its box is an eighth of this one (a cluster inside one octant).
             Some(children) if children.iter().filter(|c| c.len() == items.len()).count() < 2 => {
+                self.duplicates += children.iter().map(Vec::len).sum::<usize>().saturating_sub(items.len()) as u64;
                 let first = self.nodes.len();
                 self.nodes.extend([OctNode::default(); 8]);
                 let node = &mut self.nodes[at];
@@ -95,5 +103,41 @@ impl<P: Primitive> Octree<P> {
                 self.refs.extend(items);
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::accel::Accel;
+    use crate::accel::brute::BruteForce;
+    use crate::geometry::Ray;
+    use crate::mesh::scenes;
+
+    #[test]
+    fn large_crossing_triangles_stay_within_the_reference_budget() {
+        // 4,000 triangles as large as the scene, all crossing each other: every split lists
+        // most of them in most octants.
+        let big = scenes::soup(4000, 1.0, 21);
+        let (tris, ids) = big.triangles();
+        let n = tris.len() as u64;
+        let tree = Octree::build(&tris, &ids, &OctreeParams::default());
+        let stats = tree.stats();
+        // The last split before the budget can add at most 7 copies of its node's primitives.
+        assert!(
+            stats.primitive_references as u64
+                <= (crate::accel::octree::REFS_PER_PRIMITIVE + 8) * n + crate::accel::octree::REF_SLACK
+        );
+        assert!(tree.stopped_by_budget > 0 && stats.notes[0].contains("budget"), "{:?}", stats.notes);
+        let brute = BruteForce::new(tris.clone(), ids.clone());
+        for k in 0..200 {
+            let f = k as f32 / 200.0;
+            let origin = glam::Vec3::new(-1.0, 0.3 + f, 2.0);
+            let ray = Ray::new(origin, glam::Vec3::new(0.5 + f, (f * 5.0).fract(), 0.5) - origin);
+            assert_eq!(tree.closest_hit(&ray).map(|h| h.t), brute.closest_hit(&ray).map(|h| h.t), "ray {k}");
+        }
+        let soup = scenes::soup(2000, 0.05, 22);
+        let (tris, ids) = soup.triangles();
+        assert_eq!(Octree::build(&tris, &ids, &OctreeParams::default()).stopped_by_budget, 0);
     }
 }

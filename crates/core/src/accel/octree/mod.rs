@@ -74,7 +74,19 @@ pub struct Octree<P> {
     ids: Vec<u32>,
     depth: usize,
     build_time: Duration,
+    /// References made by splits beyond one per primitive.
+    duplicates: u64,
+    /// Nodes left unsplit because the duplicates reached the budget.
+    stopped_by_budget: usize,
 }
+
+/// An octree duplicates at most `REFS_PER_PRIMITIVE · N + REF_SLACK` references (a primitive
+/// crossing octant walls is listed in each): past that, nodes still to be split stay leaves,
+/// so time and memory stay O(N) whatever the input. An ordinary mesh lists 2 to 10 per
+/// primitive and never meets it.
+pub const REFS_PER_PRIMITIVE: u64 = 32;
+/// See [`REFS_PER_PRIMITIVE`].
+pub const REF_SLACK: u64 = 1 << 20;
 
 impl<P> Octree<P> {
     /// Nodes, root first.

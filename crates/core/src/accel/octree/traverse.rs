@@ -150,6 +150,13 @@ impl<P: Primitive> Traversal for Octree<P> {
         for node in self.nodes.iter().filter(|n| n.is_leaf()) {
             s.add_leaf(node.count as usize);
         }
+        if self.stopped_by_budget > 0 {
+            s.notes.push(format!(
+                "octree: {} nodes left unsplit, the build having listed its budget of {} references per primitive",
+                self.stopped_by_budget,
+                super::REFS_PER_PRIMITIVE
+            ));
+        }
         s
     }
 }
