@@ -43,22 +43,7 @@ pub fn pick(built: &Built, ray: &Ray, depth: u32) -> Option<NodeRef> {
         (None, _) => true,
         _ => false,
     };
-    let depth_of = |node: NodeRef| built.levels.iter().position(|l| l.contains(&node));
-    let mut best: Option<(usize, NodeRef)> = None;
-    for step in &rec.steps {
-        if let Step::Visit { node: node @ NodeRef::Octree(_), .. } = *step
-            && holds(node)
-        {
-            let d = depth_of(node)?;
-            if d == depth as usize {
-                return Some(node);
-            }
-            if d < depth as usize && best.is_none_or(|(bd, _)| d > bd) {
-                best = Some((d, node));
-            }
-        }
-    }
-    best.map(|b| b.1)
+    built.entered_at_depth(&rec.steps, depth, |n| matches!(n, NodeRef::Octree(_)) && holds(n))
 }
 
 /// Most primitives outlined for a selected leaf or cell.

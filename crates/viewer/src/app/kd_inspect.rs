@@ -6,7 +6,7 @@
 use egui::{Stroke, Ui};
 use rayscope_core::Primitive;
 use rayscope_core::accel::kdtree::{KdNode, KdTerms, KdTree};
-use rayscope_core::accel::{NodeRef, Recorder, Step};
+use rayscope_core::accel::{NodeRef, Recorder};
 use rayscope_core::geometry::{Aabb, Ray};
 use rayscope_core::select::StructureOf;
 
@@ -51,20 +51,10 @@ pub fn kd_of(built: Option<&Built>) -> Option<&dyn KdView> {
 pub fn pick(built: &Built, ray: &Ray, depth: u32) -> Option<u32> {
     let mut rec = Recorder::default();
     built.structure.accel().closest_hit_recorded(ray, &mut rec);
-    let depth_of = |node: NodeRef| built.levels.iter().position(|l| l.contains(&node));
-    let mut best: Option<(usize, u32)> = None;
-    for step in &rec.steps {
-        if let Step::Visit { node: node @ NodeRef::Kd(i), .. } = *step {
-            let d = depth_of(node)?;
-            if d == depth as usize {
-                return Some(i);
-            }
-            if d < depth as usize && best.is_none_or(|(bd, _)| d > bd) {
-                best = Some((d, i));
-            }
-        }
+    match built.entered_at_depth(&rec.steps, depth, |n| matches!(n, NodeRef::Kd(_)))? {
+        NodeRef::Kd(i) => Some(i),
+        _ => None,
     }
-    best.map(|b| b.1)
 }
 
 /// Draw the node's region, its plane and its children's regions.

@@ -8,9 +8,9 @@ use std::sync::mpsc::{Receiver, channel};
 use std::time::Instant;
 
 use rayscope_core::accel::AccelStats;
-use rayscope_core::accel::NodeRef;
 use rayscope_core::accel::bvh::inspect::{NodeMetrics, Topology};
 use rayscope_core::accel::{Accel, Inspect};
+use rayscope_core::accel::{NodeRef, Step};
 use rayscope_core::geometry::{Aabb, Triangle};
 use rayscope_core::mesh::{Mesh, scenes};
 use rayscope_core::render::Surfaces;
@@ -227,6 +227,30 @@ pub struct Built {
     pub metrics: Option<NodeMetrics>,
     /// The nodes level by level, for the overlay by depth.
     pub levels: Vec<Vec<NodeRef>>,
+}
+
+impl Built {
+    /// The first node `wanted` accepts that a recorded traversal enters at `depth` of the
+    /// overlay's levels, or the deepest one it entered above that depth (where the tree ends
+    /// sooner on that path): what a click at the overlay's depth picks.
+    pub fn entered_at_depth(&self, steps: &[Step], depth: u32, wanted: impl Fn(NodeRef) -> bool) -> Option<NodeRef> {
+        let depth_of = |node: NodeRef| self.levels.iter().position(|l| l.contains(&node));
+        let mut best: Option<(usize, NodeRef)> = None;
+        for step in steps {
+            if let Step::Visit { node, .. } = *step
+                && wanted(node)
+            {
+                let d = depth_of(node)?;
+                if d == depth as usize {
+                    return Some(node);
+                }
+                if d < depth as usize && best.is_none_or(|(bd, _)| d > bd) {
+                    best = Some((d, node));
+                }
+            }
+        }
+        best.map(|b| b.1)
+    }
 }
 
 /// A build running on a worker thread.
