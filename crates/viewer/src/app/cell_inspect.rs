@@ -7,7 +7,7 @@
 use std::sync::Arc;
 
 use egui::{Stroke, Ui};
-use rayscope_core::accel::{Inspect, NodeKind, NodeRef, Recorder, Step};
+use rayscope_core::accel::{NodeKind, NodeRef, Recorder, Step};
 use rayscope_core::geometry::Ray;
 
 use super::inspect::{CHILD_A, SELECTED};
@@ -90,15 +90,26 @@ fn listings(ctx: &egui::Context, built: &Built) -> Arc<Vec<u32>> {
     counts
 }
 
-/// References in `node`'s subtree (a primitive counted once per leaf that lists it).
-fn refs_below(inspect: &dyn Inspect, node: NodeRef) -> usize {
-    let mut stack = vec![node];
-    let mut total = 0;
-    while let Some(n) = stack.pop() {
-        total += inspect.leaf_slots(n).len();
-        stack.extend(inspect.children(n));
+/// References in each child's subtree (a primitive counted once per leaf that lists it):
+/// a walk of the node's whole subtree, made once per build and node and kept in the context's
+/// memory (the panel reads it every frame).
+fn refs_below_children(ctx: &egui::Context, built: &Built, node: NodeRef) -> Arc<Vec<usize>> {
+    let id = egui::Id::NULL.with(("refs-below", built.serial, node));
+    if let Some(c) = ctx.data(|d| d.get_temp::<Arc<Vec<usize>>>(id)) {
+        return c;
     }
-    total
+    let inspect = built.structure.inspect();
+    let below = |child: NodeRef| {
+        let (mut stack, mut total) = (vec![child], 0);
+        while let Some(n) = stack.pop() {
+            total += inspect.leaf_slots(n).len();
+            stack.extend(inspect.children(n));
+        }
+        total
+    };
+    let counts = Arc::new(inspect.children(node).into_iter().map(below).collect::<Vec<_>>());
+    ctx.data_mut(|d| d.insert_temp(id, counts.clone()));
+    counts
 }
 
 /// The inspector panel for `node`.
@@ -119,11 +130,11 @@ pub fn panel(ui: &mut Ui, built: &Built, node: NodeRef) {
     }
     match inspect.node_kind(node) {
         Some(NodeKind::Inner(_)) => {
-            let kids = inspect.children(node);
-            let counts: Vec<String> = kids.iter().map(|&k| refs_below(inspect, k).to_string()).collect();
+            let below = refs_below_children(ui.ctx(), built, node);
+            let counts: Vec<String> = below.iter().map(usize::to_string).collect();
             ui.label(format!(
                 "{} children (octants, outlined); references below each: {}",
-                kids.len(),
+                below.len(),
                 counts.join(" ")
             ));
             ui.small("an octant is cut in eight again while it holds more than the leaf size and the depth allows");

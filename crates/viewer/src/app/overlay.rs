@@ -234,11 +234,18 @@ pub fn draw_levels(
             let Some(b) = inspect.node_box(node) else { continue };
             let stroke =
                 Stroke::new(1.0, metric(node).map_or(by_depth, |v| heat_color(v / top.max(f32::MIN_POSITIVE))));
-            let edges: Vec<(Vec3, Vec3)> = match inspect.node_kind(node) {
-                Some(NodeKind::Split(axis, at)) => plane_edges(&b, axis, at).to_vec(),
-                _ => box_edges(&b).to_vec(),
+            let (plane, cube);
+            let edges: &[(Vec3, Vec3)] = match inspect.node_kind(node) {
+                Some(NodeKind::Split(axis, at)) => {
+                    plane = plane_edges(&b, axis, at);
+                    &plane
+                }
+                _ => {
+                    cube = box_edges(&b);
+                    &cube
+                }
             };
-            for (p, q) in edges {
+            for &(p, q) in edges {
                 match frame {
                     Some(f) => projector.segment_over(painter, f, p, q, stroke),
                     None => {

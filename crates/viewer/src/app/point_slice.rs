@@ -45,9 +45,6 @@ pub struct Slice {
     pub rows: u32,
     /// Cost per cell, row by row (empty until computed).
     pub cost: Vec<f32>,
-    /// The world point at each cell's centre (tests check the costs against them).
-    #[cfg(test)]
-    pub points: Vec<Vec3>,
     done: Option<Receiver<Vec<f32>>>,
 }
 
@@ -57,16 +54,9 @@ impl Slice {
         let key = SliceKey::new(built.serial, &camera, point);
         let cols = COLS.min(camera.width.max(1));
         let rows = ((cols as f32 * camera.height as f32 / camera.width.max(1) as f32).round() as u32).max(1);
-        let points: Vec<Vec3> = (0..rows * cols)
-            .map(|i| {
-                let x = ((i % cols) as f32 + 0.5) / cols as f32 * camera.width as f32;
-                let y = ((i / cols) as f32 + 0.5) / rows as f32 * camera.height as f32;
-                let ray = camera.ray((x as u32).min(camera.width - 1), (y as u32).min(camera.height - 1));
-                ray.at(key.depth / ray.direction.dot(camera.forward))
-            })
-            .collect();
         let (tx, done) = channel();
-        let queries = points.clone();
+        let slice = Self { key, cols, rows, cost: Vec::new(), done: Some(done) };
+        let queries = slice.points(&camera);
         std::thread::spawn(move || {
             let costs = built.structure.accel().closest_points_counted(&queries);
             let weigh = |s: &rayscope_core::accel::QueryStats| {
@@ -74,17 +64,21 @@ impl Slice {
             };
             let _ = tx.send(costs.iter().map(|(_, s)| weigh(s)).collect());
         });
-        #[cfg(not(test))]
-        drop(points);
-        Self {
-            key,
-            cols,
-            rows,
-            cost: Vec::new(),
-            #[cfg(test)]
-            points,
-            done: Some(done),
-        }
+        slice
+    }
+
+    /// The world point at each cell's centre, row by row: where `camera`'s ray through the
+    /// cell's centre meets the slice's plane.
+    pub fn points(&self, camera: &PixelCamera) -> Vec<Vec3> {
+        let (cols, rows) = (self.cols, self.rows);
+        (0..rows * cols)
+            .map(|i| {
+                let x = ((i % cols) as f32 + 0.5) / cols as f32 * camera.width as f32;
+                let y = ((i / cols) as f32 + 0.5) / rows as f32 * camera.height as f32;
+                let ray = camera.ray((x as u32).min(camera.width - 1), (y as u32).min(camera.height - 1));
+                ray.at(self.key.depth / ray.direction.dot(camera.forward))
+            })
+            .collect()
     }
 
     /// Take the costs once the worker is done; true when they are in.

@@ -93,17 +93,15 @@ impl Scene {
     /// Wrap a loaded mesh.
     pub fn new(mesh: Mesh) -> Self {
         let bounds = mesh.vertex_bounds();
-        let scale = if bounds.is_empty() { 1.0 } else { (bounds.max - bounds.min).length().max(f32::MIN_POSITIVE) };
-        Self { prims: Prims::Triangles(mesh.all_triangles()), mesh, bounds, scale }
+        Self { prims: Prims::Triangles(mesh.all_triangles()), mesh, bounds, scale: diagonal(&bounds) }
     }
 
     /// A scene of shapes called `name`.
     pub fn of_shapes(name: &str, shapes: Vec<Shape>) -> Self {
         let bounds = shape::bounds(&shapes);
-        let scale = if bounds.is_empty() { 1.0 } else { (bounds.max - bounds.min).length().max(f32::MIN_POSITIVE) };
         let mut mesh = scenes::empty();
         mesh.name = name.to_string();
-        Self { mesh, prims: Prims::Shapes(shapes), bounds, scale }
+        Self { mesh, prims: Prims::Shapes(shapes), bounds, scale: diagonal(&bounds) }
     }
 
     /// Surface normals of its primitives (shading, shadow rays).
@@ -150,6 +148,11 @@ impl Scene {
             }
         }
     }
+}
+
+/// The length of the box's diagonal (1 for an empty box): the scene's size.
+fn diagonal(bounds: &Aabb) -> f32 {
+    if bounds.is_empty() { 1.0 } else { (bounds.max - bounds.min).length().max(f32::MIN_POSITIVE) }
 }
 
 fn short(name: &str) -> &str {

@@ -162,12 +162,13 @@ fn the_closest_point_cost_is_drawn_over_the_points_slice_plane() {
     // Every cell's point lies on the plane through the query point facing the camera.
     let cam = app.main.rendered.as_ref().unwrap().frame.camera;
     let depth = (app.point_inspection.as_ref().unwrap().point - cam.eye).dot(cam.forward);
-    assert!(slice.points.iter().all(|p| ((*p - cam.eye).dot(cam.forward) - depth).abs() < 1e-3 * depth));
+    let points = slice.points(&cam);
+    assert!(points.iter().all(|p| ((*p - cam.eye).dot(cam.forward) - depth).abs() < 1e-3 * depth));
     // Costs are the structure's own counts at those points, and they vary over the plane.
     let accel = app.main.built.as_ref().unwrap().structure.accel();
     for i in [0, slice.cost.len() / 2, slice.cost.len() - 1] {
         let mut s = QueryStats::default();
-        accel.closest_point_counted(slice.points[i], &mut s);
+        accel.closest_point_counted(points[i], &mut s);
         assert_eq!(slice.cost[i], (s.nodes_visited + s.cells_walked + s.prims_tested) as f32, "cell {i}");
     }
     let (lo, hi) = slice.cost.iter().fold((f32::MAX, 0.0f32), |(a, b), &c| (a.min(c), b.max(c)));

@@ -18,13 +18,14 @@ pub fn run_trace(args: &TraceArgs) -> Result<(), String> {
     let mesh = mesh_source::load(&args.mesh)?;
     let rays = workload::read_rays(&args.rays)?;
     let unusable = workload::unusable_rays(&rays);
-    if let Some((n, first)) = unusable {
-        eprintln!(
-            "rayscope: warning: {}: {n} of {} rays have a NaN or infinite component or a zero direction (the first is ray {first}): written as misses",
-            args.rays.display(),
-            rays.len()
-        );
-    }
+    warn_unusable(
+        &args.rays,
+        unusable,
+        rays.len(),
+        "rays have a NaN or infinite component or a zero direction",
+        "ray",
+        "misses",
+    );
     let pool = args.accel.pool()?;
     let (hits, device) = if args.gpu.gpu {
         let scene = super::gpu::open(&mesh, &args.accel, &args.gpu, &pool)?;
@@ -47,13 +48,14 @@ pub fn run_closest(args: &ClosestArgs) -> Result<(), String> {
     let mesh = mesh_source::load(&args.mesh)?;
     let points = workload::read_points(&args.points)?;
     let unusable = workload::unusable_points(&points);
-    if let Some((n, first)) = unusable {
-        eprintln!(
-            "rayscope: warning: {}: {n} of {} points have a NaN or infinite coordinate (the first is point {first}): written as no answer",
-            args.points.display(),
-            points.len()
-        );
-    }
+    warn_unusable(
+        &args.points,
+        unusable,
+        points.len(),
+        "points have a NaN or infinite coordinate",
+        "point",
+        "no answer",
+    );
     let pool = args.accel.pool()?;
     let (hits, device) = if args.gpu.gpu {
         let scene = super::gpu::open(&mesh, &args.accel, &args.gpu, &pool)?;
@@ -65,6 +67,17 @@ pub fn run_closest(args: &ClosestArgs) -> Result<(), String> {
     workload::write_closest(&args.out, &hits)?;
     let skipped = unusable.map_or(String::new(), |(n, _)| format!(" ({n} unusable points)"));
     done(&args.out, format!("{} closest points{skipped} on {} on the {device}", hits.len(), mesh.name), start)
+}
+
+/// One warning line for the records of `file` no query can answer (`found`: their count and
+/// the first one's index).
+fn warn_unusable(file: &Path, found: Option<(usize, usize)>, total: usize, what: &str, one: &str, written: &str) {
+    if let Some((n, first)) = found {
+        eprintln!(
+            "rayscope: warning: {}: {n} of {total} {what} (the first is {one} {first}): written as {written}",
+            file.display()
+        );
+    }
 }
 
 /// One line on success: the file, what it holds, the time taken.
