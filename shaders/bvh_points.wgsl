@@ -1,11 +1,13 @@
 // Closest point on the mesh through the BVH2: the CPU's BvhAccel::closest_point_with step for
 // step (nearer child first by squared box distance, pruned by the best squared distance).
-// Needs bvh.wgsl before it.
+// Needs bvh.wgsl before it. Squared distances saturate at the largest f32 (as on the CPU), so
+// that a point too far away to square still finds a triangle; until one is found (best ==
+// MISS) every box is entered, as the CPU's infinite initial bound does.
 
 fn closest_point(p: vec3<f32>) -> PointResult {
     visited = 0u;
     tested = 0u;
-    var best_d2 = 3.4028235e38;
+    var best_d2 = F32_MAX;
     var best = MISS;
     var best_point = vec3<f32>(0.0);
     if (info.node_count == 0u) {
@@ -24,8 +26,8 @@ fn closest_point(p: vec3<f32>) -> PointResult {
                 tested += 1u;
                 let q = closest_on_triangle(triangles[node.index + k], p);
                 let e = q - p;
-                let d2 = dot(e, e);
-                if (d2 < best_d2) {
+                let d2 = min(dot(e, e), F32_MAX);
+                if (best == MISS || d2 < best_d2) {
                     best_d2 = d2;
                     best = node.index + k;
                     best_point = q;
@@ -41,11 +43,11 @@ fn closest_point(p: vec3<f32>) -> PointResult {
             let near_d = select(dr, dl, left_first);
             let far = select(left, right, left_first);
             let far_d = select(dl, dr, left_first);
-            if (far_d < best_d2 && sp < BVH_STACK) {
+            if ((best == MISS || far_d < best_d2) && sp < BVH_STACK) {
                 stack[sp] = vec2<u32>(far, bitcast<u32>(far_d));
                 sp += 1u;
             }
-            if (near_d < best_d2) {
+            if (best == MISS || near_d < best_d2) {
                 current = near;
                 descend = true;
             }
@@ -55,7 +57,7 @@ fn closest_point(p: vec3<f32>) -> PointResult {
             while (sp > 0u) {
                 sp -= 1u;
                 let entry = stack[sp];
-                if (bitcast<f32>(entry.y) < best_d2) {
+                if (best == MISS || bitcast<f32>(entry.y) < best_d2) {
                     current = entry.x;
                     walking = true;
                     break;

@@ -127,6 +127,8 @@ fn inverse_dir(d: vec3<f32>) -> vec3<f32> {
 }
 
 const MISS: u32 = 0xffffffffu;
+// Where squared distances saturate (f32::MAX).
+const F32_MAX: f32 = 3.4028235e38;
 // 1 + 2·γ(3): see SLAB_EXIT_WIDEN in crates/core/src/geometry/mod.rs.
 const SLAB_EXIT_WIDEN: f32 = 1.0000004;
 
@@ -223,5 +225,5 @@ fn closest_on_triangle(tri: Triangle, p: vec3<f32>) -> vec3<f32> {
 // Squared distance from p to a box (0 inside).
 fn box_distance_squared(lo: vec3<f32>, hi: vec3<f32>, p: vec3<f32>) -> f32 {
     let d = max(max(lo - p, p - hi), vec3<f32>(0.0));
-    return dot(d, d);
+    return min(dot(d, d), F32_MAX);
 }

@@ -1,8 +1,6 @@
 //! BVH-specific properties: deterministic parallel builds, refit, the depth guard, statistics,
 //! and the SAH ordering of the builders on the bundled bunny.
 
-use std::path::PathBuf;
-
 use glam::Vec3;
 use rayscope_core::accel::brute::BruteForce;
 use rayscope_core::accel::bvh::{BuildParams, Builder, BvhAccel};
@@ -10,12 +8,7 @@ use rayscope_core::accel::{Accel, QueryStats};
 use rayscope_core::geometry::Triangle;
 use rayscope_core::mesh::{Mesh, scenes};
 use rayscope_core::workload;
-use rayscope_tests::{Test, check_rays};
-
-fn model(name: &str) -> Mesh {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/models").join(name);
-    Mesh::load(&path).unwrap()
-}
+use rayscope_tests::{Test, bundled, check_rays};
 
 #[test]
 fn parallel_build_equals_serial_build() {
@@ -71,7 +64,7 @@ fn depth_guard_keeps_adversarial_trees_traversable() {
 
 #[test]
 fn statistics_are_consistent() {
-    let mesh = model("bunny.ply");
+    let mesh = bundled("bunny.ply");
     let (tris, ids) = mesh.triangles();
     for builder in Builder::ALL {
         let bvh = BvhAccel::build(&tris, &ids, &BuildParams::with_builder(builder));
@@ -87,7 +80,7 @@ fn statistics_are_consistent() {
 
 #[test]
 fn binned_sah_is_within_two_percent_of_the_sweep_and_beats_the_medians_on_the_bunny() {
-    let mesh = model("bunny.ply");
+    let mesh = bundled("bunny.ply");
     let (tris, ids) = mesh.triangles();
     let cost = |b| BvhAccel::build(&tris, &ids, &BuildParams::with_builder(b)).bvh().sah_cost();
     let (binned, sweep, median, midpoint) =
@@ -98,7 +91,7 @@ fn binned_sah_is_within_two_percent_of_the_sweep_and_beats_the_medians_on_the_bu
 
 #[test]
 fn counters_count_and_uncounted_queries_agree() {
-    let mesh = model("teapot.ply");
+    let mesh = bundled("teapot.ply");
     let (tris, ids) = mesh.triangles();
     let bvh = BvhAccel::build(&tris, &ids, &BuildParams::default());
     let rays = workload::primary_rays(&mesh.vertex_bounds(), 64, 64);
@@ -122,7 +115,7 @@ fn counters_count_and_uncounted_queries_agree() {
 
 #[test]
 fn wide_layout_holds_every_leaf_once_and_visits_fewer_nodes() {
-    let mesh = model("bunny.ply");
+    let mesh = bundled("bunny.ply");
     let (tris, ids) = mesh.triangles();
     let bvh = BvhAccel::build(&tris, &ids, &BuildParams::default());
     let leaves = bvh.stats().leaves;

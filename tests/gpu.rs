@@ -13,7 +13,7 @@ use rayscope_core::render::{Frame, PixelCamera};
 use rayscope_core::select::{BuildOptions, Structure};
 use rayscope_core::workload::{self, Camera};
 use rayscope_gpu::{Backend, GpuAccel, GpuContext, layout, shaders};
-use rayscope_tests::{compare_hits, troublesome_rays};
+use rayscope_tests::{bundled, compare_hits, troublesome_rays};
 
 fn context() -> GpuContext {
     GpuContext::new(Backend::Auto).unwrap_or_else(|e| panic!("GPU tests need an adapter: {e}"))
@@ -61,10 +61,6 @@ fn compare(what: &str, cpu: &dyn Accel, gpu: &GpuAccel, ctx: &GpuContext, all: &
     }
 }
 
-fn model(name: &str) -> Mesh {
-    Mesh::load(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/models").join(name)).unwrap()
-}
-
 /// One structure of each kernel family on the full standard workloads; the other builders
 /// (same kernels, other trees) on a quarter-size image and 100,000 random rays.
 const FULL: [&str; 4] = ["bvh-sah", "kd-sah", "grid", "octree"];
@@ -75,7 +71,7 @@ fn gpu_equals_cpu_for_every_structure_on_the_standard_workloads() {
     let ctx = context();
     eprintln!("adapter: {}", ctx.describe());
     for file in ["teapot.ply", "bunny.ply"] {
-        let mesh = model(file);
+        let mesh = bundled(file);
         let all = mesh.all_triangles();
         let bounds = mesh.vertex_bounds();
         for (names, side, random) in [(&FULL, 1024, 1_000_000), (&REDUCED, 256, 100_000)] {
@@ -122,7 +118,7 @@ fn gpu_equals_cpu_for_every_structure_on_troublesome_scenes() {
 #[test]
 fn kernels_compile_once_per_device_and_kind() {
     let ctx = context();
-    let mesh = model("teapot.ply");
+    let mesh = bundled("teapot.ply");
     let build = |name: &str, leaf: usize| {
         let mut options = BuildOptions::default();
         options.bvh.max_leaf_size = leaf;
@@ -151,7 +147,7 @@ fn kernels_compile_once_per_device_and_kind() {
 #[test]
 fn gpu_camera_frames_equal_cpu_frames() {
     let ctx = context();
-    let mesh = model("bunny.ply");
+    let mesh = bundled("bunny.ply");
     let all = mesh.all_triangles();
     let camera = PixelCamera::new(&Camera::standard(&mesh.vertex_bounds()), 320, 200);
     let rays = camera.rays();
@@ -178,7 +174,7 @@ fn gpu_camera_frames_equal_cpu_frames() {
 fn gpu_closest_points_equal_cpu() {
     let ctx = context();
     for file in ["teapot.ply", "bunny.ply"] {
-        let mesh = model(file);
+        let mesh = bundled(file);
         let all = mesh.all_triangles();
         let points = workload::random_points(&mesh.vertex_bounds(), 1_000_000, workload::POINTS_SEED);
         let cpu = Structure::build(&mesh, "bvh-sah", &BuildOptions::default()).unwrap();
@@ -211,7 +207,7 @@ fn gpu_closest_points_equal_cpu() {
 fn buffers_over_the_device_limit_are_refused_plainly() {
     let mut ctx = context();
     ctx.limits.max_storage_buffer_binding_size = 64 * 1024;
-    let mesh = model("bunny.ply");
+    let mesh = bundled("bunny.ply");
     let cpu = Structure::build(&mesh, "bvh-sah", &BuildOptions::default()).unwrap();
     let err = GpuAccel::new(&ctx, &cpu).err().expect("the bunny's BVH exceeds 64 KiB").to_string();
     for part in ["3674 triangles", "bvh-sah", "65536", "CPU path"] {
@@ -225,4 +221,53 @@ fn buffers_over_the_device_limit_are_refused_plainly() {
     ctx.limits.max_storage_buffer_binding_size = 64 * 1024;
     let rays = workload::random_rays(&small.vertex_bounds(), 10_000, 5);
     compare("split batches", cpu.accel(), &gpu, &ctx, &small.all_triangles(), &rays);
+}
+
+/// The GPU path answers in world units for meshes far from unit size: the bunny at 2^-100 and
+/// 2^100 (where f32 products overflow or underflow without the frame) gives the rays' hits,
+/// camera frames and closest points of the CPU at the same scale, which the scale tests tie to
+/// scale 1 bit for bit.
+#[test]
+fn gpu_answers_do_not_depend_on_the_unit() {
+    let ctx = context();
+    let bunny = bundled("bunny.ply");
+    for k in [-100, 100] {
+        let s = 2f64.powi(k);
+        let positions = bunny.positions.iter().map(|p| (p.as_dvec3() * s).as_vec3()).collect();
+        let mesh = Mesh::new("bunny scaled", positions, bunny.faces.clone());
+        let bounds = mesh.vertex_bounds();
+        let all = mesh.all_triangles();
+        let (structure, frame) = Structure::build_in_frame(&mesh, "bvh-sah", &BuildOptions::default()).unwrap();
+        assert!(frame.exponent.abs() > 90, "2^{k}: {frame:?}");
+        let gpu = GpuAccel::new_in(&ctx, &structure, frame).unwrap();
+        let cpu = rayscope_core::select::build(&mesh, "bvh-sah", &BuildOptions::default()).unwrap();
+        let mut rays = workload::primary_rays(&bounds, 64, 48);
+        rays.extend(workload::random_rays(&bounds, 2000, 8));
+        compare(&format!("2^{k}"), cpu.as_ref(), &gpu, &ctx, &all, &rays);
+        let hits = cpu.closest_hits(&rays).iter().filter(|h| h.is_some()).count();
+        assert!(hits > 500, "2^{k}: {hits} hits");
+
+        let camera = PixelCamera::new(&Camera::standard(&bounds), 64, 48);
+        let (frame, _) = gpu.trace_camera(&ctx, &camera).unwrap();
+        let expected = Frame::trace_cpu(cpu.as_ref(), camera);
+        let expected: Vec<_> = expected.samples.iter().map(|s| (s.hit, QueryStats::default())).collect();
+        let got: Vec<_> = frame.samples.iter().map(|s| (s.hit, [0, 0])).collect();
+        compare_hits(&format!("camera 2^{k}"), false, &all, &camera.rays(), &expected, &got);
+
+        let points = workload::random_points(&bounds, 2000, 9);
+        let got = gpu.closest_points(&ctx, &points).unwrap().hits;
+        for (i, (g, e)) in got.iter().zip(cpu.closest_points(&points)).enumerate() {
+            let (g, e) = (g.unwrap(), e.unwrap());
+            assert!((g.distance - e.distance).abs() <= 1e-5 * e.distance, "2^{k} point {i}: {g:?} vs {e:?}");
+        }
+    }
+    // Points too far away to square in f32 still find a triangle, as on the CPU.
+    let structure = Structure::build(&bunny, "bvh-sah", &BuildOptions::default()).unwrap();
+    let gpu = GpuAccel::new(&ctx, &structure).unwrap();
+    let far = [glam::Vec3::new(2e19, 0.0, 0.0), glam::Vec3::new(0.0, -1e30, 0.0)];
+    let got = gpu.closest_points(&ctx, &far).unwrap().hits;
+    for (p, h) in far.iter().zip(got) {
+        let h = h.unwrap_or_else(|| panic!("no closest point to {p}"));
+        assert_eq!(h.distance, h.point.as_dvec3().distance(p.as_dvec3()) as f32);
+    }
 }

@@ -241,3 +241,33 @@ pub fn compare_hits(
         "{what} any={any_hit}: counters differ on {counter_mismatches} rays"
     );
 }
+
+/// A model bundled in `assets/models`.
+pub fn bundled(name: &str) -> Mesh {
+    Mesh::load(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/models").join(name)).unwrap()
+}
+
+/// The nearest hit `(t, primitive)` of `ray` among `all`, by Möller–Trumbore in `f64`: the
+/// reference for meshes whose coordinates leave `f32`'s comfortable range.
+pub fn nearest_in_f64(all: &[Triangle], ray: &Ray) -> Option<(f64, u32)> {
+    let (o, d) = (ray.origin.as_dvec3(), ray.direction.as_dvec3());
+    let mut best: Option<(f64, u32)> = None;
+    for (i, tri) in all.iter().enumerate() {
+        let (v0, v1, v2) = (tri.v0.as_dvec3(), tri.v1.as_dvec3(), tri.v2.as_dvec3());
+        let (e1, e2) = (v1 - v0, v2 - v0);
+        let p = d.cross(e2);
+        let det = e1.dot(p);
+        if det == 0.0 {
+            continue;
+        }
+        let s = o - v0;
+        let u = s.dot(p) / det;
+        let q = s.cross(e1);
+        let v = d.dot(q) / det;
+        let t = e2.dot(q) / det;
+        if u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t >= 0.0 && best.is_none_or(|b| t < b.0) {
+            best = Some((t, i as u32));
+        }
+    }
+    best
+}

@@ -2,6 +2,8 @@
 //! huge meshes, one triangle, none, clusters; rays along axes with signed zeros and rays that
 //! start inside boxes, on faces and at vertices.
 
+mod scale;
+
 use glam::Vec3;
 use rayscope_core::accel::Accel;
 use rayscope_core::accel::brute::BruteForce;
@@ -23,8 +25,8 @@ fn scenes() -> Vec<Mesh> {
         scenes::empty(),
         scenes::cornell_box(),
         scenes::dense_cluster(3000, 3),
-        // f32 Möller–Trumbore multiplies three coordinates, so 1e±9 is about as far as its
-        // results stay meaningful (1e±13 would leave the f32 range).
+        // Raw structures in f32: Möller–Trumbore multiplies three coordinates, so 1e±9 is about
+        // as far as they go; `select::build` traces any scale in a unit frame (scale.rs).
         scenes::scaled_soup(300, 1e9, 4),
         scenes::scaled_soup(300, 1e-9, 5),
         scenes::sphere(12, 16, 1.0, 0.05, 6),

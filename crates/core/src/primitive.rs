@@ -7,7 +7,8 @@
 use glam::{Vec2, Vec3};
 
 use crate::geometry::{
-    Aabb, Ray, Sphere, Triangle, WatertightRay, WatertightTriangle, clip_triangle_bounds, triangle_box_overlap,
+    Aabb, Ray, Sphere, Triangle, UnitFrame, WatertightRay, WatertightTriangle, clip_triangle_bounds,
+    triangle_box_overlap,
 };
 
 /// A primitive a structure can hold.
@@ -24,6 +25,8 @@ pub trait Primitive: Copy + Send + Sync + 'static {
     fn intersect(&self, data: &Self::RayData, ray: &Ray, t_max: f32) -> Option<(f32, Vec2)>;
     /// Point of the primitive closest to `p`.
     fn closest_point(&self, p: Vec3) -> Vec3;
+    /// The primitive in `frame` (an exact change of unit: see [`UnitFrame`]).
+    fn in_frame(&self, frame: &UnitFrame) -> Self;
     /// True when the primitive may share a point with the box: exact for triangles, so that
     /// spatial subdivisions reference a triangle only in the cells it really crosses.
     fn overlaps(&self, b: &Aabb) -> bool {
@@ -54,6 +57,9 @@ impl Primitive for Triangle {
     fn closest_point(&self, p: Vec3) -> Vec3 {
         Triangle::closest_point(self, p)
     }
+    fn in_frame(&self, f: &UnitFrame) -> Self {
+        Triangle::new(f.point_in(self.v0), f.point_in(self.v1), f.point_in(self.v2))
+    }
     fn overlaps(&self, b: &Aabb) -> bool {
         triangle_box_overlap(self, b)
     }
@@ -78,6 +84,9 @@ impl Primitive for WatertightTriangle {
     fn closest_point(&self, p: Vec3) -> Vec3 {
         self.0.closest_point(p)
     }
+    fn in_frame(&self, f: &UnitFrame) -> Self {
+        WatertightTriangle(self.0.in_frame(f))
+    }
     fn overlaps(&self, b: &Aabb) -> bool {
         triangle_box_overlap(&self.0, b)
     }
@@ -97,6 +106,9 @@ impl Primitive for Sphere {
     }
     fn closest_point(&self, p: Vec3) -> Vec3 {
         Sphere::closest_point(self, p)
+    }
+    fn in_frame(&self, f: &UnitFrame) -> Self {
+        Sphere::new(f.point_in(self.center), f.length_in(self.radius))
     }
     fn overlaps(&self, b: &Aabb) -> bool {
         b.distance_squared(self.center) <= self.radius * self.radius

@@ -5,8 +5,8 @@ use crate::accel::bvh::{BuildParams, Builder, BvhAccel};
 use crate::accel::grid::{Grid, GridParams};
 use crate::accel::kdtree::{KdParams, KdSplit, KdTree};
 use crate::accel::octree::{Octree, OctreeParams};
-use crate::accel::{Accel, AsShape, Inspect, brute::BruteForce};
-use crate::geometry::{Triangle, WatertightTriangle};
+use crate::accel::{Accel, AsShape, Framed, Inspect, brute::BruteForce};
+use crate::geometry::{Aabb, Triangle, UnitFrame, WatertightTriangle};
 use crate::mesh::Mesh;
 
 /// Every `--accel` name that builds a real structure, in table order.
@@ -52,7 +52,24 @@ pub fn build(mesh: &Mesh, name: &str, options: &BuildOptions) -> Result<Box<dyn 
 
 /// Build the structure called `name` over any primitives (`ids[i]` reported for `prims[i]`):
 /// triangles of either test, or the mixed [`crate::shape::Shape`]s of a lecture scene.
+///
+/// The structure is built in the [`UnitFrame`] of the primitives' bounds and answers in world
+/// units ([`Framed`]), so that answers do not depend on the unit the mesh was modelled in.
 pub fn build_over<P: Primitive>(
+    prims: &[P],
+    ids: &[u32],
+    name: &str,
+    options: &BuildOptions,
+) -> Result<Box<dyn Accel>, String> {
+    let frame = frame_of(prims);
+    if frame.is_identity() {
+        return build_unframed(prims, ids, name, options);
+    }
+    let local: Vec<P> = prims.iter().map(|p| p.in_frame(&frame)).collect();
+    Ok(Box::new(Framed::new(build_unframed(&local, ids, name, options)?, frame)))
+}
+
+fn build_unframed<P: Primitive>(
     prims: &[P],
     ids: &[u32],
     name: &str,
@@ -101,6 +118,24 @@ impl Structure {
         let (tris, ids) = mesh.triangles();
         Self::build_over(&tris, &ids, name, options)
     }
+
+    /// [`Self::build`] over the mesh's triangles in the [`UnitFrame`] of their bounds, which is
+    /// returned with it: for callers that scale queries themselves (the GPU crate), so that
+    /// answers do not depend on the mesh's unit.
+    pub fn build_in_frame(mesh: &Mesh, name: &str, options: &BuildOptions) -> Result<(Self, UnitFrame), String> {
+        if options.triangle_test != TriangleTest::MollerTrumbore {
+            return Err("this path uses the Möller–Trumbore triangle test; drop --watertight".into());
+        }
+        let (tris, ids) = mesh.triangles();
+        let frame = frame_of(&tris);
+        let local: Vec<Triangle> = tris.iter().map(|t| t.in_frame(&frame)).collect();
+        Ok((Self::build_over(&local, &ids, name, options)?, frame))
+    }
+}
+
+/// The frame of the primitives' bounds.
+fn frame_of<P: Primitive>(prims: &[P]) -> UnitFrame {
+    UnitFrame::for_bounds(&prims.iter().fold(Aabb::EMPTY, |b, p| b.union(p.bounds())))
 }
 
 impl<P: Primitive + AsShape> StructureOf<P> {

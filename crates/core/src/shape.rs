@@ -5,7 +5,7 @@
 use glam::{Vec2, Vec3};
 
 use crate::Primitive;
-use crate::geometry::{Aabb, Plane, Ray, Sphere, Triangle, clip_triangle_bounds, triangle_box_overlap};
+use crate::geometry::{Aabb, Plane, Ray, Sphere, Triangle, UnitFrame, clip_triangle_bounds, triangle_box_overlap};
 
 /// An axis-aligned rectangle: the plane `p[axis] = offset` within `bounds` on the other two
 /// axes (a floor, a wall). Its box is flat on `axis`.
@@ -100,6 +100,13 @@ impl Primitive for Shape {
             Shape::Sphere(s) => s.closest_point(p),
             // Clamped into the box, which is flat on the normal axis: exact.
             Shape::Rect(r) => p.clamp(r.bounds.min, r.bounds.max),
+        }
+    }
+    fn in_frame(&self, f: &UnitFrame) -> Self {
+        match self {
+            Shape::Triangle(t) => Shape::Triangle(t.in_frame(f)),
+            Shape::Sphere(s) => Shape::Sphere(s.in_frame(f)),
+            Shape::Rect(r) => Shape::Rect(Rect { axis: r.axis, bounds: f.box_in(&r.bounds) }),
         }
     }
     fn overlaps(&self, b: &Aabb) -> bool {

@@ -3,6 +3,7 @@
 use std::collections::HashMap;
 use std::sync::Arc;
 
+use rayscope_core::geometry::UnitFrame;
 use rayscope_core::select::Structure;
 
 use crate::context::{GpuContext, GpuError};
@@ -16,11 +17,20 @@ pub struct GpuAccel {
     pub(crate) structure: GpuStructure,
     pub(crate) group0: wgpu::BindGroup,
     pub(crate) pipelines: HashMap<Entry, Arc<Kernel>>,
+    /// The frame the structure was built in: queries enter it on the host, answers leave it.
+    pub(crate) frame: UnitFrame,
 }
 
 impl GpuAccel {
     /// Upload `s`; its kernels come from the context's cache (compiled on first use).
     pub fn new(ctx: &GpuContext, s: &Structure) -> Result<Self, GpuError> {
+        Self::new_in(ctx, s, UnitFrame::IDENTITY)
+    }
+
+    /// Upload `s`, built in `frame` ([`Structure::build_in_frame`]): rays and points are
+    /// scaled into the frame before the kernels see them and the answers scaled back, so that
+    /// a mesh modelled near 1e30 or 1e-30 traces like one near 1.
+    pub fn new_in(ctx: &GpuContext, s: &Structure, frame: UnitFrame) -> Result<Self, GpuError> {
         let triangles = s.accel().stats().primitives;
         let structure = GpuStructure::upload(ctx, s).map_err(|e| match e {
             GpuError::Limit(why) => {
@@ -43,7 +53,7 @@ impl GpuAccel {
                 pipelines.insert(e, kernel);
             }
         }
-        Ok(Self { structure, group0, pipelines })
+        Ok(Self { structure, group0, pipelines, frame })
     }
 
     /// Which kernel family traverses it.

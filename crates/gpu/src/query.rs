@@ -4,7 +4,7 @@
 
 use glam::{Vec2, Vec3};
 use rayscope_core::accel::{Hit, PointHit};
-use rayscope_core::geometry::Ray;
+use rayscope_core::geometry::{self, Ray, UnitFrame};
 use rayscope_core::render::{Frame, PixelCamera, Sample};
 
 use crate::accel::GpuAccel;
@@ -73,12 +73,13 @@ impl GpuAccel {
         let mut out = GpuTrace::default();
         let mut kernel = Vec::new();
         for part in rays.chunks(chunk) {
-            let gpu: Vec<GpuRay> = part.iter().map(GpuRay::from).collect();
+            let local: Vec<(Ray, i32)> = part.iter().map(|r| self.frame.ray_in(r)).collect();
+            let gpu: Vec<GpuRay> = local.iter().map(|(r, _)| GpuRay::from(r)).collect();
             let input = storage(ctx, "rays", &gpu, GpuRay::default())?;
             let query = Query { count: part.len() as u32, any_hit: any_hit as u32, width: 0, height: 0 };
             let groups = [part.len().div_ceil(WORKGROUP) as u32, 1];
             let (hits, counters, k) = self.dispatch::<GpuHit>(ctx, Entry::Rays, &input, query, groups, part.len())?;
-            out.hits.extend(hits.iter().map(to_hit));
+            out.hits.extend(hits.iter().zip(&local).map(|(h, (_, k))| to_hit(h).map(|h| t_out(h, *k))));
             out.counters.extend(counters);
             kernel.push(k);
         }
@@ -96,7 +97,7 @@ impl GpuAccel {
             return Err(GpuError::Limit(format!("a {w}x{h} image exceeds this adapter's dispatch or buffer limits")));
         }
         let cam = GpuCamera {
-            eye: camera.eye.into(),
+            eye: self.frame.point_in(camera.eye).into(),
             sx_scale: camera.sx_scale,
             forward: camera.forward.into(),
             sx_bias: camera.sx_bias,
@@ -109,8 +110,11 @@ impl GpuAccel {
         let query = Query { count: n as u32, any_hit: 0, width: w, height: h };
         let (hits, counters, k) =
             self.dispatch::<GpuHit>(ctx, Entry::Camera, &input, query, [w.div_ceil(8), h.div_ceil(8)], n)?;
-        let samples =
-            hits.iter().zip(&counters).map(|(hit, c)| Sample { hit: to_hit(hit), nodes: c[0], prims: c[1] }).collect();
+        // The camera's directions are not rescaled: t leaves the frame as a length does.
+        let to_t = -self.frame.exponent;
+        let samples = (hits.iter().zip(&counters))
+            .map(|(hit, c)| Sample { hit: to_hit(hit).map(|h| t_out(h, to_t)), nodes: c[0], prims: c[1] })
+            .collect();
         let timing = Timing { wall_s: start.elapsed().as_secs_f64(), kernel_s: k };
         Ok((Frame { camera: *camera, samples, shadowed: Vec::new() }, timing))
     }
@@ -126,7 +130,7 @@ impl GpuAccel {
         let mut out = GpuPoints::default();
         let mut kernel = Vec::new();
         for part in points.chunks(chunk) {
-            let gpu: Vec<[f32; 4]> = part.iter().map(|p| [p.x, p.y, p.z, 0.0]).collect();
+            let gpu: Vec<[f32; 4]> = part.iter().map(|&p| self.frame.point_in(p).extend(0.0).to_array()).collect();
             let input = storage(ctx, "points", &gpu, [0.0; 4])?;
             let query = Query { count: part.len() as u32, any_hit: 0, width: 0, height: 0 };
             let groups = [part.len().div_ceil(WORKGROUP) as u32, 1];
@@ -134,10 +138,10 @@ impl GpuAccel {
                 self.dispatch::<GpuPointResult>(ctx, Entry::Points, &input, query, groups, part.len())?;
             // Non-finite points have no answer on the CPU either.
             out.hits.extend(results.iter().zip(part).map(|(r, p)| {
-                let point = Vec3::from_array(r.point);
+                let point = self.frame.point_out(Vec3::from_array(r.point));
                 (r.prim != u32::MAX && p.is_finite()).then(|| PointHit {
                     point,
-                    distance: point.distance(*p),
+                    distance: geometry::distance(point, *p),
                     prim: r.prim,
                 })
             }));
@@ -199,6 +203,11 @@ impl GpuAccel {
         };
         Ok((values, counts, kernel))
     }
+}
+
+/// A hit of the frame with `t` in world units (`k` as in [`UnitFrame::ray_in`]).
+fn t_out(h: Hit, k: i32) -> Hit {
+    Hit { t: UnitFrame::t_out(h.t, k), ..h }
 }
 
 fn to_hit(h: &GpuHit) -> Option<Hit> {

@@ -4,7 +4,7 @@ use glam::Vec3;
 
 use super::{AccelStats, Counter, Hit, PointHit, Stop, Traversal};
 use crate::Primitive;
-use crate::geometry::Ray;
+use crate::geometry::{self, Ray};
 
 /// Brute force over a list of primitives.
 #[derive(Clone, Debug)]
@@ -53,17 +53,17 @@ impl<P: Primitive> Traversal for BruteForce<P> {
     }
 
     fn closest_point_with<C: Counter>(&self, q: Vec3, c: &mut C) -> Option<PointHit> {
-        let mut best: Option<PointHit> = None;
+        let mut best: Option<(f32, PointHit)> = None;
         for (slot, (p, &id)) in self.prims.iter().zip(&self.ids).enumerate() {
             let point = p.closest_point(q);
-            let distance = point.distance(q);
-            c.prim_distance(slot as u32, distance * distance);
-            if best.is_none_or(|b| distance < b.distance) {
-                best = Some(PointHit { point, distance, prim: id });
+            let d2 = geometry::distance_squared(point, q);
+            c.prim_distance(slot as u32, d2);
+            if best.is_none_or(|(b2, _)| d2 < b2) {
+                best = Some((d2, PointHit { point, distance: geometry::distance(point, q), prim: id }));
             }
         }
         c.stop(Stop::Exhausted);
-        best
+        best.map(|b| b.1)
     }
 
     fn structure_stats(&self) -> AccelStats {

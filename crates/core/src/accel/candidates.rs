@@ -8,7 +8,7 @@ use glam::{Vec2, Vec3};
 
 use super::{Counter, Hit, PointHit};
 use crate::Primitive;
-use crate::geometry::Ray;
+use crate::geometry::{self, Ray};
 
 /// The last primitive tested in each of 16 slots.
 struct Mailbox([u32; 16]);
@@ -99,7 +99,7 @@ impl<'a, P: Primitive> PointCandidates<'a, P> {
                 continue;
             }
             let q = self.prims[i as usize].closest_point(p);
-            let d2 = q.distance_squared(p);
+            let d2 = geometry::distance_squared(q, p);
             c.prim_distance(i, d2);
             if d2 < self.best_d2 {
                 self.best_d2 = d2;
@@ -110,6 +110,6 @@ impl<'a, P: Primitive> PointCandidates<'a, P> {
 
     /// The answer for query point `p`, with the primitive reported by its mesh id.
     pub fn into_hit(self, ids: &[u32], p: Vec3) -> Option<PointHit> {
-        self.best.map(|(i, point)| PointHit { point, distance: point.distance(p), prim: ids[i as usize] })
+        self.best.map(|(i, point)| PointHit { point, distance: geometry::distance(point, p), prim: ids[i as usize] })
     }
 }

@@ -9,6 +9,7 @@ pub mod bvh;
 mod candidates;
 mod counter;
 pub mod explain;
+mod framed;
 pub mod grid;
 mod inspect;
 pub mod kdtree;
@@ -18,6 +19,7 @@ mod record;
 mod stats;
 
 pub use counter::{Counter, Cull, NoCount, NodeRef, QueryStats, Stop, WorkTotals};
+pub use framed::Framed;
 pub use inspect::{AsShape, Inspect, NodeKind};
 pub use query::{Accel, Hit, PointHit, Traversal};
 pub use record::{Recorder, Step};

@@ -92,7 +92,7 @@ impl Aabb {
     #[inline]
     pub fn distance_squared(&self, p: Vec3) -> f32 {
         let d = (self.min - p).max(p - self.max).max(Vec3::ZERO);
-        d.length_squared()
+        d.length_squared().min(f32::MAX) // saturated, as `geometry::distance_squared`
     }
 
     /// Slab test (Kay & Kajiya 1986): the interval `[t_enter, t_exit]` of the ray inside the box,

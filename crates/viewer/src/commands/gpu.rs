@@ -35,8 +35,9 @@ pub fn upload(
     pool: &rayon::ThreadPool,
 ) -> Result<GpuScene, String> {
     let options = accel.options()?;
-    let structure = pool.install(|| Structure::build(mesh, name, &options))?;
-    let gpu = GpuAccel::new(&ctx, &structure).map_err(|e| e.to_string())?;
+    // Built in the mesh's unit frame, so that its unit changes nothing (see `UnitFrame`).
+    let (structure, frame) = pool.install(|| Structure::build_in_frame(mesh, name, &options))?;
+    let gpu = GpuAccel::new_in(&ctx, &structure, frame).map_err(|e| e.to_string())?;
     Ok(GpuScene { ctx, accel: gpu })
 }
 

@@ -10,7 +10,7 @@ use glam::{BVec3A, Vec2, Vec3, Vec3A};
 use super::{BvhAccel, BvhNode, MAX_DEPTH};
 use crate::Primitive;
 use crate::accel::{AccelStats, Counter, Cull, Hit, NodeRef, PointHit, Stop, Traversal};
-use crate::geometry::{Ray, SLAB_EXIT_WIDEN};
+use crate::geometry::{self, Ray, SLAB_EXIT_WIDEN};
 
 /// Per-ray constants of the SIMD slab test: the same arithmetic as
 /// [`crate::geometry::Aabb::slab`], three axes at once. Lanes that come out NaN (an origin in a
@@ -192,7 +192,7 @@ impl<P: Primitive> Traversal for BvhAccel<P> {
                 let first = node.index as usize;
                 for (i, prim) in self.prims[first..first + node.count as usize].iter().enumerate() {
                     let q = prim.closest_point(p);
-                    let d2 = q.distance_squared(p);
+                    let d2 = geometry::distance_squared(q, p);
                     c.prim_distance((first + i) as u32, d2);
                     if d2 < best_d2 {
                         best_d2 = d2;
@@ -232,7 +232,7 @@ impl<P: Primitive> Traversal for BvhAccel<P> {
                 c.cull(NodeRef::Bvh(node), Cull::Farther { d2, best: best_d2 });
             }
         }
-        best.map(|(i, point)| PointHit { point, distance: point.distance(p), prim: self.ids[i] })
+        best.map(|(i, point)| PointHit { point, distance: geometry::distance(point, p), prim: self.ids[i] })
     }
 
     fn structure_stats(&self) -> AccelStats {

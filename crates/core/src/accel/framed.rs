@@ -1,0 +1,78 @@
+//! A structure built in a [`UnitFrame`]: queries enter the frame and answers leave it, so that the
+//! mesh's unit (1e-30 or 1e30) changes nothing but the exponent of the results.
+
+use glam::Vec3;
+
+use super::{Accel, AccelStats, Hit, PointHit, QueryStats, Recorder};
+use crate::geometry::{Ray, UnitFrame};
+
+/// `inner`, built over primitives in `frame`, answering queries in world units.
+///
+/// Counts are unit-free and pass through unchanged; a [`Recorder`]'s distances stay in the
+/// frame's units (the viewer's inspectors hold structures in world units and never see this).
+pub struct Framed {
+    inner: Box<dyn Accel>,
+    frame: UnitFrame,
+}
+
+impl Framed {
+    /// `inner` answering in world units; it must have been built over primitives in `frame`.
+    pub fn new(inner: Box<dyn Accel>, frame: UnitFrame) -> Self {
+        Self { inner, frame }
+    }
+
+    fn ray(&self, ray: &Ray, query: impl FnOnce(&Ray) -> Option<Hit>) -> Option<Hit> {
+        let (local, k) = self.frame.ray_in(ray);
+        query(&local).map(|h| Hit { t: UnitFrame::t_out(h.t, k), ..h })
+    }
+
+    fn point(&self, p: Vec3, query: impl FnOnce(Vec3) -> Option<PointHit>) -> Option<PointHit> {
+        query(self.frame.point_in(p)).map(|h| PointHit {
+            point: self.frame.point_out(h.point),
+            distance: self.frame.length_out(h.distance),
+            prim: h.prim,
+        })
+    }
+}
+
+impl Accel for Framed {
+    fn name(&self) -> &str {
+        self.inner.name()
+    }
+    fn stats(&self) -> AccelStats {
+        let mut s = self.inner.stats();
+        s.notes.push(format!(
+            "built and traced with coordinates scaled by 2^{} (exact), so that products of \
+             coordinates neither overflow nor underflow f32",
+            self.frame.exponent
+        ));
+        s
+    }
+    fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
+        self.ray(ray, |r| self.inner.closest_hit(r))
+    }
+    fn closest_hit_counted(&self, ray: &Ray, stats: &mut QueryStats) -> Option<Hit> {
+        self.ray(ray, |r| self.inner.closest_hit_counted(r, stats))
+    }
+    fn any_hit(&self, ray: &Ray) -> Option<Hit> {
+        self.ray(ray, |r| self.inner.any_hit(r))
+    }
+    fn any_hit_counted(&self, ray: &Ray, stats: &mut QueryStats) -> Option<Hit> {
+        self.ray(ray, |r| self.inner.any_hit_counted(r, stats))
+    }
+    fn closest_hit_recorded(&self, ray: &Ray, rec: &mut Recorder) -> Option<Hit> {
+        self.ray(ray, |r| self.inner.closest_hit_recorded(r, rec))
+    }
+    fn any_hit_recorded(&self, ray: &Ray, rec: &mut Recorder) -> Option<Hit> {
+        self.ray(ray, |r| self.inner.any_hit_recorded(r, rec))
+    }
+    fn closest_point(&self, p: Vec3) -> Option<PointHit> {
+        self.point(p, |q| self.inner.closest_point(q))
+    }
+    fn closest_point_counted(&self, p: Vec3, stats: &mut QueryStats) -> Option<PointHit> {
+        self.point(p, |q| self.inner.closest_point_counted(q, stats))
+    }
+    fn closest_point_recorded(&self, p: Vec3, rec: &mut Recorder) -> Option<PointHit> {
+        self.point(p, |q| self.inner.closest_point_recorded(q, rec))
+    }
+}
