@@ -216,3 +216,71 @@ fn obj_byte_order_marks_old_mac_line_ends_and_polylines_load_right() {
     let m = Mesh::load(scratch("lines.obj", lines.as_bytes())).unwrap();
     assert_eq!((m.faces.len(), m.skipped_elements), (1, 3));
 }
+
+/// Issue 13's PLY and GLB cases: each is a correct load or a one-line error saying where.
+#[test]
+fn ply_and_glb_files_that_disagree_with_their_headers_are_one_line_errors() {
+    let one_line = |path: &Path, part: &str| {
+        let e = load_err(path);
+        assert!(!e.contains('\n') && e.contains(part), "{}: {e}", path.display());
+    };
+    // More faces than the header declares, and bytes after the last element.
+    let extra_face = format!("{ASCII_QUAD}3 0 1 2\n");
+    one_line(
+        &scratch("extra-face.ply", extra_face.as_bytes()),
+        "after the last element (the header declares 4 vertex, 1 face",
+    );
+    let mut trailing = binary_ply(false);
+    trailing.extend(b"junk");
+    one_line(&scratch("trailing.ply", &trailing), "4 bytes after the last element");
+    // Trailing blank lines in ASCII are fine.
+    assert!(Mesh::load(scratch("blank-end.ply", format!("{ASCII_QUAD}\n\n").as_bytes())).is_ok());
+    // A vertex without z, a negative index, an ASCII nan, a malformed header line.
+    let no_z = ASCII_QUAD.replace("property float z\n", "").replace(" 0\n", "\n");
+    one_line(&scratch("no-z.ply", no_z.as_bytes()), "no 'z' property");
+    let negative = ASCII_QUAD.replace("4 0 1 2 3", "4 0 1 -2 3");
+    one_line(&scratch("negative.ply", negative.as_bytes()), "face 0: negative vertex index -2");
+    let nan = ASCII_QUAD.replace("1 1 0\n", "1 nan 0\n");
+    one_line(&scratch("nan.ply", nan.as_bytes()), "'nan' is not a PLY number");
+    let header = ASCII_QUAD.replace("element vertex 4", "element vertex 4 4");
+    one_line(&scratch("header.ply", header.as_bytes()), "cannot read 'element vertex 4 4'");
+    let full = binary_ply(false);
+    one_line(&scratch("cut.ply", &full[..full.len() - 5]), "end of file");
+
+    // Faces of 0, 1 and 2 vertices load as nothing and are counted.
+    let short =
+        ASCII_QUAD.replace("element face 1", "element face 4").replace("4 0 1 2 3\n", "4 0 1 2 3\n0\n1 0\n2 0 1\n");
+    let m = Mesh::load(scratch("short.ply", short.as_bytes())).unwrap();
+    assert_eq!((m.faces.len(), m.skipped_elements), (2, 3));
+
+    // GLB: a header length other than the file's, a chunk running past the end, a cut header.
+    let glb = std::fs::read(model("bunny.glb")).unwrap();
+    let mut longer = glb.clone();
+    longer.extend([0; 4]);
+    one_line(
+        &scratch("longer.glb", &longer),
+        &format!("the header says the file is {} bytes, but it is {}", glb.len(), glb.len() + 4),
+    );
+    let mut cut = glb[..glb.len() - 100].to_vec();
+    let n = cut.len() as u32;
+    cut[8..12].copy_from_slice(&n.to_le_bytes());
+    one_line(&scratch("cut.glb", &cut), "(BIN) at byte");
+    one_line(&scratch("tiny.glb", &glb[..10]), "12-byte header is cut off");
+}
+
+/// OBJ errors say which line (tobj says only what): CRLF and skipped polylines keep the count.
+#[test]
+fn obj_errors_name_the_line() {
+    for (name, text, part) in [
+        ("bad-face.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n", "line 4 'f 1 2 x': face parse error"),
+        (
+            "far-index.obj",
+            "v 0 0 0\r\nl 1 2\r\nv 1 0 0\r\nv 0 1 0\r\nf 1 2 9\r\n",
+            "line 5 'f 1 2 9': face vertex index",
+        ),
+        ("bad-vertex.obj", "# made by hand\nv 0 0 zz\n", "line 2 'v 0 0 zz': position parse error"),
+    ] {
+        let e = load_err(&scratch(name, text.as_bytes()));
+        assert!(e.contains(part) && !e.contains('\n'), "{e}");
+    }
+}

@@ -1,6 +1,5 @@
 //! Adapter and device selection.
 
-use std::fmt;
 use std::sync::{Arc, Mutex};
 
 /// Which graphics API to run compute on.
@@ -18,33 +17,26 @@ pub enum Backend {
 }
 
 /// Why the GPU path cannot run.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum GpuError {
     /// No adapter for the requested backend.
+    #[error(
+        "no GPU adapter ({0}); on Debian or Ubuntu `apt-get install mesa-vulkan-drivers` provides a software one (lavapipe)"
+    )]
     NoAdapter(String),
     /// The device could not be created or was lost.
+    #[error("GPU device error: {0}")]
     Device(String),
     /// The input exceeds a device limit.
+    #[error("GPU limit exceeded: {0}")]
     Limit(String),
+    /// The query has no kernel for this structure (the CPU answers it).
+    #[error("{0}")]
+    Unsupported(String),
     /// A shader failed to compile or validate.
+    #[error("shader error: {0}")]
     Shader(String),
 }
-
-impl fmt::Display for GpuError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            GpuError::NoAdapter(why) => write!(
-                f,
-                "no GPU adapter ({why}); on Debian or Ubuntu `apt-get install mesa-vulkan-drivers` provides a software one (lavapipe)"
-            ),
-            GpuError::Device(why) => write!(f, "GPU device error: {why}"),
-            GpuError::Limit(why) => write!(f, "GPU limit exceeded: {why}"),
-            GpuError::Shader(why) => write!(f, "shader error: {why}"),
-        }
-    }
-}
-
-impl std::error::Error for GpuError {}
 
 /// A device and its queue, with what was chosen.
 pub struct GpuContext {

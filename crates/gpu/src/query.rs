@@ -122,7 +122,10 @@ impl GpuAccel {
     /// Closest points on the mesh (BVH structures; others say so).
     pub fn closest_points(&self, ctx: &GpuContext, points: &[Vec3]) -> Result<GpuPoints, GpuError> {
         if !self.has_points() {
-            return Err(GpuError::Limit("closest points run on the GPU for the BVH family only".into()));
+            return Err(GpuError::Unsupported(format!(
+                "closest points have a GPU kernel for the BVH structures only, not the {}; drop --gpu to answer them on the CPU",
+                self.kind().label()
+            )));
         }
         let start = std::time::Instant::now();
         let per_dispatch = ctx.limits.max_compute_workgroups_per_dimension as usize * WORKGROUP;

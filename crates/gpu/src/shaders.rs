@@ -16,6 +16,18 @@ pub enum StructureKind {
     Octree,
 }
 
+impl StructureKind {
+    /// What users call it, for messages.
+    pub fn label(self) -> &'static str {
+        match self {
+            StructureKind::Bvh => "BVH",
+            StructureKind::KdTree => "k-d tree",
+            StructureKind::Grid => "uniform grid",
+            StructureKind::Octree => "octree",
+        }
+    }
+}
+
 /// Which batch a kernel answers.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Entry {

@@ -263,7 +263,9 @@ fn trace_on_the_gpu_matches_the_cpu() {
         "--out",
         "/dev/null",
     ]);
-    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("BVH family"));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("BVH structures only, not 'grid'; drop --gpu"), "{err}");
+    assert!(!err.contains("limit"), "not a limit: {err}");
 }
 
 /// Read a PNG's size and pixels.

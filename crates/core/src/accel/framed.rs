@@ -6,6 +6,9 @@ use glam::Vec3;
 use super::{Accel, AccelStats, Hit, PointHit, QueryStats, Recorder};
 use crate::geometry::{Ray, UnitFrame};
 
+/// Frames beyond this exponent are reported in the stats' notes.
+const NOTEWORTHY: i32 = 24;
+
 /// `inner`, built over primitives in `frame`, answering queries in world units.
 ///
 /// Counts are unit-free and pass through unchanged; a [`Recorder`]'s distances stay in the
@@ -41,11 +44,14 @@ impl Accel for Framed {
     }
     fn stats(&self) -> AccelStats {
         let mut s = self.inner.stats();
-        s.notes.push(format!(
-            "built and traced with coordinates scaled by 2^{} (exact), so that products of \
-             coordinates neither overflow nor underflow f32",
-            self.frame.exponent
-        ));
+        // Worth saying only where f32 would have failed without it (see `UnitFrame`).
+        if self.frame.exponent.abs() > NOTEWORTHY {
+            s.notes.push(format!(
+                "the mesh's coordinates reach 2^{}: built and traced scaled by 2^{} (exact), so that \
+                 products of coordinates neither overflow nor underflow f32",
+                -self.frame.exponent, self.frame.exponent
+            ));
+        }
         s
     }
     fn closest_hit(&self, ray: &Ray) -> Option<Hit> {

@@ -7,6 +7,43 @@ use gltf::mesh::Mode;
 
 use super::{Mesh, MeshError, check_indices};
 
+/// The GLB container's framing (glTF 2.0 §4.4): the header's length is the file's, and each
+/// chunk fits in what remains, so that a cut or padded file says where it is wrong.
+fn check_glb(bytes: &[u8]) -> Result<(), String> {
+    let word = |at: usize| bytes.get(at..at + 4).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize);
+    let (Some(version), Some(length)) = (word(4), word(8)) else {
+        return Err(format!("the 12-byte header is cut off ({} bytes)", bytes.len()));
+    };
+    if version != 2 {
+        return Err(format!("container version {version} (expected 2)"));
+    }
+    if length != bytes.len() {
+        return Err(format!("the header says the file is {length} bytes, but it is {} bytes", bytes.len()));
+    }
+    let mut at = 12;
+    let mut chunk = 0;
+    while at < bytes.len() {
+        let (Some(len), Some(kind)) = (word(at), word(at + 4)) else {
+            return Err(format!("chunk {chunk}'s 8-byte header at byte {at} is cut off"));
+        };
+        let name = match kind {
+            0x4E4F534A => "JSON",
+            0x004E4942 => "BIN",
+            _ => "unknown",
+        };
+        let left = bytes.len() - at - 8;
+        if len > left {
+            return Err(format!("chunk {chunk} ({name}) at byte {at} declares {len} bytes, but only {left} follow"));
+        }
+        at += 8 + len;
+        chunk += 1;
+    }
+    if chunk == 0 {
+        return Err("no JSON chunk".into());
+    }
+    Ok(())
+}
+
 /// All meshes of the default scene (else the first scene; else every mesh untransformed), with
 /// node transforms applied, in document order of the scene's node traversal.
 pub(super) fn load(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
@@ -18,6 +55,9 @@ pub(super) fn load(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
 
 fn load_inner(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
     let err = |m: String| MeshError::new(path, m);
+    if bytes.starts_with(b"glTF") {
+        check_glb(bytes).map_err(|m| err(format!("invalid GLB: {m}")))?;
+    }
     let gltf::Gltf { document, blob } = gltf::Gltf::from_slice(bytes).map_err(|e| err(format!("invalid glTF: {e}")))?;
     check_buffer_uris(path, &document)?;
     let buffers =

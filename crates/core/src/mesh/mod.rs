@@ -72,7 +72,8 @@ pub struct Mesh {
     pub dropped_degenerate: usize,
     /// Faces dropped for a NaN or infinite coordinate.
     pub dropped_non_finite: usize,
-    /// Records that are not faces (OBJ polylines `l` and points `p`), skipped and counted.
+    /// Records that are not faces (OBJ polylines `l` and points `p`, PLY faces of fewer than
+    /// three vertices), skipped and counted.
     pub skipped_elements: usize,
 }
 

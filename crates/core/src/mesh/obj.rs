@@ -15,7 +15,10 @@ pub(super) fn load(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
         tobj::load_obj_buf(&mut reader, &options, |_| Ok(Default::default()))
     }))
     .map_err(|_| MeshError::new(path, "malformed OBJ (the parser failed on it)"))?
-    .map_err(|e| MeshError::new(path, format!("invalid OBJ: {e}")))?;
+    .map_err(|e| {
+        let place = locate(&text, &e).map_or(String::new(), |(n, line)| format!("line {n} '{line}': "));
+        MeshError::new(path, format!("invalid OBJ: {place}{e}"))
+    })?;
 
     let mut positions = Vec::new();
     let mut faces = Vec::new();
@@ -44,15 +47,50 @@ fn normalized(bytes: &[u8]) -> (Vec<u8>, usize) {
     let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
     let mut out = Vec::with_capacity(bytes.len() + 1);
     let mut skipped = 0;
-    for line in bytes.split(|&b| b == b'\n' || b == b'\r') {
-        let record = line.trim_ascii_start();
-        let keyword = record.split(|b| b.is_ascii_whitespace()).next().unwrap_or_default();
+    let mut rest = bytes;
+    while !rest.is_empty() {
+        let end = rest.iter().position(|&b| b == b'\n' || b == b'\r').unwrap_or(rest.len());
+        let (line, after) = rest.split_at(end);
+        // One line end: `\r\n`, `\n` or `\r`.
+        rest = after.strip_prefix(b"\r\n").or_else(|| after.get(1..)).unwrap_or_default();
+        let keyword = line.trim_ascii_start().split(|b| b.is_ascii_whitespace()).next().unwrap_or_default();
         if keyword == b"l" || keyword == b"p" {
-            skipped += 1;
-            continue;
+            skipped += 1; // left as a blank line, so that line numbers stay the file's
+        } else {
+            out.extend_from_slice(line);
         }
-        out.extend_from_slice(line);
         out.push(b'\n');
     }
     (out, skipped)
+}
+
+/// The first record of `text` (as [`normalized`] gave it to tobj, line for line the file's)
+/// that would raise `e`: tobj reports what is wrong but not where.
+fn locate(text: &[u8], e: &tobj::LoadError) -> Option<(usize, String)> {
+    use tobj::LoadError as E;
+    let text = String::from_utf8_lossy(text);
+    let mut vertices = 0i64;
+    let numbers = |fields: &[&str], n: usize| fields.len() >= n && fields[..n].iter().all(|f| f.parse::<f32>().is_ok());
+    for (i, line) in text.lines().enumerate() {
+        let fields: Vec<&str> = line.split_whitespace().collect();
+        let Some((&keyword, rest)) = fields.split_first() else { continue };
+        let index = |token: &str| token.split('/').next().and_then(|v| v.parse::<i64>().ok());
+        let bad = match (keyword, e) {
+            ("v", _) => {
+                vertices += 1;
+                matches!(e, E::PositionParseError) && !numbers(rest, 3)
+            }
+            ("vn", E::NormalParseError) => !numbers(rest, 3),
+            ("vt", E::TexcoordParseError) => !numbers(rest, 1),
+            ("f", E::FaceParseError | E::InvalidPolygon) => rest.len() < 3 || rest.iter().any(|t| index(t).is_none()),
+            ("f", E::FaceVertexOutOfBounds) => {
+                rest.iter().filter_map(|t| index(t)).any(|v| v == 0 || v > vertices || -v > vertices)
+            }
+            _ => false,
+        };
+        if bad {
+            return Some((i + 1, line.trim().chars().take(60).collect()));
+        }
+    }
+    None
 }

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use glam::Vec3;
 use ply_rs_bw::parser::{Parser, Reader};
-use ply_rs_bw::ply::{Property, PropertyAccess, PropertyAccessResult};
+use ply_rs_bw::ply::{Encoding, Property, PropertyAccess, PropertyAccessResult};
 
 use super::{Mesh, MeshError, fan};
 
@@ -33,8 +33,26 @@ impl PropertyAccess for Vertex {
     }
 }
 
+/// A face's vertex list as read, or why it cannot be one.
 #[derive(Default)]
-struct Face(Option<Vec<u32>>);
+struct Face(Option<Result<Vec<u32>, String>>);
+
+/// The vertex list of a list property: indices must not be negative.
+fn indices(p: &Property) -> Result<Vec<u32>, String> {
+    fn signed<T: Copy + Into<i64>>(v: &[T]) -> Result<Vec<u32>, String> {
+        let neg = v.iter().map(|&x| x.into()).find(|&x: &i64| x < 0);
+        neg.map_or_else(
+            || Ok(v.iter().map(|&x| x.into() as u32).collect()),
+            |x| Err(format!("negative vertex index {x}")),
+        )
+    }
+    match p {
+        Property::ListChar(v) => signed(v),
+        Property::ListShort(v) => signed(v),
+        Property::ListInt(v) => signed(v),
+        _ => p.to_u32_list().ok_or_else(|| "vertex_indices is not a list of integers".to_string()),
+    }
+}
 
 impl PropertyAccess for Face {
     fn new() -> Self {
@@ -44,13 +62,8 @@ impl PropertyAccess for Face {
         if name != "vertex_indices" && name != "vertex_index" {
             return PropertyAccessResult::Ignored;
         }
-        match p.to_u32_list() {
-            Some(list) => {
-                self.0 = Some(list);
-                PropertyAccessResult::Set
-            }
-            None => PropertyAccessResult::UnsupportedType,
-        }
+        self.0 = Some(indices(&p));
+        PropertyAccessResult::Set
     }
 }
 
@@ -72,12 +85,21 @@ pub(super) fn load(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
 fn load_inner(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
     let err = |m: String| MeshError::new(path, m);
     let mut reader = Reader::new(bytes);
-    let header = Parser::<Skip>::new().read_header(&mut reader).map_err(|e| err(format!("invalid PLY header: {e}")))?;
+    let header = Parser::<Skip>::new()
+        .read_header(&mut reader)
+        .map_err(|e| err(format!("invalid PLY header: {}", one_line(&e))))?;
+    if let Some(v) = header.elements.get("vertex") {
+        for axis in ["x", "y", "z"] {
+            if !v.properties.contains_key(axis) {
+                return Err(err(format!("the 'vertex' element has no '{axis}' property")));
+            }
+        }
+    }
 
     let mut vertices: Option<Vec<Vertex>> = None;
     let mut polygons: Option<Vec<Face>> = None;
     for element in header.elements.values() {
-        let what = |e| err(format!("element '{}': {e}", element.name));
+        let what = |e| err(format!("element '{}': {}", element.name, one_line(&e)));
         match element.name.as_str() {
             "vertex" => {
                 vertices = Some(
@@ -93,17 +115,59 @@ fn load_inner(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
             }
         }
     }
+    let rest = reader.get_ref();
+    let blank = header.encoding == Encoding::Ascii && rest.iter().all(u8::is_ascii_whitespace);
+    if !(rest.is_empty() || blank) {
+        let counts: Vec<String> = header.elements.values().map(|e| format!("{} {}", e.count, e.name)).collect();
+        return Err(err(format!(
+            "{} bytes after the last element (the header declares {}: are the counts right?)",
+            rest.len(),
+            counts.join(", ")
+        )));
+    }
     let vertices = vertices.ok_or_else(|| err("no 'vertex' element".into()))?;
     let polygons = polygons.unwrap_or_default();
     let positions: Vec<Vec3> = vertices.iter().map(|v| Vec3::from_array(v.0)).collect();
     let mut faces = Vec::with_capacity(polygons.len());
+    let mut short = 0;
     for (i, face) in polygons.iter().enumerate() {
         let list = face.0.as_ref().ok_or_else(|| err(format!("face {i} has no vertex_indices list")))?;
+        let list = list.as_ref().map_err(|why| err(format!("face {i}: {why}")))?;
         if let Some(bad) = list.iter().find(|&&v| v as usize >= positions.len()) {
             let n = positions.len();
             return Err(err(format!("face {i} uses vertex index {bad}, but there are only {n} vertices")));
         }
+        short += (list.len() < 3) as usize;
         fan(list, &mut faces);
     }
-    Ok(Mesh::new("", positions, faces))
+    let mut mesh = Mesh::new("", positions, faces);
+    mesh.skipped_elements = short;
+    Ok(mesh)
+}
+
+/// The parser's error in one line: its first line, the record it could not read, and the
+/// innermost cause; ASCII `nan`/`inf` (which the PLY grammar does not allow) named as such.
+fn one_line(e: &impl std::fmt::Display) -> String {
+    let text = e.to_string();
+    let mut lines = text.lines().map(str::trim);
+    let first = lines.next().unwrap_or_default().trim_end_matches('.').to_string();
+    let mut record = None;
+    let mut cause = None;
+    for l in lines {
+        if let Some(r) = l.strip_prefix("String: '") {
+            record = Some(r.trim_end_matches('\'').trim().to_string());
+        } else if let Some(c) = l.strip_prefix("Error: ") {
+            cause = Some(c.trim_end_matches('.').to_string());
+        }
+    }
+    let non_finite = record.as_deref().and_then(|r| {
+        r.split_whitespace().find(|w| w.parse::<f64>().is_ok_and(|x| !x.is_finite())).map(str::to_string)
+    });
+    match (&record, non_finite) {
+        (Some(_), Some(word)) => {
+            format!("{first}: '{word}' is not a PLY number (ASCII PLY allows finite numbers only)")
+        }
+        (Some(r), None) => format!("{first}: cannot read '{r}'"),
+        (None, _) => cause.map_or(first.clone(), |c| format!("{first} ({c})")),
+    }
 }

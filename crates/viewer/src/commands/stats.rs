@@ -104,9 +104,13 @@ fn probe_counters(accel: &dyn Accel, rays: &[rayscope_core::geometry::Ray]) -> W
 
 fn print_table(mesh: &Mesh, rows: &[Value]) -> Result<(), String> {
     let mut s = String::new();
+    let skipped = match mesh.skipped_elements {
+        0 => String::new(),
+        n => format!("; {n} records that are not faces skipped"),
+    };
     let _ = writeln!(
         s,
-        "{}: {} triangles ({} dropped as degenerate or non-finite)\n",
+        "{}: {} triangles ({} dropped as degenerate or non-finite{skipped})\n",
         mesh.name,
         mesh.faces.len(),
         mesh.dropped()

@@ -58,6 +58,13 @@ pub fn run_closest(args: &ClosestArgs) -> Result<(), String> {
     );
     let pool = args.accel.pool()?;
     let (hits, device) = if args.gpu.gpu {
+        // Said before the build and upload, which the answer would not use.
+        if !args.accel.accel.starts_with("bvh") {
+            return Err(format!(
+                "closest --gpu: closest points have a GPU kernel for the BVH structures only, not '{}'; drop --gpu to answer them on the CPU",
+                args.accel.accel
+            ));
+        }
         let scene = super::gpu::open(&mesh, &args.accel, &args.gpu, &pool)?;
         (scene.accel.closest_points(&scene.ctx, &points).map_err(|e| e.to_string())?.hits, "gpu")
     } else {
