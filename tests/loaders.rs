@@ -247,6 +247,16 @@ fn ply_and_glb_files_that_disagree_with_their_headers_are_one_line_errors() {
     let full = binary_ply(false);
     one_line(&scratch("cut.ply", &full[..full.len() - 5]), "end of file");
 
+    // Record counts that cannot fit in the file (found by the fuzzer: 4 billion faces of no
+    // properties in binary were collected without reading a byte, until memory ran out).
+    let mut empty_faces = binary_ply(false);
+    let at = empty_faces.windows(10).position(|w| w == b"element fa").unwrap();
+    let header_end = empty_faces.windows(11).position(|w| w == b"end_header\n").unwrap();
+    empty_faces.splice(at..header_end, b"element face 4294967295\n".iter().copied());
+    one_line(&scratch("empty-faces.ply", &empty_faces), "4294967295 'face' records with no properties");
+    let many = ASCII_QUAD.replace("element face 1", "element face 100000");
+    one_line(&scratch("many.ply", many.as_bytes()), "100000 'face' records, which cannot fit in the");
+
     // Faces of 0, 1 and 2 vertices load as nothing and are counted.
     let short =
         ASCII_QUAD.replace("element face 1", "element face 4").replace("4 0 1 2 3\n", "4 0 1 2 3\n0\n1 0\n2 0 1\n");
@@ -283,4 +293,25 @@ fn obj_errors_name_the_line() {
         let e = load_err(&scratch(name, text.as_bytes()));
         assert!(e.contains(part) && !e.contains('\n'), "{e}");
     }
+}
+
+#[path = "fuzz.rs"]
+mod fuzz;
+
+#[global_allocator]
+static ALLOCATOR: fuzz::Counting = fuzz::Counting;
+
+/// A short fuzz run of every loader and record reader (the long runs' figures are in the
+/// README): no panic, no wrong outcome, no execution over a second or 256 MiB.
+#[test]
+fn a_short_fuzz_run_finds_nothing() {
+    let dir = fuzz::scratch_dir();
+    for (i, target) in fuzz::targets().iter().enumerate() {
+        let r = fuzz::run(target, 20_000, 7 + i as u64, &dir);
+        assert_eq!((r.panics, r.wrong), (0, 0), "{}: {:?}", r.name, r.first_failure);
+        assert!(r.slowest.as_secs_f64() < 1.0 && r.peak_bytes < 256 << 20, "{r:?}");
+        assert!(r.loaded > 0 && r.refused > 0, "{}: the mutations reach both outcomes: {r:?}", r.name);
+    }
+    assert!(fuzz::peak_is_measured(), "the counting allocator is installed");
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -146,8 +146,15 @@ pub fn random_points(bounds: &Aabb, n: usize, seed: u64) -> Vec<Vec3> {
     (0..n).map(|_| (lo + size * DVec3::new(rng.random(), rng.random(), rng.random())).as_vec3()).collect()
 }
 
+fn read_file(path: &Path) -> Result<Vec<u8>, String> {
+    std::fs::read(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))
+}
+
 fn read_f32_records(path: &Path, floats: usize, what: &str) -> Result<Vec<f32>, String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    f32_records(path, &read_file(path)?, floats, what)
+}
+
+fn f32_records(path: &Path, bytes: &[u8], floats: usize, what: &str) -> Result<Vec<f32>, String> {
     let record = 4 * floats;
     if !bytes.len().is_multiple_of(record) {
         return Err(format!(
@@ -161,7 +168,12 @@ fn read_f32_records(path: &Path, floats: usize, what: &str) -> Result<Vec<f32>, 
 
 /// Read a `.rays` file (6 × f32 per ray).
 pub fn read_rays(path: &Path) -> Result<Vec<Ray>, String> {
-    let f = read_f32_records(path, 6, "ray")?;
+    rays_from_bytes(path, &read_file(path)?)
+}
+
+/// [`read_rays`] on the file's bytes, already read (`path` names it in errors).
+pub fn rays_from_bytes(path: &Path, bytes: &[u8]) -> Result<Vec<Ray>, String> {
+    let f = f32_records(path, bytes, 6, "ray")?;
     Ok(f.chunks_exact(6).map(|r| Ray::new(Vec3::new(r[0], r[1], r[2]), Vec3::new(r[3], r[4], r[5]))).collect())
 }
 
@@ -190,7 +202,12 @@ fn count_first(bad: impl Iterator<Item = bool>) -> Option<(usize, usize)> {
 
 /// Read a `.points` file (3 × f32 per point).
 pub fn read_points(path: &Path) -> Result<Vec<Vec3>, String> {
-    let f = read_f32_records(path, 3, "point")?;
+    points_from_bytes(path, &read_file(path)?)
+}
+
+/// [`read_points`] on the file's bytes, already read (`path` names it in errors).
+pub fn points_from_bytes(path: &Path, bytes: &[u8]) -> Result<Vec<Vec3>, String> {
+    let f = f32_records(path, bytes, 3, "point")?;
     Ok(f.chunks_exact(3).map(|p| Vec3::new(p[0], p[1], p[2])).collect())
 }
 

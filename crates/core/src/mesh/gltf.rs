@@ -49,8 +49,7 @@ fn check_glb(bytes: &[u8]) -> Result<(), String> {
 pub(super) fn load(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
     // The gltf crate can panic on some malformed inputs (arithmetic on header lengths); a panic
     // here becomes an error naming the file, never a crash.
-    std::panic::catch_unwind(|| load_inner(path, bytes))
-        .unwrap_or_else(|_| Err(MeshError::new(path, "malformed glTF (the parser failed on it)")))
+    super::guard::guarded(path, "glTF", || load_inner(path, bytes))
 }
 
 fn load_inner(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
@@ -58,7 +57,24 @@ fn load_inner(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
     if bytes.starts_with(b"glTF") {
         check_glb(bytes).map_err(|m| err(format!("invalid GLB: {m}")))?;
     }
-    let gltf::Gltf { document, blob } = gltf::Gltf::from_slice(bytes).map_err(|e| err(format!("invalid glTF: {e}")))?;
+    let invalid = |e: gltf::Error| err(format!("invalid glTF: {e}"));
+    let gltf::Gltf { document, blob } = gltf::Gltf::from_slice_without_validation(bytes).map_err(invalid)?;
+    // gltf-json's validation indexes the accessor list with POSITION unchecked (a panic on a
+    // file naming a missing accessor): checked here first.
+    let json = document.into_json();
+    for (m, mesh) in json.meshes.iter().enumerate() {
+        for (p, prim) in mesh.primitives.iter().enumerate() {
+            let position = prim.attributes.get(&gltf::json::validation::Checked::Valid(gltf::Semantic::Positions));
+            if let Some(a) = position.filter(|a| a.value() >= json.accessors.len()) {
+                return Err(err(format!(
+                    "mesh {m} primitive {p}: POSITION names accessor {}, but there are {} accessors",
+                    a.value(),
+                    json.accessors.len()
+                )));
+            }
+        }
+    }
+    let document = gltf::Document::from_json(json).map_err(invalid)?;
     check_buffer_uris(path, &document)?;
     let buffers =
         gltf::import_buffers(&document, path.parent(), blob).map_err(|e| err(format!("cannot load buffers: {e}")))?;
@@ -216,7 +232,8 @@ fn check_accessor(a: &gltf::Accessor, buffers: &[gltf::buffer::Data]) -> Result<
     let elem = a.size();
     let stride = view.stride().unwrap_or(elem);
     let need = match a.count() {
-        0 => 0,
+        // The spec's minimum; the gltf crate's reader would underflow on 0.
+        0 => return Err(format!("accessor {} has count 0 (glTF requires at least 1)", a.index())),
         n => a.offset() + (n - 1) * stride + elem,
     };
     if stride < elem || need > view.length() {

@@ -5,6 +5,7 @@
 //! never reach a structure.
 
 mod gltf;
+mod guard;
 mod obj;
 mod ply;
 pub mod scenes;
@@ -15,6 +16,7 @@ use glam::Vec3;
 use rayon::prelude::*;
 
 use crate::geometry::{Aabb, Triangle};
+pub use guard::caught_panics;
 
 /// A load failure: the file and what is wrong with it, printed as `path: message`.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]

@@ -11,13 +11,11 @@ pub(super) fn load(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
     let (text, skipped) = normalized(bytes);
     let mut reader = &text[..];
     // Materials are not needed; an empty material set keeps a missing .mtl from failing the load.
-    let (models, _) = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        tobj::load_obj_buf(&mut reader, &options, |_| Ok(Default::default()))
-    }))
-    .map_err(|_| MeshError::new(path, "malformed OBJ (the parser failed on it)"))?
-    .map_err(|e| {
-        let place = locate(&text, &e).map_or(String::new(), |(n, line)| format!("line {n} '{line}': "));
-        MeshError::new(path, format!("invalid OBJ: {place}{e}"))
+    let (models, _) = super::guard::guarded(path, "OBJ", || {
+        tobj::load_obj_buf(&mut reader, &options, |_| Ok(Default::default())).map_err(|e| {
+            let place = locate(&text, &e).map_or(String::new(), |(n, line)| format!("line {n} '{line}': "));
+            MeshError::new(path, format!("invalid OBJ: {place}{e}"))
+        })
     })?;
 
     let mut positions = Vec::new();
@@ -41,8 +39,11 @@ pub(super) fn load(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
 
 /// The file as tobj should read it: without a UTF-8 byte-order mark (which would hide the first
 /// record), with `\n` line ends (old Mac files end lines with `\r` alone, which tobj reads as
-/// one long line), and without polyline (`l`) and point (`p`) records, which are not surfaces
-/// (tobj would make triangles of them). Returns the text and the records skipped.
+/// one long line), without polyline (`l`) and point (`p`) records, which are not surfaces
+/// (tobj would make triangles of them), and with positions only: normals and texture
+/// coordinates (`vn`, `vt`, and the `/vt/vn` of face corners) are not used here, and tobj's
+/// handling of their indices overflows on hostile files. Returns the text and the records
+/// skipped.
 fn normalized(bytes: &[u8]) -> (Vec<u8>, usize) {
     let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
     let mut out = Vec::with_capacity(bytes.len() + 1);
@@ -53,11 +54,19 @@ fn normalized(bytes: &[u8]) -> (Vec<u8>, usize) {
         let (line, after) = rest.split_at(end);
         // One line end: `\r\n`, `\n` or `\r`.
         rest = after.strip_prefix(b"\r\n").or_else(|| after.get(1..)).unwrap_or_default();
-        let keyword = line.trim_ascii_start().split(|b| b.is_ascii_whitespace()).next().unwrap_or_default();
-        if keyword == b"l" || keyword == b"p" {
-            skipped += 1; // left as a blank line, so that line numbers stay the file's
-        } else {
-            out.extend_from_slice(line);
+        let mut fields = line.split(|b| b.is_ascii_whitespace()).filter(|f| !f.is_empty());
+        match fields.next().unwrap_or_default() {
+            // Left as blank lines, so that line numbers stay the file's.
+            b"l" | b"p" => skipped += 1,
+            b"vn" | b"vt" => {}
+            b"f" => {
+                out.push(b'f');
+                for corner in fields {
+                    out.push(b' ');
+                    out.extend(corner.split(|&b| b == b'/').next().unwrap_or_default());
+                }
+            }
+            _ => out.extend_from_slice(line),
         }
         out.push(b'\n');
     }

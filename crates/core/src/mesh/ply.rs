@@ -5,7 +5,7 @@ use std::path::Path;
 
 use glam::Vec3;
 use ply_rs_bw::parser::{Parser, Reader};
-use ply_rs_bw::ply::{Encoding, Property, PropertyAccess, PropertyAccessResult};
+use ply_rs_bw::ply::{Encoding, Header, Property, PropertyAccess, PropertyAccessResult, PropertyType, ScalarType};
 
 use super::{Mesh, MeshError, fan};
 
@@ -78,8 +78,7 @@ impl PropertyAccess for Skip {
 
 pub(super) fn load(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
     // Malformed input must become an error naming the file, even if the parser panics on it.
-    std::panic::catch_unwind(|| load_inner(path, bytes))
-        .unwrap_or_else(|_| Err(MeshError::new(path, "malformed PLY (the parser failed on it)")))
+    super::guard::guarded(path, "PLY", || load_inner(path, bytes))
 }
 
 fn load_inner(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
@@ -95,6 +94,8 @@ fn load_inner(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
             }
         }
     }
+
+    check_counts(&header, reader.get_ref().len()).map_err(err)?;
 
     let mut vertices: Option<Vec<Vertex>> = None;
     let mut polygons: Option<Vec<Face>> = None;
@@ -143,6 +144,42 @@ fn load_inner(path: &Path, bytes: &[u8]) -> Result<Mesh, MeshError> {
     let mut mesh = Mesh::new("", positions, faces);
     mesh.skipped_elements = short;
     Ok(mesh)
+}
+
+/// Every element's record count must fit in the bytes after the header (each record takes at
+/// least a line in ASCII, its scalars and list counts in binary): a header declaring 4 billion
+/// records of no properties would otherwise have the parser collect them without reading a
+/// byte, until memory runs out.
+fn check_counts(header: &Header, remaining: usize) -> Result<(), String> {
+    let size = |t: &ScalarType| match t {
+        ScalarType::Char | ScalarType::UChar => 1,
+        ScalarType::Short | ScalarType::UShort => 2,
+        ScalarType::Int | ScalarType::UInt | ScalarType::Float => 4,
+        ScalarType::Double => 8,
+    };
+    for e in header.elements.values() {
+        let least: usize = match header.encoding {
+            Encoding::Ascii => 1,
+            _ => e
+                .properties
+                .values()
+                .map(|p| match &p.data_type {
+                    PropertyType::Scalar(t) => size(t),
+                    PropertyType::List(count, _) => size(count),
+                })
+                .sum(),
+        };
+        if e.count > 0 && e.properties.is_empty() {
+            return Err(format!("the header declares {} '{}' records with no properties", e.count, e.name));
+        }
+        if e.count.saturating_mul(least) > remaining {
+            return Err(format!(
+                "the header declares {} '{}' records, which cannot fit in the {remaining} bytes after it",
+                e.count, e.name
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The parser's error in one line: its first line, the record it could not read, and the
