@@ -85,14 +85,14 @@ proptest! {
 /// beyond the best hit; the last improving primitive hit is the answer).
 #[test]
 fn recorded_queries_match_counted_ones_for_every_structure_and_layout() {
-    use rayscope_core::select::{ACCEL_NAMES, BuildOptions, build};
+    use rayscope_core::select::{BuildOptions, Kind, build};
     let scenes = [scenes::soup(400, 0.3, 11), scenes::all_centroids_equal(60, 3), scenes::flat_grid(6)];
     for mesh in &scenes {
         let bounds = mesh.vertex_bounds();
         let rays = workload::random_rays(&bounds, 200, 12);
         let points = workload::random_points(&bounds, 60, 13);
-        let mut names: Vec<(&str, bool)> = ACCEL_NAMES.iter().map(|&n| (n, false)).collect();
-        names.extend([("bvh-sah", true), ("bvh-median", true), ("brute", false)]);
+        let mut names: Vec<(Kind, bool)> = Kind::STRUCTURES.iter().map(|&n| (n, false)).collect();
+        names.extend([(Kind::BvhSah, true), (Kind::BvhMedian, true), (Kind::Brute, false)]);
         for (name, wide) in names {
             let accel = build(mesh, name, &BuildOptions { wide, ..BuildOptions::default() }).unwrap();
             let label = format!("{name}{}", if wide { " bvh4" } else { "" });
@@ -140,10 +140,10 @@ fn recorded_queries_match_counted_ones_for_every_structure_and_layout() {
                 assert_eq!(rec.stats, stats, "{label}");
                 check_steps(&rec, &label);
             }
-            if name != "brute" {
+            if name != Kind::Brute {
                 assert!(visits > 0, "{label}");
             }
-            if mesh.triangles().0.len() > 100 && (name.starts_with("bvh") || name == "octree") {
+            if mesh.triangles().0.len() > 100 && (name.is_bvh() || name == Kind::Octree) {
                 assert!(culls > 0, "{label} records culled nodes");
             }
         }
@@ -193,10 +193,12 @@ fn check_steps(rec: &Recorder, label: &str) {
 #[test]
 fn explanations_follow_the_recording() {
     use rayscope_core::accel::explain::{Query, explain};
-    use rayscope_core::select::{BuildOptions, Structure};
+    use rayscope_core::select::{BuildOptions, Kind, Structure};
     let mesh = scenes::soup(300, 0.5, 21);
     let rays = workload::random_rays(&mesh.vertex_bounds(), 300, 22);
-    for (name, wide) in [("bvh-sah", false), ("bvh-sah", true), ("kd-sah", false), ("grid", false), ("octree", false)] {
+    for (name, wide) in
+        [(Kind::BvhSah, false), (Kind::BvhSah, true), (Kind::KdSah, false), (Kind::Grid, false), (Kind::Octree, false)]
+    {
         let s = Structure::build(&mesh, name, &BuildOptions { wide, ..BuildOptions::default() }).unwrap();
         let (mut deferred, mut ordered) = (0, 0);
         for ray in &rays {
@@ -215,10 +217,10 @@ fn explanations_follow_the_recording() {
                 }
             }
         }
-        if name != "kd-sah" && name != "grid" {
+        if name != Kind::KdSah && name != Kind::Grid {
             assert!(ordered > 0, "{name}: the near/far order is said");
         }
-        if name.starts_with("bvh") {
+        if name.is_bvh() {
             assert_eq!(deferred, 0, "{name}: a BVH has no leaf intervals");
         } else {
             assert!(deferred > 0, "{name}: some hit lies beyond its first leaf");

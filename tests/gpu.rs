@@ -10,7 +10,7 @@ use rayscope_core::accel::{Accel, QueryStats};
 use rayscope_core::geometry::{Ray, Triangle};
 use rayscope_core::mesh::{Mesh, scenes};
 use rayscope_core::render::{Frame, PixelCamera};
-use rayscope_core::select::{BuildOptions, Structure};
+use rayscope_core::select::{BuildOptions, Kind, Structure};
 use rayscope_core::workload::{self, Camera};
 use rayscope_gpu::{Backend, GpuAccel, GpuContext, layout, shaders};
 use rayscope_tests::{bundled, compare_hits, troublesome_rays};
@@ -63,8 +63,8 @@ fn compare(what: &str, cpu: &dyn Accel, gpu: &GpuAccel, ctx: &GpuContext, all: &
 
 /// One structure of each kernel family on the full standard workloads; the other builders
 /// (same kernels, other trees) on a quarter-size image and 100,000 random rays.
-const FULL: [&str; 4] = ["bvh-sah", "kd-sah", "grid", "octree"];
-const REDUCED: [&str; 4] = ["bvh-sweep", "bvh-median", "bvh-midpoint", "kd-median"];
+const FULL: [Kind; 4] = [Kind::BvhSah, Kind::KdSah, Kind::Grid, Kind::Octree];
+const REDUCED: [Kind; 4] = [Kind::BvhSweep, Kind::BvhMedian, Kind::BvhMidpoint, Kind::KdMedian];
 
 #[test]
 fn gpu_equals_cpu_for_every_structure_on_the_standard_workloads() {
@@ -78,7 +78,7 @@ fn gpu_equals_cpu_for_every_structure_on_the_standard_workloads() {
             let primary = workload::primary_rays(&bounds, side, side);
             let random = workload::random_rays(&bounds, random, workload::RANDOM_SEED);
             for name in names {
-                let cpu = Structure::build(&mesh, name, &BuildOptions::default()).unwrap();
+                let cpu = Structure::build(&mesh, *name, &BuildOptions::default()).unwrap();
                 let gpu = GpuAccel::new(&ctx, &cpu).unwrap();
                 let hits = cpu.accel().closest_hits(&primary);
                 let diffuse = workload::diffuse_rays(&primary, &hits, &all, &bounds, workload::DIFFUSE_SEED);
@@ -106,7 +106,7 @@ fn gpu_equals_cpu_for_every_structure_on_troublesome_scenes() {
         let mut rays = troublesome_rays(&mesh);
         rays.extend(workload::random_rays(&mesh.vertex_bounds(), 2000, 7));
         for name in FULL.iter().chain(&REDUCED) {
-            let cpu = Structure::build(&mesh, name, &BuildOptions::default()).unwrap();
+            let cpu = Structure::build(&mesh, *name, &BuildOptions::default()).unwrap();
             let gpu = GpuAccel::new(&ctx, &cpu).unwrap();
             compare(&format!("{} {name}", mesh.name), cpu.accel(), &gpu, &ctx, &all, &rays);
         }
@@ -119,21 +119,21 @@ fn gpu_equals_cpu_for_every_structure_on_troublesome_scenes() {
 fn kernels_compile_once_per_device_and_kind() {
     let ctx = context();
     let mesh = bundled("teapot.ply");
-    let build = |name: &str, leaf: usize| {
+    let build = |name: Kind, leaf: usize| {
         let mut options = BuildOptions::default();
         options.bvh.max_leaf_size = leaf;
         Structure::build(&mesh, name, &options).unwrap()
     };
-    let first = GpuAccel::new(&ctx, &build("bvh-sah", 8)).unwrap();
+    let first = GpuAccel::new(&ctx, &build(Kind::BvhSah, 8)).unwrap();
     let compiled = ctx.kernels_compiled();
     assert_eq!(compiled, 3, "rays, camera and points kernels of the BVH");
-    let second = GpuAccel::new(&ctx, &build("bvh-median", 2)).unwrap();
+    let second = GpuAccel::new(&ctx, &build(Kind::BvhMedian, 2)).unwrap();
     assert_eq!(ctx.kernels_compiled(), compiled, "a second BVH compiled kernels again");
-    GpuAccel::new(&ctx, &build("grid", 8)).unwrap();
+    GpuAccel::new(&ctx, &build(Kind::Grid, 8)).unwrap();
     assert_eq!(ctx.kernels_compiled(), compiled + 2, "the grid's rays and camera kernels, once");
     // Both BVHs still answer with their own buffers through the shared pipelines.
     let rays = PixelCamera::new(&Camera::standard(&mesh.vertex_bounds()), 64, 48).rays();
-    for (gpu, name, leaf) in [(&first, "bvh-sah", 8), (&second, "bvh-median", 2)] {
+    for (gpu, name, leaf) in [(&first, Kind::BvhSah, 8), (&second, Kind::BvhMedian, 2)] {
         let cpu = build(name, leaf);
         let want = cpu.accel().closest_hits(&rays);
         let got = gpu.trace(&ctx, &rays, false).unwrap().hits;
@@ -177,7 +177,7 @@ fn gpu_closest_points_equal_cpu() {
         let mesh = bundled(file);
         let all = mesh.all_triangles();
         let points = workload::random_points(&mesh.vertex_bounds(), 1_000_000, workload::POINTS_SEED);
-        let cpu = Structure::build(&mesh, "bvh-sah", &BuildOptions::default()).unwrap();
+        let cpu = Structure::build(&mesh, Kind::BvhSah, &BuildOptions::default()).unwrap();
         let gpu = GpuAccel::new(&ctx, &cpu).unwrap();
         let got = gpu.closest_points(&ctx, &points).unwrap();
         let expected = cpu.accel().closest_points_counted(&points);
@@ -196,7 +196,7 @@ fn gpu_closest_points_equal_cpu() {
     }
     // Other structures say plainly that they have no GPU closest-point kernel.
     let mesh = scenes::cornell_box();
-    let grid = GpuAccel::new(&ctx, &Structure::build(&mesh, "grid", &BuildOptions::default()).unwrap()).unwrap();
+    let grid = GpuAccel::new(&ctx, &Structure::build(&mesh, Kind::Grid, &BuildOptions::default()).unwrap()).unwrap();
     let err = grid.closest_points(&ctx, &[glam::Vec3::ZERO]).unwrap_err();
     assert!(err.to_string().contains("BVH"), "{err}");
 }
@@ -208,7 +208,7 @@ fn buffers_over_the_device_limit_are_refused_plainly() {
     let mut ctx = context();
     ctx.limits.max_storage_buffer_binding_size = 64 * 1024;
     let mesh = bundled("bunny.ply");
-    let cpu = Structure::build(&mesh, "bvh-sah", &BuildOptions::default()).unwrap();
+    let cpu = Structure::build(&mesh, Kind::BvhSah, &BuildOptions::default()).unwrap();
     let err = GpuAccel::new(&ctx, &cpu).err().expect("the bunny's BVH exceeds 64 KiB").to_string();
     for part in ["3674 triangles", "bvh-sah", "65536", "CPU path"] {
         assert!(err.contains(part), "{err}");
@@ -216,7 +216,7 @@ fn buffers_over_the_device_limit_are_refused_plainly() {
     // Ray batches are split to the limit instead: 10,000 rays of 32 bytes need five parts.
     ctx.limits.max_storage_buffer_binding_size = 1 << 20;
     let small = scenes::cornell_box();
-    let cpu = Structure::build(&small, "bvh-sah", &BuildOptions::default()).unwrap();
+    let cpu = Structure::build(&small, Kind::BvhSah, &BuildOptions::default()).unwrap();
     let gpu = GpuAccel::new(&ctx, &cpu).unwrap();
     ctx.limits.max_storage_buffer_binding_size = 64 * 1024;
     let rays = workload::random_rays(&small.vertex_bounds(), 10_000, 5);
@@ -237,10 +237,10 @@ fn gpu_answers_do_not_depend_on_the_unit() {
         let mesh = Mesh::new("bunny scaled", positions, bunny.faces.clone());
         let bounds = mesh.vertex_bounds();
         let all = mesh.all_triangles();
-        let (structure, frame) = Structure::build_in_frame(&mesh, "bvh-sah", &BuildOptions::default()).unwrap();
+        let (structure, frame) = Structure::build_in_frame(&mesh, Kind::BvhSah, &BuildOptions::default()).unwrap();
         assert!(frame.exponent.abs() > 90, "2^{k}: {frame:?}");
         let gpu = GpuAccel::new_in(&ctx, &structure, frame).unwrap();
-        let cpu = rayscope_core::select::build(&mesh, "bvh-sah", &BuildOptions::default()).unwrap();
+        let cpu = rayscope_core::select::build(&mesh, Kind::BvhSah, &BuildOptions::default()).unwrap();
         let mut rays = workload::primary_rays(&bounds, 64, 48);
         rays.extend(workload::random_rays(&bounds, 2000, 8));
         compare(&format!("2^{k}"), cpu.as_ref(), &gpu, &ctx, &all, &rays);
@@ -262,7 +262,7 @@ fn gpu_answers_do_not_depend_on_the_unit() {
         }
     }
     // Points too far away to square in f32 still find a triangle, as on the CPU.
-    let structure = Structure::build(&bunny, "bvh-sah", &BuildOptions::default()).unwrap();
+    let structure = Structure::build(&bunny, Kind::BvhSah, &BuildOptions::default()).unwrap();
     let gpu = GpuAccel::new(&ctx, &structure).unwrap();
     let far = [glam::Vec3::new(2e19, 0.0, 0.0), glam::Vec3::new(0.0, -1e30, 0.0)];
     let got = gpu.closest_points(&ctx, &far).unwrap().hits;

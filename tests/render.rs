@@ -8,7 +8,7 @@ use rayscope_core::accel::QueryStats;
 use rayscope_core::mesh::Mesh;
 use rayscope_core::render::legend::{BAR_MARGIN, BAR_ROWS, LEGEND_BACKGROUND, LEGEND_TEXT};
 use rayscope_core::render::{Frame, HeatOptions, LEGEND_HEIGHT, Mode, Picture, PixelCamera, shade};
-use rayscope_core::select::{ACCEL_NAMES, BuildOptions, Structure};
+use rayscope_core::select::{BuildOptions, Kind, Structure};
 use rayscope_core::workload::Camera;
 use rayscope_gpu::render::{load_png, render, save_png};
 use rayscope_gpu::{Backend, GpuAccel, GpuContext};
@@ -47,7 +47,7 @@ fn gpu_and_cpu_renders_agree_for_every_structure() {
     let camera = PixelCamera::new(&Camera::standard(&mesh.vertex_bounds()), 240, 180);
     let rays = camera.rays();
     let heat = HeatOptions::default();
-    for name in ACCEL_NAMES {
+    for name in Kind::STRUCTURES {
         let cpu = Structure::build(&mesh, name, &BuildOptions::default()).unwrap();
         let gpu = GpuAccel::new(&ctx, &cpu).unwrap();
         let (gpu_pic, gpu_frame, _) = render(&ctx, &gpu, &all, scale(&mesh), &camera, Mode::Shaded, &heat).unwrap();
@@ -82,8 +82,8 @@ fn renders_match_the_golden_images() {
     let camera = PixelCamera::new(&Camera::standard(&mesh.vertex_bounds()), 200, 150);
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("golden");
     let update = std::env::var_os("UPDATE_GOLDEN").is_some();
-    let mut cases: Vec<(&str, Mode)> = MODES.iter().map(|&m| ("bvh-sah", m)).collect();
-    cases.extend(ACCEL_NAMES.iter().skip(1).map(|&n| (n, Mode::HeatNodes)));
+    let mut cases: Vec<(Kind, Mode)> = MODES.iter().map(|&m| (Kind::BvhSah, m)).collect();
+    cases.extend(Kind::STRUCTURES.iter().skip(1).map(|&n| (n, Mode::HeatNodes)));
     let mut failures = Vec::new();
     for (name, mode) in cases {
         let cpu = Structure::build(&mesh, name, &BuildOptions::default()).unwrap();
@@ -113,7 +113,7 @@ fn heatmap_png_carries_its_legend() {
     let mesh = bunny();
     let all = mesh.all_triangles();
     let camera = PixelCamera::new(&Camera::standard(&mesh.vertex_bounds()), 256, 160);
-    let cpu = Structure::build(&mesh, "bvh-sah", &BuildOptions::default()).unwrap();
+    let cpu = Structure::build(&mesh, Kind::BvhSah, &BuildOptions::default()).unwrap();
     let gpu = GpuAccel::new(&ctx, &cpu).unwrap();
     let heat = HeatOptions::default();
     let (pic, _, _) = render(&ctx, &gpu, &all, scale(&mesh), &camera, Mode::HeatNodes, &heat).unwrap();
@@ -144,7 +144,7 @@ fn frames_traced_in_bands_equal_whole_frames() {
     let all = mesh.all_triangles();
     let s = scale(&mesh);
     let camera = PixelCamera::new(&Camera::standard(&mesh.vertex_bounds()), 97, 61);
-    for name in ["bvh-sah", "grid", "kd-sah"] {
+    for name in [Kind::BvhSah, Kind::Grid, Kind::KdSah] {
         let cpu = Structure::build(&mesh, name, &BuildOptions::default()).unwrap();
         let whole = Frame::trace_cpu_shadowed(cpu.accel(), camera, &all, s, true);
         let mut banded = Frame::untraced(camera);

@@ -7,7 +7,7 @@ use glam::Vec3;
 use rayscope_core::accel::{Hit, PointHit};
 use rayscope_core::geometry::Ray;
 use rayscope_core::mesh::Mesh;
-use rayscope_core::select::{self, ACCEL_NAMES, BuildOptions, TriangleTest};
+use rayscope_core::select::{self, BuildOptions, Kind, TriangleTest};
 use rayscope_core::workload;
 use rayscope_tests::{bundled, grazes, nearest_in_f64};
 
@@ -39,7 +39,7 @@ fn scaled_point_hit(h: PointHit, k: i32) -> PointHit {
 fn workload_rays(mesh: &Mesh) -> Vec<Ray> {
     let bounds = mesh.vertex_bounds();
     let primary = workload::primary_rays(&bounds, 48, 36);
-    let reference = select::build(mesh, "bvh-sah", &BuildOptions::default()).unwrap();
+    let reference = select::build(mesh, Kind::BvhSah, &BuildOptions::default()).unwrap();
     let hits = reference.closest_hits(&primary);
     let diffuse = workload::diffuse_rays(&primary, &hits, &mesh.all_triangles(), &bounds, 3);
     let mut rays = primary;
@@ -48,7 +48,7 @@ fn workload_rays(mesh: &Mesh) -> Vec<Ray> {
     rays
 }
 
-fn check(mesh: &Mesh, name: &str, test: TriangleTest, ks: impl Iterator<Item = i32>) {
+fn check(mesh: &Mesh, name: Kind, test: TriangleTest, ks: impl Iterator<Item = i32>) {
     let options = BuildOptions { triangle_test: test, ..BuildOptions::default() };
     let rays = workload_rays(mesh);
     let points = workload::random_points(&mesh.vertex_bounds(), 100, 5);
@@ -74,11 +74,11 @@ fn check(mesh: &Mesh, name: &str, test: TriangleTest, ks: impl Iterator<Item = i
 fn every_scale_from_2_to_the_minus_100_to_2_to_the_100_gives_the_same_answers() {
     let bunny = bundled("bunny.ply");
     for test in [TriangleTest::MollerTrumbore, TriangleTest::Watertight] {
-        check(&bunny, "bvh-sah", test, -100..=100);
+        check(&bunny, Kind::BvhSah, test, -100..=100);
     }
     // Every structure (and brute force) on both meshes, every fifth power and the extremes.
     let teapot = bundled("teapot.ply");
-    for name in ACCEL_NAMES.iter().copied().chain(["brute"]) {
+    for name in Kind::STRUCTURES.into_iter().chain([Kind::Brute]) {
         for mesh in [&bunny, &teapot] {
             check(mesh, name, TriangleTest::MollerTrumbore, (-100..=100).step_by(5));
         }
@@ -94,7 +94,7 @@ fn a_mesh_near_1e30_or_1e_minus_30_is_hit_where_brute_force_in_f64_says() {
         let big = Mesh::new("bunny scaled", positions, mesh.faces.clone());
         let bounds = big.vertex_bounds();
         let rays = workload::primary_rays(&bounds, 32, 24);
-        let accel = select::build(&big, "bvh-sah", &BuildOptions::default()).unwrap();
+        let accel = select::build(&big, Kind::BvhSah, &BuildOptions::default()).unwrap();
         let hits = accel.closest_hits(&rays);
         let all = big.all_triangles();
         let mut hit = 0;
@@ -116,7 +116,7 @@ fn a_mesh_near_1e30_or_1e_minus_30_is_hit_where_brute_force_in_f64_says() {
 #[test]
 fn a_point_2e19_away_still_has_a_closest_point() {
     let mesh = bundled("bunny.ply");
-    for name in ACCEL_NAMES.iter().copied().chain(["brute"]) {
+    for name in Kind::STRUCTURES.into_iter().chain([Kind::Brute]) {
         let accel = select::build(&mesh, name, &BuildOptions::default()).unwrap();
         for p in [Vec3::new(2e19, 0.0, 0.0), Vec3::new(-1e38, 1.0, 1e38), Vec3::new(0.0, 1e25, 0.0)] {
             let h = accel.closest_point(p).unwrap_or_else(|| panic!("{name}: no closest point to {p}"));

@@ -4,7 +4,7 @@
 use glam::Vec3;
 use rayscope_core::geometry::Ray;
 use rayscope_core::mesh::scenes;
-use rayscope_core::select::{self, BuildOptions, TriangleTest};
+use rayscope_core::select::{self, BuildOptions, Kind, TriangleTest};
 use rayscope_core::workload;
 
 #[test]
@@ -25,7 +25,7 @@ fn rays_from_inside_a_closed_sphere_all_hit() {
             rays.push(Ray::new(o, 0.5 * (a + b) - o));
         }
     }
-    for (name, wide) in select::ACCEL_NAMES.iter().chain(&["brute"]).flat_map(|n| [(n, false), (n, true)]) {
+    for (name, wide) in Kind::STRUCTURES.into_iter().chain([Kind::Brute]).flat_map(|n| [(n, false), (n, true)]) {
         let accel = select::build(&mesh, name, &BuildOptions { wide, ..options }).unwrap();
         let misses: Vec<usize> =
             accel.closest_hits(&rays).iter().enumerate().filter(|(_, h)| h.is_none()).map(|(i, _)| i).collect();

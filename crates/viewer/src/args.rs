@@ -7,7 +7,7 @@ use rayscope_core::accel::bvh::BuildParams;
 use rayscope_core::accel::grid::{GridParams, MAX_CELLS};
 use rayscope_core::accel::kdtree::KdParams;
 use rayscope_core::accel::octree::OctreeParams;
-use rayscope_core::select::{BuildOptions, TriangleTest};
+use rayscope_core::select::{BuildOptions, Kind, TriangleTest};
 
 /// Build, traverse and inspect ray-tracing acceleration structures.
 #[derive(Parser, Debug)]
@@ -36,9 +36,9 @@ pub enum Command {
 /// Structure choice and build parameters, shared by every subcommand.
 #[derive(Args, Debug, Clone)]
 pub struct AccelArgs {
-    /// Structure: bvh-sah, bvh-sweep, bvh-median, bvh-midpoint, kd-sah, kd-median, grid, octree, brute (or `all`: every one but brute).
-    #[arg(long, default_value = "bvh-sah")]
-    pub accel: String,
+    /// Structure: bvh-sah, bvh-sweep, bvh-median, bvh-midpoint, kd-sah, kd-median, grid, octree, brute (stats and bench also take `all`: every one but brute).
+    #[arg(long, default_value = "bvh-sah", value_parser = parse_accel)]
+    pub accel: AccelChoice,
     /// Buckets per axis of the binned SAH builder (2 to 64).
     #[arg(long, default_value_t = 16)]
     pub bins: usize,
@@ -86,19 +86,40 @@ pub struct AccelArgs {
     pub threads: Option<usize>,
 }
 
+/// What `--accel` names: one structure, or `all` of them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AccelChoice {
+    /// One structure (or brute force).
+    One(Kind),
+    /// Every structure but brute force (`stats` and `bench`).
+    All,
+}
+
+fn parse_accel(name: &str) -> Result<AccelChoice, String> {
+    if name == "all" { Ok(AccelChoice::All) } else { name.parse().map(AccelChoice::One) }
+}
+
 impl AccelArgs {
-    /// The build options these arguments describe, checked.
+    /// The one structure a command traces with; `all` is refused, saying where it works.
+    pub fn kind(&self) -> Result<Kind, String> {
+        match self.accel {
+            AccelChoice::One(k) => Ok(k),
+            AccelChoice::All => {
+                Err(format!("--accel all is for stats and bench; this command uses one structure: {}", Kind::names()))
+            }
+        }
+    }
+
+    /// Every structure `--accel` names.
+    pub fn kinds(&self) -> Vec<Kind> {
+        match self.accel {
+            AccelChoice::One(k) => vec![k],
+            AccelChoice::All => Kind::STRUCTURES.to_vec(),
+        }
+    }
+
+    /// The build options these arguments describe, checked by core's ranges.
     pub fn options(&self) -> Result<BuildOptions, String> {
-        let most = rayscope_core::accel::bvh::MAX_BINS;
-        if !(2..=most).contains(&self.bins) {
-            return Err(format!("--bins must be between 2 and {most}, got {}", self.bins));
-        }
-        if self.max_leaf == 0 {
-            return Err("--max-leaf must be at least 1".into());
-        }
-        if !(self.c_trav >= 0.0 && self.c_isect > 0.0) {
-            return Err("--c-trav must be >= 0 and --c-isect > 0".into());
-        }
         let bvh = BuildParams {
             bins: self.bins,
             c_trav: self.c_trav,
@@ -108,21 +129,17 @@ impl AccelArgs {
             ..BuildParams::default()
         };
         let triangle_test = if self.watertight { TriangleTest::Watertight } else { TriangleTest::MollerTrumbore };
-        if !(self.grid_density > 0.0 && self.grid_density <= 64.0) {
-            return Err(format!("--grid-density must be in (0, 64], got {}", self.grid_density));
-        }
         let grid = GridParams { density: self.grid_density, resolution: self.grid_res };
-        let octree = OctreeParams { leaf_size: self.octree_leaf.max(1), max_depth: self.octree_depth.map(usize::from) };
-        if !(self.kd_c_trav >= 0.0 && self.kd_c_isect > 0.0) {
-            return Err("--kd-c-trav must be >= 0 and --kd-c-isect > 0".into());
-        }
+        let octree = OctreeParams { leaf_size: self.octree_leaf, max_depth: self.octree_depth.map(usize::from) };
         let kd = KdParams {
             c_trav: self.kd_c_trav,
             c_isect: self.kd_c_isect,
             max_depth: self.kd_depth.map(usize::from),
             ..KdParams::default()
         };
-        Ok(BuildOptions { bvh, triangle_test, grid, octree, kd, wide: self.layout == Layout::Bvh4 })
+        let options = BuildOptions { bvh, triangle_test, grid, octree, kd, wide: self.layout == Layout::Bvh4 };
+        options.validate().map_err(|e| format!("--{}: {e}", e.option()))?;
+        Ok(options)
     }
 
     /// The rayon pool of `--threads` (the global pool's size when not given).

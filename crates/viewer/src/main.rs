@@ -21,7 +21,8 @@ use args::{Cli, Command};
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 fn main() {
-    let cli = Cli::parse();
+    private_runtime_dir();
+    let cli = Cli::try_parse().unwrap_or_else(|e| exit_on_usage_error(e));
     let result = match cli.command {
         None if commands::view::has_display() => commands::view::run(&args::ViewArgs::default_bunny()),
         None => commands::stats::default_view(&mut Cli::command()),
@@ -36,4 +37,35 @@ fn main() {
         eprintln!("rayscope: error: {e}");
         std::process::exit(1);
     }
+}
+
+/// Mesa's Vulkan and EGL drivers print "error: XDG_RUNTIME_DIR is invalid or not set" on every
+/// device they open where the variable is unset (containers, CI, ssh): a user reads it as a
+/// failure. Where it is unset or names no folder, point it at a private one of our own.
+fn private_runtime_dir() {
+    use std::os::unix::fs::{DirBuilderExt, MetadataExt};
+    let valid = std::env::var_os("XDG_RUNTIME_DIR").is_some_and(|d| std::path::Path::new(&d).is_dir());
+    if valid {
+        return;
+    }
+    // This process's user: the owner of its /proc entry.
+    let uid = std::fs::metadata("/proc/self").map_or(0, |m| m.uid());
+    let dir = std::env::temp_dir().join(format!("rayscope-runtime-{uid}"));
+    if std::fs::DirBuilder::new().mode(0o700).create(&dir).is_ok() || dir.is_dir() {
+        // SAFETY: called first in `main`, before any other thread exists.
+        unsafe { std::env::set_var("XDG_RUNTIME_DIR", &dir) };
+    }
+}
+
+/// A value clap refused (`--accel kd-magic`, `--bins x`) in the one line every other error
+/// gets, exit status 2; help, version and missing-argument usage print as clap prints them.
+fn exit_on_usage_error(e: clap::Error) -> ! {
+    use clap::error::ErrorKind;
+    if matches!(e.kind(), ErrorKind::InvalidValue | ErrorKind::ValueValidation) {
+        let text = e.to_string();
+        let first = text.lines().next().unwrap_or_default();
+        eprintln!("rayscope: error: {}", first.trim_start_matches("error: "));
+        std::process::exit(2);
+    }
+    e.exit()
 }

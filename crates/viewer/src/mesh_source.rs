@@ -29,6 +29,43 @@ pub fn load(name: &str) -> Result<Mesh, String> {
         Some((file, bytes)) if !Path::new(name).exists() => {
             Mesh::load_bytes(Path::new(file), bytes, Format::Ply).map_err(|e| e.to_string())
         }
+        _ if !Path::new(name).exists() => Err(no_such(name)),
         _ => Mesh::load(name).map_err(|e| e.to_string()),
     }
+}
+
+/// `Err` (the message [`load`] would give) when `name` is neither a built-in model nor an
+/// existing path: checked before a window opens, which then loads the file in the background.
+pub fn check_exists(name: &str) -> Result<(), String> {
+    let built_in = matches!(name, "bunny" | "teapot") || name.starts_with("sphere:");
+    if built_in || Path::new(name).exists() { Ok(()) } else { Err(no_such(name)) }
+}
+
+/// The models named without a path.
+const BUILT_IN: [&str; 3] = ["bunny", "teapot", "sphere:N"];
+
+/// "No such file", with the built-in names and the nearest of them when it is a likely typo.
+fn no_such(name: &str) -> String {
+    let near = BUILT_IN.iter().map(|b| (edit_distance(name, b.trim_end_matches(":N")), b)).min();
+    let hint = match near {
+        Some((d, b)) if d <= 2 => format!("; did you mean '{}'?", b.trim_end_matches(":N")),
+        _ => String::new(),
+    };
+    format!("{name}: no such file (built-in models: {}){hint}", BUILT_IN.join(", "))
+}
+
+/// Levenshtein distance, for typo hints on short names.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let next = (diagonal + (ca != cb) as usize).min(row[j] + 1).min(row[j + 1] + 1);
+            diagonal = row[j + 1];
+            row[j + 1] = next;
+        }
+    }
+    row[b.len()]
 }

@@ -391,7 +391,7 @@ fn viewer_opens_under_xvfb_and_saves_a_screenshot() {
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && err.contains("nosuch.ply") && err.contains("no screenshot written"), "{err}");
+    assert!(!out.status.success() && err.contains("nosuch.ply: no such file"), "{err}");
     assert!(!missing.exists());
 }
 
@@ -555,4 +555,55 @@ fn outputs_are_checked_first_written_whole_and_never_over_an_input() {
     assert!(hits[0].is_none() && hits[1].is_none() && hits[3].is_none());
     let (good, said, _) = out(&["render", "bunny", "--cpu", "--size", "16", "--out", &p("img.png")]);
     assert!(good && said.contains("img.png: 16x16"), "{said}");
+}
+
+/// The messages issue 15 found wrong: a typo'd model, a missing scene for the viewer (which
+/// exited 0 showing the bunny), `--accel all` where one structure is used, a value clap
+/// refuses, an option out of core's range. Each: one line, non-zero exit, what is wrong.
+#[test]
+fn misnamed_inputs_and_options_say_what_is_wrong() {
+    let out = scratch().join("never.png");
+    let out = out.to_str().unwrap();
+    for (args, part) in [
+        (vec!["stats", "buny"], "buny: no such file (built-in models: bunny, teapot, sphere:N); did you mean 'bunny'?"),
+        (vec!["view", "nosuchscene"], "nosuchscene: no such file"),
+        (vec!["render", "teapot", "--accel", "all", "--out", out], "--accel all is for stats and bench"),
+        (vec!["trace", "teapot", "--accel", "all", "--rays", "x", "--out", out], "--accel all is for stats and bench"),
+        (vec!["stats", "teapot", "--accel", "kd-magic"], "unknown structure 'kd-magic' (expected one of: bvh-sah"),
+        (vec!["stats", "teapot", "--grid-density", "0"], "--grid-density: must be in (0, 64], got 0"),
+        (vec!["stats", "teapot", "--octree-leaf", "0"], "--octree-leaf: must be at least 1"),
+    ] {
+        let o = rayscope(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{args:?}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.starts_with("rayscope: error: ") && err.contains(part), "{args:?}: {err}");
+    }
+    assert!(!std::path::Path::new(out).exists());
+}
+
+/// A GPU command where XDG_RUNTIME_DIR is unset (containers, CI) prints no driver noise, and a
+/// mesh whose triangles alone exceed the adapter's buffer limit is refused before the build.
+#[test]
+fn gpu_commands_are_quiet_and_refuse_oversized_meshes_before_building() {
+    let dir = scratch();
+    let rays = dir.join("one.rays");
+    std::fs::write(&rays, [0f32, 0.0, -5.0, 0.0, 0.0, 1.0].map(f32::to_le_bytes).concat()).unwrap();
+    let run = |mesh: &str| {
+        Command::new(env!("CARGO_BIN_EXE_rayscope"))
+            .args(["trace", mesh, "--gpu", "--rays", rays.to_str().unwrap(), "--out"])
+            .arg(dir.join("out.hits"))
+            .env_remove("XDG_RUNTIME_DIR")
+            .output()
+            .unwrap()
+    };
+    let ok = run("teapot");
+    let err = String::from_utf8_lossy(&ok.stderr);
+    assert!(ok.status.success() && !err.contains("XDG_RUNTIME_DIR"), "{err}");
+    // 20 million triangles: 720 MB of triangles alone, over lavapipe's 128 MiB binding.
+    let start = std::time::Instant::now();
+    let big = run("sphere:20000000");
+    let err = String::from_utf8_lossy(&big.stderr);
+    assert!(!big.status.success() && err.contains("its triangle array alone") && err.contains("CPU path"), "{err}");
+    assert!(start.elapsed().as_secs() < 60, "refused before a build of minutes");
 }

@@ -292,12 +292,12 @@ impl<P: Primitive + AsShape> Inspect for Grid<P> {
 mod tests {
     use crate::accel::NodeRef;
     use crate::mesh::scenes;
-    use crate::select::{ACCEL_NAMES, BuildOptions, Structure};
+    use crate::select::{BuildOptions, Kind, Structure};
 
     #[test]
     fn levels_hold_every_node_once_with_a_box() {
         let mesh = scenes::soup(300, 0.4, 8);
-        for name in ACCEL_NAMES {
+        for name in Kind::STRUCTURES {
             for wide in [false, true] {
                 let s = Structure::build(&mesh, name, &BuildOptions { wide, ..BuildOptions::default() }).unwrap();
                 let levels = s.inspect().levels();
@@ -305,10 +305,10 @@ mod tests {
                 let unique: std::collections::HashSet<_> = all.iter().collect();
                 assert_eq!(all.len(), unique.len(), "{name}");
                 let stats = s.accel().stats();
-                let expected = if *name == "grid" { stats.leaves } else { stats.nodes };
+                let expected = if name == Kind::Grid { stats.leaves } else { stats.nodes };
                 assert_eq!(all.len(), expected, "{name}: one entry per node (grid: per non-empty cell)");
                 assert!(all.iter().all(|n| s.inspect().node_box(**n).is_some()), "{name}");
-                if *name != "grid" {
+                if name != Kind::Grid {
                     assert_eq!(levels.len(), stats.depth + 1, "{name}: one level per depth");
                 }
                 // Children lead from one level to the next; leaves list every primitive (BVH:
@@ -328,10 +328,10 @@ mod tests {
                     slots.iter().for_each(|&k| listed[k as usize] += 1);
                 }
                 assert!(listed.iter().all(|&c| c >= 1), "{name}: every primitive in a leaf");
-                if name.starts_with("bvh") {
+                if name.is_bvh() {
                     assert!(listed.iter().all(|&c| c == 1), "{name}");
                 }
-                if wide && name.starts_with("bvh") {
+                if wide && name.is_bvh() {
                     // The four-wide layout's own tree, from its root slots down.
                     let (mut stack, mut seen) = (vec![NodeRef::Bvh4Root], vec![0u32; mesh.kept.len()]);
                     while let Some(n) = stack.pop() {

@@ -172,7 +172,7 @@ impl ViewerApp {
         };
         let full = self.main.rendered.as_ref().map(|r| [r.frame.camera.width, r.frame.camera.height]);
         let still_trace = self.main.rendered.as_ref().map(|r| r.ms);
-        let built = self.main.built.as_ref().map(|b| (b.name.clone(), b.stats.primitives));
+        let built = self.main.built.as_ref().map(|b| (b.name, b.stats.primitives));
         let Some(b) = &mut self.bench else { return };
         let json = &mut b.orbit;
         json["ui_blocked_ms_max"] = b.blocked_ms.into();
@@ -183,7 +183,7 @@ impl ViewerApp {
         json["renderer"] = b.renderer.into();
         json["threads"] = rayon::current_num_threads().into();
         json["image"] = full.into();
-        json["structure"] = built.as_ref().map(|b| b.0.clone()).into();
+        json["structure"] = built.as_ref().map(|b| b.0.name()).into();
         json["triangles"] = built.map(|b| b.1).into();
         json["mesh"] = self.scene_name.clone().into();
         *b.result.lock().expect("bench result") = Some(json.to_string());

@@ -5,6 +5,7 @@
 use std::time::Instant;
 
 use rayscope_core::render::Mode;
+use rayscope_core::select::Kind;
 
 use super::panels::Dock;
 use super::point_inspect::PointInspection;
@@ -114,7 +115,7 @@ pub const LESSONS: &[Lesson] = &[
         setup: |s| {
             s.mode = Mode::HeatCost;
             s.compare = true;
-            s.compare_accel = "bvh-median".into();
+            s.compare_accel = Kind::BvhMedian;
         },
         opens: Opens::Nothing,
     },
@@ -133,7 +134,7 @@ pub const LESSONS: &[Lesson] = &[
         caption: "The ray steps cell by cell: each step crosses the nearest boundary (smallest tMax) \
                   and adds tDelta on that axis. A hit beyond the current cell waits for its cell.",
         scene: "bunny",
-        setup: |s| s.accel = "grid".into(),
+        setup: |s| s.accel = Kind::Grid,
         opens: Opens::Ray(QueryKind::Closest),
     },
     Lesson {
@@ -143,7 +144,7 @@ pub const LESSONS: &[Lesson] = &[
                   hundred triangles per pixel. Compare the heat and its mean with grid-too-fine.",
         scene: "bunny",
         setup: |s| {
-            s.accel = "grid".into();
+            s.accel = Kind::Grid;
             s.options.grid.resolution = Some([4, 4, 4]);
             s.mode = Mode::HeatCost;
         },
@@ -156,7 +157,7 @@ pub const LESSONS: &[Lesson] = &[
                   test some forty times fewer triangles. The cost moves from triangle tests to cell steps.",
         scene: "bunny",
         setup: |s| {
-            s.accel = "grid".into();
+            s.accel = Kind::Grid;
             s.options.grid.density = 16.0;
             s.mode = Mode::HeatCost;
         },
@@ -169,7 +170,7 @@ pub const LESSONS: &[Lesson] = &[
                   falls while cells empty out, then rises as walks lengthen. The SAH has no say here.",
         scene: "bunny",
         setup: |s| {
-            s.accel = "grid".into();
+            s.accel = Kind::Grid;
             s.show_plots = true;
         },
         opens: Opens::Sweep(SweepKind::GridDensity),
@@ -180,7 +181,7 @@ pub const LESSONS: &[Lesson] = &[
         caption: "Split planes order the leaves along the ray. A triangle spans several leaves: a hit \
                   found beyond the current leaf is deferred (blue) until the walk reaches its leaf.",
         scene: "bunny",
-        setup: |s| s.accel = "kd-sah".into(),
+        setup: |s| s.accel = Kind::KdSah,
         opens: Opens::Ray(QueryKind::Closest),
     },
     Lesson {
@@ -190,7 +191,7 @@ pub const LESSONS: &[Lesson] = &[
                   listed in each, and rays visit many near-empty cells.",
         scene: "bunny",
         setup: |s| {
-            s.accel = "octree".into();
+            s.accel = Kind::Octree;
             s.mode = Mode::HeatNodes;
         },
         opens: Opens::Nothing,
@@ -204,7 +205,7 @@ pub const LESSONS: &[Lesson] = &[
         setup: |s| {
             s.mode = Mode::HeatCost;
             s.compare = true;
-            s.compare_accel = "kd-sah".into();
+            s.compare_accel = Kind::KdSah;
         },
         opens: Opens::Nothing,
     },

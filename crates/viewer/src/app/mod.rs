@@ -36,7 +36,7 @@ mod point_slice;
 mod ray_inspect;
 mod ray_panel;
 mod render;
-mod scene;
+pub(crate) mod scene;
 mod shape_view;
 mod side;
 mod sweep;
@@ -49,7 +49,7 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use rayscope_core::render::{HeatOptions, Mode};
-use rayscope_core::select::BuildOptions;
+use rayscope_core::select::{BuildOptions, Kind};
 use rayscope_gpu::{Backend, GpuContext};
 
 pub use bench::OrbitBench;
@@ -64,8 +64,8 @@ use side::Side;
 /// overlays (node boxes, click mode, plots: drawn over the image, nothing traced or shaded).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Settings {
-    /// Structure (`--accel` name).
-    pub accel: String,
+    /// Structure.
+    pub accel: Kind,
     /// Its build parameters.
     pub options: BuildOptions,
     /// Render mode.
@@ -85,7 +85,7 @@ pub struct Settings {
     /// Show a second structure beside the first, same camera, one heat scale.
     pub compare: bool,
     /// The second structure (with the same build parameters).
-    pub compare_accel: String,
+    pub compare_accel: Kind,
     /// What a click on the image does.
     pub click: ClickAction,
     /// Closest-point clicks: the query point lies this far in front of the clicked surface,
@@ -104,7 +104,7 @@ pub struct Settings {
 impl Default for Settings {
     fn default() -> Self {
         Self {
-            accel: "bvh-sah".into(),
+            accel: Kind::BvhSah,
             options: BuildOptions::default(),
             mode: Mode::Shaded,
             heat: HeatOptions::default(),
@@ -114,7 +114,7 @@ impl Default for Settings {
             box_color: overlay::BoxColor::Depth,
             moving_downscale: 3,
             compare: false,
-            compare_accel: "bvh-median".into(),
+            compare_accel: Kind::BvhMedian,
             click: ClickAction::Ray,
             point_offset: 0.08,
             point_slice: false,
@@ -380,10 +380,10 @@ impl ViewerApp {
         let tracer = self.tracer();
         // The four-wide collapse is read by the CPU traversal only: not built for the GPU.
         let options = BuildOptions { wide: s.options.wide && tracer == render::Tracer::Cpu, ..s.options };
-        let key = |name: &str| (name.to_string(), options, tracer);
-        self.main.rebuild_if_needed(&self.scene, key(&s.accel), self.gpu.clone());
+        let key = |kind: Kind| (kind, options, tracer);
+        self.main.rebuild_if_needed(&self.scene, key(s.accel), self.gpu.clone());
         if s.compare {
-            self.other.rebuild_if_needed(&self.scene, key(&s.compare_accel), self.gpu.clone());
+            self.other.rebuild_if_needed(&self.scene, key(s.compare_accel), self.gpu.clone());
         }
     }
 

@@ -313,7 +313,7 @@ mod tests {
         let bounds = mesh.vertex_bounds();
         let cam = Camera::standard(&bounds);
         let pc = PixelCamera::new(&cam, 64, 48);
-        let s = Structure::build(&mesh, "bvh-sah", &BuildOptions::default()).unwrap();
+        let s = Structure::build(&mesh, rayscope_core::select::Kind::BvhSah, &BuildOptions::default()).unwrap();
         let mut frame = Frame::untraced(pc);
         frame.trace_rows_cpu(s.accel(), 0..48, &mesh.all_triangles(), 1.0, false);
         let p = Projector::new(pc, Rect::from_min_size(Pos2::ZERO, egui::vec2(64.0, 48.0)));

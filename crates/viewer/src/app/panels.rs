@@ -4,7 +4,7 @@
 
 use egui::{ComboBox, DragValue, Slider, Ui};
 use rayscope_core::render::{Colormap, HeatScale, Mode};
-use rayscope_core::select::ACCEL_NAMES;
+use rayscope_core::select::{Family, Kind};
 
 use super::overlay::BoxColor;
 use super::render::{Rendered, Tracer, TracerChoice};
@@ -214,17 +214,17 @@ fn structure_section(app: &mut ViewerApp, ui: &mut Ui) {
     ui.heading("Structure");
     let s = &mut app.settings;
     ComboBox::from_label("structure")
-        .selected_text(s.accel.clone())
+        .selected_text(s.accel.name())
         .show_ui(ui, |ui| {
-            for name in ACCEL_NAMES {
-                ui.selectable_value(&mut s.accel, name.to_string(), *name).on_hover_text(describe(name));
+            for kind in Kind::STRUCTURES {
+                ui.selectable_value(&mut s.accel, kind, kind.name()).on_hover_text(describe(kind));
             }
         })
         .response
-        .on_hover_text(describe(&s.accel));
+        .on_hover_text(describe(s.accel));
     let o = &mut s.options;
-    if s.accel.starts_with("bvh") {
-        if s.accel == "bvh-sah" {
+    if s.accel.is_bvh() {
+        if s.accel == Kind::BvhSah {
             ui.add(Slider::new(&mut o.bvh.bins, 2..=rayscope_core::accel::bvh::MAX_BINS).text("buckets B"))
                 .on_hover_text(
                     "candidate planes per axis: B - 1 bucket boundaries; more buckets, closer to the full sweep",
@@ -247,7 +247,7 @@ fn structure_section(app: &mut ViewerApp, ui: &mut Ui) {
         });
         ui.checkbox(&mut o.wide, "four-wide layout (CPU traversal)")
             .on_hover_text("the same tree collapsed to four children per node, tested with one SIMD slab test");
-    } else if s.accel.starts_with("kd") {
+    } else if s.accel.family() == Family::KdTree {
         ui.horizontal(|ui| {
             let l = ui.label("K_T");
             ui.add(DragValue::new(&mut o.kd.c_trav).range(0.0..=10.0).speed(0.05))
@@ -258,8 +258,8 @@ fn structure_section(app: &mut ViewerApp, ui: &mut Ui) {
                 .labelled_by(l.id)
                 .on_hover_text("SAH cost of a triangle test: higher splits deeper");
         });
-        max_depth(ui, &mut o.kd.max_depth, 20, 48);
-    } else if s.accel == "grid" {
+        max_depth(ui, &mut o.kd.max_depth, 20, rayscope_core::accel::kdtree::MAX_DEPTH);
+    } else if s.accel == Kind::Grid {
         let mut explicit = o.grid.resolution.is_some();
         ui.checkbox(&mut explicit, "explicit resolution").on_hover_text("cells per axis instead of λ");
         if explicit {
@@ -278,21 +278,21 @@ fn structure_section(app: &mut ViewerApp, ui: &mut Ui) {
                     "about λ·N cells shaped to the box: more cells, fewer triangles per cell but longer walks",
                 );
         }
-    } else if s.accel == "octree" {
+    } else if s.accel == Kind::Octree {
         ui.add(Slider::new(&mut o.octree.leaf_size, 1..=64).text("leaf size"))
             .on_hover_text("a cell with more triangles than this is cut in eight (until the depth limit)");
-        max_depth(ui, &mut o.octree.max_depth, 8, 16);
+        max_depth(ui, &mut o.octree.max_depth, 8, rayscope_core::accel::octree::MAX_DEPTH);
     }
     ui.separator();
     ui.checkbox(&mut s.compare, "compare side by side with");
     if s.compare {
-        ComboBox::from_label("compared").selected_text(s.compare_accel.clone()).show_ui(ui, |ui| {
-            for name in ACCEL_NAMES {
-                ui.selectable_value(&mut s.compare_accel, name.to_string(), *name);
+        ComboBox::from_label("compared").selected_text(s.compare_accel.name()).show_ui(ui, |ui| {
+            for kind in Kind::STRUCTURES {
+                ui.selectable_value(&mut s.compare_accel, kind, kind.name());
             }
         });
         ui.small("same camera, same parameters; heatmaps share one scale");
-        if family(&s.accel) != family(&s.compare_accel) {
+        if s.accel.family() != s.compare_accel.family() {
             ui.small(
                 "their SAH costs are not comparable: each family has its own cost model and constants \
                  (BVH C_trav/C_isect, k-d K_T/K_I with the empty bonus; none for grid and octree); \
@@ -349,28 +349,17 @@ fn depth_legend(ui: &mut Ui, max: u32) {
 }
 
 /// One line on what the structure is and does.
-fn describe(name: &str) -> &'static str {
-    match name {
-        "bvh-sah" => "BVH, binned SAH: split at the cheapest of B - 1 planes per axis by the surface area heuristic",
-        "bvh-sweep" => "BVH, full-sweep SAH: every split between sorted centres priced (slowest build, best tree)",
-        "bvh-median" => "BVH, object median: equal halves along the longest axis (ignores where rays go)",
-        "bvh-midpoint" => "BVH, spatial median: split at the middle of the centres' extent",
-        "kd-sah" => "k-d tree, SAH: space cut by planes at primitive boundaries, empty space cut off cheaply",
-        "kd-median" => "k-d tree, median: space cut in the middle of the longest axis",
-        "grid" => "uniform grid: equal cells walked by the 3D DDA; a triangle is listed in every cell it crosses",
-        "octree" => "octree: a cell with too many triangles is cut in eight equal children",
-        _ => "",
-    }
-}
-
-/// Which cost model a structure's SAH figure comes from.
-fn family(name: &str) -> &str {
-    if name.starts_with("bvh") {
-        "bvh"
-    } else if name.starts_with("kd") {
-        "kd"
-    } else {
-        name
+fn describe(kind: Kind) -> &'static str {
+    match kind {
+        Kind::BvhSah => "BVH, binned SAH: split at the cheapest of B - 1 planes per axis by the surface area heuristic",
+        Kind::BvhSweep => "BVH, full-sweep SAH: every split between sorted centres priced (slowest build, best tree)",
+        Kind::BvhMedian => "BVH, object median: equal halves along the longest axis (ignores where rays go)",
+        Kind::BvhMidpoint => "BVH, spatial median: split at the middle of the centres' extent",
+        Kind::KdSah => "k-d tree, SAH: space cut by planes at primitive boundaries, empty space cut off cheaply",
+        Kind::KdMedian => "k-d tree, median: space cut in the middle of the longest axis",
+        Kind::Grid => "uniform grid: equal cells walked by the 3D DDA; a triangle is listed in every cell it crosses",
+        Kind::Octree => "octree: a cell with too many triangles is cut in eight equal children",
+        Kind::Brute => "brute force: every triangle tested, no structure",
     }
 }
 
@@ -465,20 +454,20 @@ fn overlay_section(app: &mut ViewerApp, ui: &mut Ui) {
     if s.click != ClickAction::Ray {
         app.inspection = None;
     }
-    if s.accel != "grid" && ui.checkbox(&mut s.show_tree, "tree browser").changed() && s.show_tree {
+    if s.accel != Kind::Grid && ui.checkbox(&mut s.show_tree, "tree browser").changed() && s.show_tree {
         app.dock = Some(Dock::Tree);
     }
     let s = &mut app.settings;
-    let what = match s.accel.as_str() {
-        a if a.starts_with("bvh") => "BVH node boxes by depth",
-        a if a.starts_with("kd") => "k-d split planes by depth",
-        "octree" => "octree cells by depth",
-        _ => "grid cells holding triangles",
+    let what = match s.accel.family() {
+        Family::Bvh => "BVH node boxes by depth",
+        Family::KdTree => "k-d split planes by depth",
+        Family::Octree => "octree cells by depth",
+        Family::Grid | Family::Brute => "grid cells holding triangles",
     };
     ui.checkbox(&mut s.show_boxes, what)
         .on_hover_text("outlines of the structure's nodes, coloured by depth (turbo: root blue, deepest red)");
     if s.show_boxes {
-        if s.accel.starts_with("bvh") {
+        if s.accel.is_bvh() {
             ComboBox::from_label("colour by").selected_text(s.box_color.label()).show_ui(ui, |ui| {
                 for c in [BoxColor::Depth, BoxColor::SahShare, BoxColor::Overlap] {
                     ui.selectable_value(&mut s.box_color, c, c.label());
@@ -486,13 +475,13 @@ fn overlay_section(app: &mut ViewerApp, ui: &mut Ui) {
             });
         }
         match s.box_color {
-            BoxColor::SahShare if s.accel.starts_with("bvh") => metric_legend(
+            BoxColor::SahShare if s.accel.is_bvh() => metric_legend(
                 ui,
                 "least",
                 "costliest of its depth",
                 "each box's subtree: its share of the tree's SAH cost, against the costliest subtree of the same depth",
             ),
-            BoxColor::Overlap if s.accel.starts_with("bvh") => metric_legend(
+            BoxColor::Overlap if s.accel.is_bvh() => metric_legend(
                 ui,
                 "0: children apart",
                 "1: overlap fills it",
@@ -547,7 +536,12 @@ pub fn stats(app: &mut ViewerApp, ui: &mut Ui) {
             row("leaves", &|s| {
                 s.built.as_ref().map(|b| format!("{} ({} empty)", b.stats.leaves, b.stats.empty_leaves))
             });
-            row("depth", &|s| s.built.as_ref().filter(|b| b.name != "grid").map(|b| b.stats.depth.to_string()));
+            row("depth", &|s| {
+                s.built
+                    .as_ref()
+                    .filter(|b| b.name != rayscope_core::select::Kind::Grid)
+                    .map(|b| b.stats.depth.to_string())
+            });
             row("refs per prim", &|s| {
                 s.built
                     .as_ref()

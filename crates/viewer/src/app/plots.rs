@@ -24,7 +24,7 @@ pub fn panel(app: &ViewerApp, ui: &mut Ui) {
     let width = (ui.available_width() / 3.0 - 8.0).max(120.0);
     let sides = app.sides();
     let colors = [Color32::LIGHT_BLUE.gamma_multiply(0.8), Color32::from_rgb(255, 150, 90).gamma_multiply(0.6)];
-    let name = |k: usize| sides[k].built.as_ref().map_or("?".to_string(), |b| b.name.clone());
+    let name = |k: usize| sides[k].built.as_ref().map_or("?".to_string(), |b| b.name.to_string());
     ui.horizontal(|ui| {
         // Per-pixel cost of the last frame: the heat mode's measure, or nodes visited. Pixels
         // whose ray missed even the root box cost nothing and are left out (they would swamp

@@ -14,7 +14,7 @@ use rayscope_core::accel::{NodeRef, Step};
 use rayscope_core::geometry::{Aabb, Triangle};
 use rayscope_core::mesh::{Mesh, scenes};
 use rayscope_core::render::Surfaces;
-use rayscope_core::select::{BuildOptions, Structure, StructureOf};
+use rayscope_core::select::{BuildError, BuildOptions, Kind, Structure, StructureOf};
 use rayscope_core::shape::{self, Shape};
 use rayscope_gpu::{GpuAccel, GpuContext};
 
@@ -36,6 +36,15 @@ pub fn load(name: &str) -> Result<Scene, String> {
         _ => crate::mesh_source::load(name)?,
     };
     Ok(Scene::new(mesh))
+}
+
+/// `Err` with [`load`]'s message when `name` names no built-in scene and no file.
+pub fn check_exists(name: &str) -> Result<(), String> {
+    if BUILTIN.contains(&name) || name == "spheres" {
+        return Ok(());
+    }
+    crate::mesh_source::check_exists(name)
+        .map_err(|e| format!("{e}; the viewer's scenes: {}", BUILTIN.map(|b| format!("'{b}'")).join(", ")))
 }
 
 /// A scene being loaded on a thread of its own (a large file takes a parse, and its triangle
@@ -168,13 +177,13 @@ pub enum Held {
 }
 
 impl Held {
-    /// Build `name` over the scene's primitives.
-    pub fn build(scene: &Scene, name: &str, options: &BuildOptions) -> Result<Self, String> {
+    /// Build a `kind` structure over the scene's primitives.
+    pub fn build(scene: &Scene, kind: Kind, options: &BuildOptions) -> Result<Self, BuildError> {
         Ok(match &scene.prims {
-            Prims::Triangles(_) => Held::Mesh(Structure::build(&scene.mesh, name, options)?),
+            Prims::Triangles(_) => Held::Mesh(Structure::build(&scene.mesh, kind, options)?),
             Prims::Shapes(s) => {
                 let ids: Vec<u32> = (0..s.len() as u32).collect();
-                Held::Shapes(StructureOf::build_over(s, &ids, name, options)?)
+                Held::Shapes(StructureOf::build_over(s, &ids, kind, options)?)
             }
         })
     }
@@ -214,8 +223,8 @@ impl Held {
 pub struct Built {
     /// A number no other build has: what a traced frame records of the structure it shows.
     pub serial: u64,
-    /// Structure name (`--accel`).
-    pub name: String,
+    /// Which structure.
+    pub name: Kind,
     /// The CPU structure.
     pub structure: Held,
     /// Its statistics (build time included).
@@ -259,7 +268,7 @@ impl Built {
 /// A build running on a worker thread.
 pub struct Job {
     /// What is being built.
-    pub name: String,
+    pub name: Kind,
     /// Started at.
     pub started: Instant,
     done: Receiver<Result<Built, String>>,
@@ -268,14 +277,13 @@ pub struct Job {
 impl Job {
     /// Start building `name` with `options` over the scene's mesh, uploading to `gpu` if given
     /// (only when the GPU traces: a CPU tracer never reads the device's copy).
-    pub fn start(scene: Arc<Scene>, name: &str, options: BuildOptions, gpu: Option<Arc<GpuContext>>) -> Self {
+    pub fn start(scene: Arc<Scene>, name: Kind, options: BuildOptions, gpu: Option<Arc<GpuContext>>) -> Self {
         static SERIAL: AtomicU64 = AtomicU64::new(1);
         let serial = SERIAL.fetch_add(1, Ordering::Relaxed);
         let (tx, done) = channel();
-        let owned = name.to_string();
         std::thread::spawn(move || {
             let start = Instant::now();
-            let result = Held::build(&scene, &owned, &options).map(|structure| {
+            let result = Held::build(&scene, name, &options).map_err(|e| e.to_string()).map(|structure| {
                 let stats = structure.accel().stats();
                 let gpu = match (&gpu, &structure) {
                     (Some(ctx), Held::Mesh(s)) => GpuAccel::new(ctx, s).map_err(|e| e.to_string()),
@@ -293,11 +301,11 @@ impl Job {
                 let metrics = bvh.map(NodeMetrics::of);
                 let levels = structure.inspect().levels();
                 let total_ms = start.elapsed().as_secs_f64() * 1e3;
-                Built { serial, name: owned, structure, stats, gpu, total_ms, topology, metrics, levels }
+                Built { serial, name, structure, stats, gpu, total_ms, topology, metrics, levels }
             });
             let _ = tx.send(result);
         });
-        Self { name: name.to_string(), started: Instant::now(), done }
+        Self { name, started: Instant::now(), done }
     }
 
     /// The result, once the worker is done.

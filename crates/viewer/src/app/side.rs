@@ -5,7 +5,7 @@
 use std::sync::Arc;
 
 use egui::{ColorImage, TextureHandle, TextureOptions};
-use rayscope_core::select::BuildOptions;
+use rayscope_core::select::{BuildOptions, Kind};
 use rayscope_gpu::GpuContext;
 
 use super::render::{Rendered, Tracer};
@@ -13,7 +13,7 @@ use super::scene::{Built, Job, Scene};
 
 /// What a build is for: structure name, parameters, and who traces it (a GPU tracer needs the
 /// upload, a CPU one does not).
-pub type BuildKey = (String, BuildOptions, Tracer);
+pub type BuildKey = (Kind, BuildOptions, Tracer);
 
 /// A structure's state in the viewer.
 #[derive(Default)]
@@ -44,7 +44,7 @@ impl Side {
         if self.built_key.as_ref() != Some(&wanted) && self.last_failed() != Some(&wanted) {
             let (name, options, tracer) = &wanted;
             let device = if *tracer == Tracer::Gpu { gpu } else { None };
-            self.job = Some((Job::start(scene.clone(), name, *options, device), wanted));
+            self.job = Some((Job::start(scene.clone(), *name, *options, device), wanted));
         }
     }
 

@@ -10,7 +10,7 @@ use std::sync::mpsc::{Receiver, TryRecvError, channel};
 use egui::{Color32, Ui};
 use egui_plot::{Line, Plot, Points};
 use rayscope_core::render::{Frame, HeatOptions, PixelCamera};
-use rayscope_core::select::{ACCEL_NAMES, BuildOptions};
+use rayscope_core::select::{BuildOptions, Kind};
 use rayscope_core::workload::Camera;
 
 use super::scene::Held;
@@ -45,7 +45,7 @@ impl SweepKind {
     }
 
     /// The values swept, each with the structure and options it builds.
-    fn points(self, base: &BuildOptions) -> Vec<(f64, String, &'static str, BuildOptions)> {
+    fn points(self, base: &BuildOptions) -> Vec<(f64, String, Kind, BuildOptions)> {
         let with = |f: &dyn Fn(&mut BuildOptions)| {
             let mut o = *base;
             f(&mut o);
@@ -57,19 +57,19 @@ impl SweepKind {
                     (
                         d as f64,
                         format!("λ {d}"),
-                        "grid",
+                        Kind::Grid,
                         with(&|o| o.grid = rayscope_core::accel::grid::GridParams { density: d, resolution: None }),
                     )
                 })
                 .to_vec(),
             SweepKind::Bins => [2usize, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64]
-                .map(|b| (b as f64, format!("B {b}"), "bvh-sah", with(&|o| o.bvh.bins = b)))
+                .map(|b| (b as f64, format!("B {b}"), Kind::BvhSah, with(&|o| o.bvh.bins = b)))
                 .to_vec(),
             SweepKind::MaxLeaf => [1usize, 2, 3, 4, 6, 8, 12, 16, 24, 32]
-                .map(|m| (m as f64, format!("leaf {m}"), "bvh-sah", with(&|o| o.bvh.max_leaf_size = m)))
+                .map(|m| (m as f64, format!("leaf {m}"), Kind::BvhSah, with(&|o| o.bvh.max_leaf_size = m)))
                 .to_vec(),
             SweepKind::Structures => {
-                ACCEL_NAMES.iter().enumerate().map(|(k, &n)| (k as f64, n.to_string(), n, *base)).collect()
+                Kind::STRUCTURES.iter().enumerate().map(|(i, &k)| (i as f64, k.name().to_string(), k, *base)).collect()
             }
         }
     }

@@ -6,6 +6,8 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use rayscope_core::render::Mode;
 
+use rayscope_core::select::Kind;
+
 use super::{OrbitCamera, ViewerApp};
 
 pub(super) fn harness() -> Harness<'static, ViewerApp> {
@@ -69,7 +71,7 @@ fn opens_on_the_bunny_traced_by_the_cpu_on_a_software_adapter() {
     assert_eq!(r.device, "cpu", "{}", app.gpu_note);
     assert!(app.main.built.as_ref().unwrap().gpu.is_err(), "nothing uploaded for a CPU tracer");
     assert!(r.frame.samples.iter().filter(|s| s.hit.is_some()).count() > 1000, "the bunny is in view");
-    assert_eq!(app.main.built.as_ref().map(|b| b.name.as_str()), Some("bvh-sah"));
+    assert_eq!(app.main.built.as_ref().map(|b| b.name), Some(Kind::BvhSah));
     h.get_by_label_contains("tracer: CPU structures");
     h.snapshot("viewer_bunny_shaded");
 }
@@ -260,7 +262,7 @@ fn switching_structure_and_mode_rebuilds_and_rerenders() {
     h.run_steps(2);
     h.get_by_label("grid").click();
     settle(&mut h);
-    assert_eq!(h.state().main.built.as_ref().map(|b| b.name.as_str()), Some("grid"));
+    assert_eq!(h.state().main.built.as_ref().map(|b| b.name), Some(Kind::Grid));
     h.get_by_label("mode").click();
     h.run_steps(2);
     h.get_by_label("heat: nodes").click();
@@ -314,7 +316,7 @@ fn compare_mode_shows_sah_and_median_on_one_heat_scale() {
     settle(&mut h);
     let app = h.state();
     let (a, b) = (app.main.rendered.as_ref().unwrap(), app.other.rendered.as_ref().unwrap());
-    assert_eq!(app.other.built.as_ref().unwrap().name, "bvh-median");
+    assert_eq!(app.other.built.as_ref().unwrap().name, Kind::BvhMedian);
     assert_eq!(a.frame.camera, b.frame.camera, "same camera");
     // One scale: the 99th percentile of both frames' node counts together.
     let values: Vec<f32> = a.frame.samples.iter().chain(&b.frame.samples).map(|s| s.nodes as f32).collect();
@@ -546,6 +548,6 @@ fn long_paths_grid_depth_and_ray_counts_read_plainly() {
     h.run_steps(2);
     h.get_by_label("grid").click();
     settle(&mut h);
-    assert!(h.state().main.built.as_ref().is_some_and(|b| b.name == "grid"));
+    assert!(h.state().main.built.as_ref().is_some_and(|b| b.name == Kind::Grid));
     let _ = std::fs::remove_dir_all(dir);
 }

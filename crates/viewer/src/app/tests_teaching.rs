@@ -4,6 +4,8 @@
 use egui_kittest::kittest::Queryable;
 use rayscope_core::accel::{Cull, Step};
 
+use rayscope_core::select::Kind;
+
 use super::ray_inspect::QueryKind;
 use super::tests::{CENTRE, click, frames, harness};
 
@@ -293,7 +295,7 @@ fn a_sweep_plots_cost_against_grid_density_and_across_structures() {
     h.run();
     h.state_mut().sweep.as_mut().unwrap().finish();
     let points = &h.state().sweep.as_ref().unwrap().points;
-    assert_eq!(points.len(), rayscope_core::select::ACCEL_NAMES.len());
+    assert_eq!(points.len(), Kind::STRUCTURES.len());
     assert!(points.iter().all(|p| p.cost > 0.0));
     assert!(points.iter().filter(|p| p.label.starts_with("bvh")).all(|p| p.sah.is_some()));
 }
@@ -323,7 +325,7 @@ fn a_click_picks_a_kd_node_and_shows_its_sah_terms() {
 fn a_click_picks_an_octree_node_or_a_grid_cell_and_says_what_it_lists() {
     use rayscope_core::accel::{NodeKind, NodeRef};
     let mut h = harness();
-    apply(&mut h, |s| (s.accel, s.click, s.box_depth) = ("octree".into(), super::ClickAction::Node, 3));
+    apply(&mut h, |s| (s.accel, s.click, s.box_depth) = (Kind::Octree, super::ClickAction::Node, 3));
     click(&mut h, CENTRE);
     let node = h.state().cell_selected.expect("the click picked an octree node");
     let built = h.state().main.built.as_ref().unwrap();
@@ -346,7 +348,7 @@ fn a_click_picks_an_octree_node_or_a_grid_cell_and_says_what_it_lists() {
     h.get_by_label_contains(&format!("lists {n} primitives"));
     h.get_by_label_contains(&format!("{shared} of them are listed in other leaves too"));
     // The grid: the cell where the pixel's hit counted lists the hit triangle.
-    apply(&mut h, |s| s.accel = "grid".into());
+    apply(&mut h, |s| s.accel = Kind::Grid);
     click(&mut h, CENTRE);
     let app = h.state();
     let node = app.cell_selected.expect("the click picked a cell");
@@ -362,7 +364,7 @@ fn a_click_picks_an_octree_node_or_a_grid_cell_and_says_what_it_lists() {
     h.get_by_label_contains("of them are listed in other cells too");
     h.snapshot("viewer_grid_cell");
     // The octree in the tree browser.
-    apply(&mut h, |s| (s.accel, s.show_tree) = ("octree".into(), true));
+    apply(&mut h, |s| (s.accel, s.show_tree) = (Kind::Octree, true));
     h.state_mut().dock = Some(super::panels::Dock::Tree);
     frames(&mut h);
     h.get_by_label_contains("octree node 0 · 8 octants");
@@ -394,7 +396,6 @@ fn the_tree_browser_lists_nodes_and_selects_and_frames_them() {
 fn the_sphere_scene_is_traced_by_every_structure_and_its_tests_explained() {
     use rayscope_core::accel::Accel;
     use rayscope_core::accel::brute::BruteForce;
-    use rayscope_core::select::ACCEL_NAMES;
     use rayscope_core::shape::Shape;
     let mut h = harness();
     h.get_by_label("scene").click();
@@ -410,14 +411,14 @@ fn the_sphere_scene_is_traced_by_every_structure_and_its_tests_explained() {
     // Every structure (both BVH layouts too) gives brute force's answer, shown by kind: on the
     // big sphere (primitive 2) and the floor (0).
     click(&mut h, CENTRE); // opens the ray dock, which moves the image
-    for name in ACCEL_NAMES {
+    for name in Kind::STRUCTURES {
         for wide in [false, true] {
-            if wide && !name.starts_with("bvh") {
+            if wide && !name.is_bvh() {
                 continue;
             }
-            apply(&mut h, |s| (s.accel, s.options.wide) = (name.to_string(), wide));
+            apply(&mut h, |s| (s.accel, s.options.wide) = (name, wide));
             let built = h.state().main.built.as_ref().unwrap();
-            assert_eq!((built.name.as_str(), built.stats.layout == "bvh4"), (*name, wide));
+            assert_eq!((built.name, built.stats.layout == "bvh4"), (name, wide));
             for target in [2, 0] {
                 let at = screen_of(&h, target);
                 click(&mut h, at);
@@ -432,7 +433,7 @@ fn the_sphere_scene_is_traced_by_every_structure_and_its_tests_explained() {
             }
         }
     }
-    apply(&mut h, |s| (s.accel, s.options.wide) = ("bvh-sah".into(), false));
+    apply(&mut h, |s| (s.accel, s.options.wide) = (Kind::BvhSah, false));
     let at = screen_of(&h, 0);
     click(&mut h, at);
     h.get_by_label_contains("ray–rectangle on primitive 0");

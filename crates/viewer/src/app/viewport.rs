@@ -141,7 +141,7 @@ impl ViewerApp {
             && let Some(b) = &side.built
         {
             let font = egui::FontId::proportional(15.0);
-            painter.text(rect.min + egui::vec2(8.0, 6.0), egui::Align2::LEFT_TOP, &b.name, font, Color32::WHITE);
+            painter.text(rect.min + egui::vec2(8.0, 6.0), egui::Align2::LEFT_TOP, b.name.name(), font, Color32::WHITE);
         }
         Some(Rect::from_min_size(rect.min, egui::vec2(rect.width(), image_h)))
     }

@@ -9,6 +9,7 @@ use rayscope_core::accel::{Accel, QueryStats, WorkTotals};
 use rayscope_core::geometry::{Aabb, Ray};
 use rayscope_core::mesh::Mesh;
 use rayscope_core::render::PixelCamera;
+use rayscope_core::select::Kind;
 use rayscope_core::workload;
 use rayscope_core::workload::Camera;
 use rayscope_gpu::Timing;
@@ -16,7 +17,7 @@ use serde_json::{Map, Value, json};
 
 use std::fmt::Write;
 
-use super::{accel_names, build, emit};
+use super::{build, emit};
 use crate::args::{BenchArgs, Workload};
 use crate::mesh_source;
 
@@ -42,8 +43,8 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
     let mesh = mesh_source::load(&args.mesh)?;
     let pool = args.accel.pool()?;
     let mut results = Vec::new();
-    for name in accel_names(&args.accel.accel) {
-        let (build_ms, accel) = time_build(&mesh, &name, args, &pool)?;
+    for kind in args.accel.kinds() {
+        let (build_ms, accel) = time_build(&mesh, kind, args, &pool)?;
         let inputs = pool.install(|| generate(&mesh, accel.as_ref(), args));
         if let Some(dir) = &args.write_workloads {
             let files = write_workloads(dir, &mesh, &inputs)?;
@@ -52,7 +53,7 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
         }
         let (device, timing, workloads) = if args.gpu.gpu {
             let ctx = super::gpu::context(&args.gpu).map_err(|e| e.to_string())?;
-            let scene = super::gpu::upload(ctx, &mesh, &args.accel, &name, &pool)?;
+            let scene = super::gpu::upload(ctx, &mesh, &args.accel, kind, &pool)?;
             let (workloads, clock) = measure_gpu(&scene, &inputs, args)?;
             (scene.ctx.describe(), clock, workloads)
         } else {
@@ -62,7 +63,7 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
         results.push(json!({
             "mesh": mesh.name,
             "triangles": mesh.faces.len(),
-            "accel": name,
+            "accel": kind.name(),
             "layout": s.layout,
             "threads": pool.current_num_threads(),
             "device": device,
@@ -91,18 +92,18 @@ fn median(mut samples: Vec<f64>) -> f64 {
 /// Median wall time of `runs` builds after a warm-up, and the last structure built.
 fn time_build(
     mesh: &Mesh,
-    name: &str,
+    kind: Kind,
     args: &BenchArgs,
     pool: &rayon::ThreadPool,
 ) -> Result<(f64, Box<dyn Accel>), String> {
     // The warm-up build, then timed ones. Each replaces the last, which is dropped first, so
     // that every timed build finds its memory as the steady state of a build loop leaves it
     // (as Embree's commit loop in bench/compare_embree.py does).
-    let (mut accel, _) = build(mesh, name, &args.accel, pool)?;
+    let (mut accel, _) = build(mesh, kind, &args.accel, pool)?;
     let mut samples = Vec::new();
     for _ in 0..args.runs {
         drop(accel);
-        let (a, ms) = build(mesh, name, &args.accel, pool)?;
+        let (a, ms) = build(mesh, kind, &args.accel, pool)?;
         samples.push(ms);
         accel = a;
     }

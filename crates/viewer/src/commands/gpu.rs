@@ -2,7 +2,7 @@
 //! CPU, traversed by its WGSL kernel through rayscope-gpu.
 
 use rayscope_core::mesh::Mesh;
-use rayscope_core::select::Structure;
+use rayscope_core::select::{Kind, Structure};
 use rayscope_gpu::{Backend, GpuAccel, GpuContext, GpuError};
 
 use crate::args::{AccelArgs, GpuArgs, GpuBackend};
@@ -31,25 +31,25 @@ pub fn upload(
     ctx: GpuContext,
     mesh: &Mesh,
     accel: &AccelArgs,
-    name: &str,
+    kind: Kind,
     pool: &rayon::ThreadPool,
 ) -> Result<GpuScene, String> {
     let options = accel.options()?;
     // Built in the mesh's unit frame, so that its unit changes nothing (see `UnitFrame`).
-    let (structure, frame) = pool.install(|| Structure::build_in_frame(mesh, name, &options))?;
+    let (structure, frame) =
+        pool.install(|| Structure::build_in_frame(mesh, kind, &options)).map_err(|e| e.to_string())?;
     let gpu = GpuAccel::new_in(&ctx, &structure, frame).map_err(|e| e.to_string())?;
     Ok(GpuScene { ctx, accel: gpu })
 }
 
 /// [`context`] then [`upload`], for the `--accel` structure.
 pub fn open(mesh: &Mesh, accel: &AccelArgs, args: &GpuArgs, pool: &rayon::ThreadPool) -> Result<GpuScene, String> {
-    if accel.accel == "brute" || accel.accel == "all" {
-        return Err(format!(
-            "--gpu traverses one structure ({}), not '{}'",
-            rayscope_core::select::ACCEL_NAMES.join(", "),
-            accel.accel
-        ));
-    }
+    let kind = accel.kind()?;
     let ctx = context(args).map_err(|e| e.to_string())?;
-    upload(ctx, mesh, accel, &accel.accel, pool)
+    // The triangles alone (36 bytes each) must fit one buffer: said before a build that
+    // could take gigabytes and minutes, which the device would refuse anyway.
+    let triangles = mesh.kept.len() as u64;
+    ctx.check_buffer(&format!("a mesh of {triangles} triangles (its triangle array alone)"), 36 * triangles)
+        .map_err(|e| e.to_string())?;
+    upload(ctx, mesh, accel, kind, pool)
 }

@@ -11,19 +11,20 @@ use std::time::Instant;
 
 use rayscope_core::accel::Accel;
 use rayscope_core::mesh::Mesh;
+use rayscope_core::select::Kind;
 
 use crate::args::AccelArgs;
 
 /// Build the structure the arguments name, timing the build (inside the thread pool given).
 pub fn build(
     mesh: &Mesh,
-    name: &str,
+    kind: Kind,
     args: &AccelArgs,
     pool: &rayon::ThreadPool,
 ) -> Result<(Box<dyn Accel>, f64), String> {
     let options = args.options()?;
     let start = Instant::now();
-    let accel = pool.install(|| rayscope_core::select::build(mesh, name, &options))?;
+    let accel = pool.install(|| rayscope_core::select::build(mesh, kind, &options)).map_err(|e| e.to_string())?;
     let ms = start.elapsed().as_secs_f64() * 1e3;
     for note in accel.stats().notes {
         eprintln!("rayscope: note: {note}");
@@ -39,14 +40,5 @@ pub fn emit(text: &str) -> Result<(), String> {
     match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => std::process::exit(0),
         r => r.map_err(|e| format!("cannot write to standard output: {e}")),
-    }
-}
-
-/// The structure names `--accel` expands to.
-pub fn accel_names(arg: &str) -> Vec<String> {
-    if arg == "all" {
-        rayscope_core::select::ACCEL_NAMES.iter().map(|s| s.to_string()).collect()
-    } else {
-        vec![arg.to_string()]
     }
 }

@@ -14,6 +14,7 @@ use crate::mesh_source;
 
 /// Run `rayscope render`.
 pub fn run(args: &RenderArgs) -> Result<(), String> {
+    args.accel.kind()?;
     rayscope_core::output::check_output(&args.out, &[std::path::Path::new(&args.mesh)])?;
     rayscope_gpu::render::image_format(&args.out)?;
     if args.mesh == SHAPES && !std::path::Path::new(SHAPES).exists() {
@@ -31,7 +32,7 @@ pub fn run(args: &RenderArgs) -> Result<(), String> {
             if let Some(Err(e)) = other {
                 eprintln!("rayscope: warning: {e}; rendering on the CPU instead (--cpu)");
             }
-            let (accel, _) = super::build(&mesh, &args.accel.accel, &args.accel, &pool)?;
+            let (accel, _) = super::build(&mesh, args.accel.kind()?, &args.accel, &pool)?;
             let (frame, picture) = pool.install(|| {
                 let frame = Frame::trace_cpu_shadowed(accel.as_ref(), camera, &all, scale, mode.needs_shadows());
                 let picture = shade(&frame, &all, mode, &heat);
@@ -58,7 +59,8 @@ fn render_shapes(args: &RenderArgs) -> Result<(), String> {
     let options = args.accel.options()?;
     let start = Instant::now();
     let (frame, picture) = pool.install(|| -> Result<_, String> {
-        let accel = rayscope_core::select::build_over(&shapes, &ids, &args.accel.accel, &options)?;
+        let accel = rayscope_core::select::build_over(&shapes, &ids, args.accel.kind()?, &options)
+            .map_err(|e| e.to_string())?;
         let frame = Frame::trace_cpu_shadowed(accel.as_ref(), camera, &shapes, scale, mode.needs_shadows());
         let picture = shade(&frame, &shapes, mode, &heat);
         Ok((frame, picture))
@@ -85,7 +87,7 @@ fn report(
     let (nodes, prims) = (mean(|s| s.nodes), mean(|s| s.prims));
     if args.json {
         let out = json!({
-            "mesh": name, "accel": args.accel.accel, "mode": format!("{:?}", args.mode),
+            "mesh": name, "accel": args.accel.kind()?.name(), "mode": format!("{:?}", args.mode),
             "width": camera.width, "height": camera.height, "device": device, "out": args.out,
             "ms": ms, "hits": hits, "nodes_per_pixel": nodes, "prims_per_pixel": prims,
         });
@@ -98,7 +100,7 @@ fn report(
             camera.height,
             args.mode,
             name,
-            args.accel.accel
+            args.accel.kind()?
         ))
     }
 }
@@ -164,7 +166,7 @@ fn render_gpu(
 ) -> Result<Rendered, String> {
     let device = GpuArgs { gpu: true, backend: args.gpu.backend, verbose: args.gpu.verbose };
     let ctx = super::gpu::context(&device).map_err(|e| e.to_string())?;
-    let scene = super::gpu::upload(ctx, mesh, &args.accel, &args.accel.accel, pool)?;
+    let scene = super::gpu::upload(ctx, mesh, &args.accel, args.accel.kind()?, pool)?;
     let (picture, frame, _) = rayscope_gpu::render::render(&scene.ctx, &scene.accel, all, scale, camera, mode, heat)
         .map_err(|e| e.to_string())?;
     Ok((picture, frame, scene.ctx.describe()))

@@ -7,8 +7,8 @@ use serde_json::{Value, json};
 
 use std::fmt::Write;
 
-use super::{accel_names, build, emit};
-use crate::args::{AccelArgs, StatsArgs};
+use super::{build, emit};
+use crate::args::{AccelArgs, AccelChoice, StatsArgs};
 use crate::mesh_source;
 
 /// Side of the short primary workload whose per-ray counters the table reports.
@@ -19,7 +19,8 @@ pub fn run(args: &StatsArgs) -> Result<(), String> {
     let mesh = mesh_source::load(&args.mesh)?;
     let rows = collect(&mesh, &args.accel)?;
     if args.json {
-        let out = if rows.len() == 1 && args.accel.accel != "all" { rows[0].clone() } else { Value::Array(rows) };
+        let out =
+            if rows.len() == 1 && args.accel.accel != AccelChoice::All { rows[0].clone() } else { Value::Array(rows) };
         println!("{}", serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?);
     } else {
         print_table(&mesh, &rows)?;
@@ -36,7 +37,7 @@ pub fn default_view(cmd: &mut clap::Command) -> Result<(), String> {
     let args = StatsArgs {
         mesh: "bunny".into(),
         accel: AccelArgs {
-            accel: "all".into(),
+            accel: AccelChoice::All,
             bins: 16,
             longest_axis_only: false,
             c_trav: 1.0,
@@ -62,10 +63,10 @@ pub fn default_view(cmd: &mut clap::Command) -> Result<(), String> {
 fn collect(mesh: &Mesh, args: &AccelArgs) -> Result<Vec<Value>, String> {
     let pool = args.pool()?;
     let probe = workload::primary_rays(&mesh.vertex_bounds(), PROBE_SIZE, PROBE_SIZE);
-    accel_names(&args.accel)
-        .iter()
-        .map(|name| {
-            let (accel, _) = build(mesh, name, args, &pool)?;
+    args.kinds()
+        .into_iter()
+        .map(|kind| {
+            let (accel, _) = build(mesh, kind, args, &pool)?;
             let s = accel.stats();
             let work = pool.install(|| probe_counters(accel.as_ref(), &probe));
             Ok(json!({

@@ -13,6 +13,7 @@ use crate::mesh_source;
 
 /// Run `rayscope trace`.
 pub fn run_trace(args: &TraceArgs) -> Result<(), String> {
+    args.accel.kind()?;
     check_output(&args.out, &[Path::new(&args.mesh), &args.rays])?;
     let start = Instant::now();
     let mesh = mesh_source::load(&args.mesh)?;
@@ -31,7 +32,7 @@ pub fn run_trace(args: &TraceArgs) -> Result<(), String> {
         let scene = super::gpu::open(&mesh, &args.accel, &args.gpu, &pool)?;
         (scene.accel.trace(&scene.ctx, &rays, args.any_hit).map_err(|e| e.to_string())?.hits, "gpu")
     } else {
-        let (accel, _) = build(&mesh, &args.accel.accel, &args.accel, &pool)?;
+        let (accel, _) = build(&mesh, args.accel.kind()?, &args.accel, &pool)?;
         (pool.install(|| if args.any_hit { accel.any_hits(&rays) } else { accel.closest_hits(&rays) }), "cpu")
     };
     workload::write_hits(&args.out, &hits)?;
@@ -43,6 +44,13 @@ pub fn run_trace(args: &TraceArgs) -> Result<(), String> {
 
 /// Run `rayscope closest`.
 pub fn run_closest(args: &ClosestArgs) -> Result<(), String> {
+    let kind = args.accel.kind()?;
+    if args.gpu.gpu && !kind.is_bvh() {
+        // Said before the mesh is loaded and built, which the answer would not use.
+        return Err(format!(
+            "closest --gpu: closest points have a GPU kernel for the BVH structures only, not '{kind}'; drop --gpu to answer them on the CPU"
+        ));
+    }
     check_output(&args.out, &[Path::new(&args.mesh), &args.points])?;
     let start = Instant::now();
     let mesh = mesh_source::load(&args.mesh)?;
@@ -59,16 +67,10 @@ pub fn run_closest(args: &ClosestArgs) -> Result<(), String> {
     let pool = args.accel.pool()?;
     let (hits, device) = if args.gpu.gpu {
         // Said before the build and upload, which the answer would not use.
-        if !args.accel.accel.starts_with("bvh") {
-            return Err(format!(
-                "closest --gpu: closest points have a GPU kernel for the BVH structures only, not '{}'; drop --gpu to answer them on the CPU",
-                args.accel.accel
-            ));
-        }
         let scene = super::gpu::open(&mesh, &args.accel, &args.gpu, &pool)?;
         (scene.accel.closest_points(&scene.ctx, &points).map_err(|e| e.to_string())?.hits, "gpu")
     } else {
-        let (accel, _) = build(&mesh, &args.accel.accel, &args.accel, &pool)?;
+        let (accel, _) = build(&mesh, args.accel.kind()?, &args.accel, &pool)?;
         (pool.install(|| accel.closest_points(&points)), "cpu")
     };
     workload::write_closest(&args.out, &hits)?;

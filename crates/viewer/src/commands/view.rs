@@ -37,6 +37,9 @@ pub fn run(args: &ViewArgs) -> Result<(), String> {
         })?),
         None => None,
     };
+    if let Some(name) = &args.mesh {
+        crate::app::scene::check_exists(name)?;
+    }
     if let Some(path) = &args.screenshot {
         let inputs: Vec<&std::path::Path> = args.mesh.iter().map(std::path::Path::new).collect();
         rayscope_core::output::check_output(path, &inputs)?;

@@ -94,8 +94,10 @@ impl<P: Primitive> KdTree<P> {
         assert_eq!(prims.len(), ids.len(), "one id per primitive");
         let start = Instant::now();
         let n = prims.len();
-        let max_depth =
-            params.max_depth.unwrap_or_else(|| (8.0 + 1.3 * (n.max(1) as f64).log2()).round() as usize).min(48);
+        let max_depth = params
+            .max_depth
+            .unwrap_or_else(|| (8.0 + 1.3 * (n.max(1) as f64).log2()).round() as usize)
+            .min(super::MAX_DEPTH);
         let bounds = prims.iter().fold(Aabb::EMPTY, |b, p| b.union(p.bounds()));
         let mut b = Build {
             prims,

@@ -208,3 +208,6 @@ impl<P> KdTree<P> {
         if node.is_leaf() { &self.refs[node.data as usize..node.data as usize + node.count()] } else { &[] }
     }
 }
+
+/// Deepest level the builder makes (a deeper `max_depth` is refused by `BuildOptions::validate`).
+pub const MAX_DEPTH: usize = 48;

@@ -33,8 +33,10 @@ impl<P: Primitive> Octree<P> {
         assert_eq!(prims.len(), ids.len(), "one id per primitive");
         let start = Instant::now();
         let n = prims.len();
-        let max_depth =
-            params.max_depth.unwrap_or_else(|| (8.0 + 1.3 * (n.max(1) as f64).log2()).round() as usize).min(16);
+        let max_depth = params
+            .max_depth
+            .unwrap_or_else(|| (8.0 + 1.3 * (n.max(1) as f64).log2()).round() as usize)
+            .min(super::MAX_DEPTH);
         let mut tree = Octree {
             nodes: Vec::new(),
             refs: Vec::new(),

@@ -114,3 +114,6 @@ impl<P> Octree<P> {
         if node.is_leaf() { &self.refs[node.index as usize..(node.index + node.count) as usize] } else { &[] }
     }
 }
+
+/// Deepest level the builder makes (a deeper `max_depth` is refused by `BuildOptions::validate`).
+pub const MAX_DEPTH: usize = 16;
