@@ -307,7 +307,7 @@ static ALLOCATOR: fuzz::Counting = fuzz::Counting;
 fn a_short_fuzz_run_finds_nothing() {
     let dir = fuzz::scratch_dir();
     for (i, target) in fuzz::targets().iter().enumerate() {
-        let r = fuzz::run(target, 20_000, 7 + i as u64, &dir);
+        let r = fuzz::run(target, 100_000, 7 + i as u64, &dir);
         assert_eq!((r.panics, r.wrong), (0, 0), "{}: {:?}", r.name, r.first_failure);
         assert!(r.slowest.as_secs_f64() < 1.0 && r.peak_bytes < 256 << 20, "{r:?}");
         assert!(r.loaded > 0 && r.refused > 0, "{}: the mutations reach both outcomes: {r:?}", r.name);

@@ -607,3 +607,50 @@ fn gpu_commands_are_quiet_and_refuse_oversized_meshes_before_building() {
     assert!(!big.status.success() && err.contains("its triangle array alone") && err.contains("CPU path"), "{err}");
     assert!(start.elapsed().as_secs() < 60, "refused before a build of minutes");
 }
+
+/// Every `rayscope` command in the README's code blocks runs as written and succeeds, in a
+/// folder holding the files the README's own lines make or name (`model.glb`, `q.points`, the
+/// `assets/` models). Optional `[...]` parts are left out; viewer commands that would wait for
+/// the window to close get `--screenshot` to exit after two frames.
+#[test]
+fn every_readme_command_runs() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let mut lines = Vec::new();
+    let mut in_block = false;
+    for line in readme.lines() {
+        if line.starts_with("```") {
+            in_block = !in_block;
+        } else if in_block && line.starts_with("rayscope ") {
+            let command = line.split(" #").next().unwrap();
+            let without_optional: String =
+                command.split('[').map(|p| p.split_once(']').map_or(p, |(_, r)| r)).collect();
+            lines.push(without_optional.split_whitespace().skip(1).map(str::to_string).collect::<Vec<_>>());
+        }
+    }
+    assert!(lines.len() >= 15, "the README's commands were found: {lines:?}");
+    let dir = scratch().join("readme");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::copy(model("teapot.glb"), dir.join("model.glb")).unwrap();
+    std::fs::write(dir.join("q.points"), [0.1f32, 0.2, 0.0, -0.05, 0.1, 0.02].map(f32::to_le_bytes).concat()).unwrap();
+    let assets = dir.join("assets");
+    if !assets.exists() {
+        std::os::unix::fs::symlink(root.join("assets"), &assets).unwrap();
+    }
+    let x = Xvfb::start(7);
+    for (i, mut args) in lines.into_iter().enumerate() {
+        let exits = ["--screenshot", "--bench-orbit", "--list-lessons"];
+        if args[0] == "view" && !args.iter().any(|a| exits.contains(&a.as_str())) {
+            args.extend(["--screenshot".into(), format!("view-{i}.png"), "--frames".into(), "2".into()]);
+        }
+        let out = Command::new(env!("CARGO_BIN_EXE_rayscope"))
+            .args(&args)
+            .current_dir(&dir)
+            .env("DISPLAY", &x.1)
+            .output()
+            .unwrap();
+        let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+        assert!(out.status.success(), "rayscope {}: {stderr}", args.join(" "));
+        assert!(!stdout.trim().is_empty(), "rayscope {}: says nothing", args.join(" "));
+    }
+}
