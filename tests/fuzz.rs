@@ -426,7 +426,7 @@ fn execute(reader: Reader, input: &[u8], dir: &Path) -> Result<bool, String> {
             };
             match r {
                 Ok(_) => Ok(true),
-                Err(e) if e.contains("fuzz.rec") => Ok(false),
+                Err(e) if e.to_string().contains("fuzz.rec") && !e.to_string().contains('\n') => Ok(false),
                 Err(e) => Err(format!("error not naming the file: {e}")),
             }
         }

@@ -12,6 +12,7 @@ use rand_pcg::Pcg64Mcg;
 
 use crate::accel::{Hit, PointHit};
 use crate::geometry::{Aabb, Ray, Triangle};
+use crate::output::FileError;
 
 /// Seeds of the seeded workloads.
 pub const DIFFUSE_SEED: u64 = 1;
@@ -146,33 +147,32 @@ pub fn random_points(bounds: &Aabb, n: usize, seed: u64) -> Vec<Vec3> {
     (0..n).map(|_| (lo + size * DVec3::new(rng.random(), rng.random(), rng.random())).as_vec3()).collect()
 }
 
-fn read_file(path: &Path) -> Result<Vec<u8>, String> {
-    std::fs::read(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))
+fn read_file(path: &Path) -> Result<Vec<u8>, FileError> {
+    std::fs::read(path).map_err(|e| FileError::new(path, format!("cannot read: {e}")))
 }
 
-fn read_f32_records(path: &Path, floats: usize, what: &str) -> Result<Vec<f32>, String> {
+fn read_f32_records(path: &Path, floats: usize, what: &str) -> Result<Vec<f32>, FileError> {
     f32_records(path, &read_file(path)?, floats, what)
 }
 
-fn f32_records(path: &Path, bytes: &[u8], floats: usize, what: &str) -> Result<Vec<f32>, String> {
+fn f32_records(path: &Path, bytes: &[u8], floats: usize, what: &str) -> Result<Vec<f32>, FileError> {
     let record = 4 * floats;
     if !bytes.len().is_multiple_of(record) {
-        return Err(format!(
-            "{}: {} bytes is not a whole number of {record}-byte {what} records",
-            path.display(),
-            bytes.len()
+        return Err(FileError::new(
+            path,
+            format!("{} bytes is not a whole number of {record}-byte {what} records", bytes.len()),
         ));
     }
     Ok(bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect())
 }
 
 /// Read a `.rays` file (6 × f32 per ray).
-pub fn read_rays(path: &Path) -> Result<Vec<Ray>, String> {
+pub fn read_rays(path: &Path) -> Result<Vec<Ray>, FileError> {
     rays_from_bytes(path, &read_file(path)?)
 }
 
 /// [`read_rays`] on the file's bytes, already read (`path` names it in errors).
-pub fn rays_from_bytes(path: &Path, bytes: &[u8]) -> Result<Vec<Ray>, String> {
+pub fn rays_from_bytes(path: &Path, bytes: &[u8]) -> Result<Vec<Ray>, FileError> {
     let f = f32_records(path, bytes, 6, "ray")?;
     Ok(f.chunks_exact(6).map(|r| Ray::new(Vec3::new(r[0], r[1], r[2]), Vec3::new(r[3], r[4], r[5]))).collect())
 }
@@ -201,34 +201,34 @@ fn count_first(bad: impl Iterator<Item = bool>) -> Option<(usize, usize)> {
 }
 
 /// Read a `.points` file (3 × f32 per point).
-pub fn read_points(path: &Path) -> Result<Vec<Vec3>, String> {
+pub fn read_points(path: &Path) -> Result<Vec<Vec3>, FileError> {
     points_from_bytes(path, &read_file(path)?)
 }
 
 /// [`read_points`] on the file's bytes, already read (`path` names it in errors).
-pub fn points_from_bytes(path: &Path, bytes: &[u8]) -> Result<Vec<Vec3>, String> {
+pub fn points_from_bytes(path: &Path, bytes: &[u8]) -> Result<Vec<Vec3>, FileError> {
     let f = f32_records(path, bytes, 3, "point")?;
     Ok(f.chunks_exact(3).map(|p| Vec3::new(p[0], p[1], p[2])).collect())
 }
 
 /// Write little-endian words to `path`, whole or not at all.
-fn write_words(path: &Path, words: impl Iterator<Item = [u8; 4]>) -> Result<(), String> {
+fn write_words(path: &Path, words: impl Iterator<Item = [u8; 4]>) -> Result<(), FileError> {
     crate::output::write_whole(path, |w| words.into_iter().try_for_each(|word| w.write_all(&word)))
 }
 
 /// Write a `.rays` file.
-pub fn write_rays(path: &Path, rays: &[Ray]) -> Result<(), String> {
+pub fn write_rays(path: &Path, rays: &[Ray]) -> Result<(), FileError> {
     let floats = rays.iter().flat_map(|r| r.origin.to_array().into_iter().chain(r.direction.to_array()));
     write_words(path, floats.map(f32::to_le_bytes))
 }
 
 /// Write a `.points` file.
-pub fn write_points(path: &Path, points: &[Vec3]) -> Result<(), String> {
+pub fn write_points(path: &Path, points: &[Vec3]) -> Result<(), FileError> {
     write_words(path, points.iter().flat_map(|p| p.to_array()).map(f32::to_le_bytes))
 }
 
 /// Write hits: t (+inf on a miss), primitive (0xFFFFFFFF on a miss), u, v.
-pub fn write_hits(path: &Path, hits: &[Option<Hit>]) -> Result<(), String> {
+pub fn write_hits(path: &Path, hits: &[Option<Hit>]) -> Result<(), FileError> {
     let words = hits.iter().flat_map(|h| match h {
         Some(h) => [h.t.to_le_bytes(), h.prim.to_le_bytes(), h.uv.x.to_le_bytes(), h.uv.y.to_le_bytes()],
         None => [f32::INFINITY.to_le_bytes(), u32::MAX.to_le_bytes(), 0f32.to_le_bytes(), 0f32.to_le_bytes()],
@@ -237,7 +237,7 @@ pub fn write_hits(path: &Path, hits: &[Option<Hit>]) -> Result<(), String> {
 }
 
 /// Write closest points: x, y, z, distance, primitive (NaN point and 0xFFFFFFFF for an empty mesh).
-pub fn write_closest(path: &Path, hits: &[Option<PointHit>]) -> Result<(), String> {
+pub fn write_closest(path: &Path, hits: &[Option<PointHit>]) -> Result<(), FileError> {
     let words = hits.iter().flat_map(|h| {
         let (p, d, prim) = h.map_or((Vec3::NAN, f32::INFINITY, u32::MAX), |h| (h.point, h.distance, h.prim));
         [p.x.to_le_bytes(), p.y.to_le_bytes(), p.z.to_le_bytes(), d.to_le_bytes(), prim.to_le_bytes()]
@@ -246,7 +246,7 @@ pub fn write_closest(path: &Path, hits: &[Option<PointHit>]) -> Result<(), Strin
 }
 
 /// Read hits written by [`write_hits`] (or another tool in the same format).
-pub fn read_hits(path: &Path) -> Result<Vec<Option<Hit>>, String> {
+pub fn read_hits(path: &Path) -> Result<Vec<Option<Hit>>, FileError> {
     let f = read_f32_records(path, 4, "hit")?;
     Ok(f.chunks_exact(4)
         .map(|h| {
@@ -301,7 +301,7 @@ mod tests {
         write_hits(&dir.join("h"), &hits).unwrap();
         assert_eq!(read_hits(&dir.join("h")).unwrap(), hits);
         std::fs::write(dir.join("bad.rays"), [0u8; 25]).unwrap();
-        let e = read_rays(&dir.join("bad.rays")).unwrap_err();
+        let e = read_rays(&dir.join("bad.rays")).unwrap_err().to_string();
         assert!(e.contains("bad.rays") && e.contains("25 bytes"), "{e}");
         std::fs::remove_dir_all(dir).ok();
     }

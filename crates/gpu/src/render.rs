@@ -5,6 +5,7 @@ use std::ops::Range;
 use std::path::Path;
 
 use rayscope_core::geometry::Triangle;
+use rayscope_core::output::FileError;
 use rayscope_core::render::{Frame, HeatOptions, Mode, Picture, PixelCamera, Sample, shade};
 
 use crate::accel::GpuAccel;
@@ -85,31 +86,31 @@ fn trace_shadows(
 }
 
 /// Write a picture as an 8-bit RGBA PNG, whole or not at all.
-pub fn save_png(picture: &Picture, path: &Path) -> Result<(), String> {
+pub fn save_png(picture: &Picture, path: &Path) -> Result<(), FileError> {
     save_rgba(path, picture.bytes(), picture.width, picture.height)
 }
 
 /// Check that `path` names a PNG (the one format built in), before any work is done.
-pub fn image_format(path: &Path) -> Result<image::ImageFormat, String> {
+pub fn image_format(path: &Path) -> Result<image::ImageFormat, FileError> {
     match image::ImageFormat::from_path(path) {
         Ok(image::ImageFormat::Png) => Ok(image::ImageFormat::Png),
-        _ => Err(format!("{}: images are written as PNG: name the file .png", path.display())),
+        _ => Err(FileError::new(path, "images are written as PNG: name the file .png")),
     }
 }
 
 /// Encode 8-bit RGBA pixels as PNG and write them whole (a temporary file renamed into place:
 /// `core::output`).
-pub fn save_rgba(path: &Path, bytes: &[u8], width: u32, height: u32) -> Result<(), String> {
+pub fn save_rgba(path: &Path, bytes: &[u8], width: u32, height: u32) -> Result<(), FileError> {
     let format = image_format(path)?;
     let mut encoded = std::io::Cursor::new(Vec::new());
     image::write_buffer_with_format(&mut encoded, bytes, width, height, image::ExtendedColorType::Rgba8, format)
-        .map_err(|e| format!("{}: cannot encode the image: {e}", path.display()))?;
+        .map_err(|e| FileError::new(path, format!("cannot encode the image: {e}")))?;
     rayscope_core::output::write_whole(path, |w| w.write_all(encoded.get_ref()))
 }
 
 /// Read a PNG into a picture (for golden-image comparisons).
-pub fn load_png(path: &Path) -> Result<Picture, String> {
-    let img = image::open(path).map_err(|e| format!("{}: {e}", path.display()))?.to_rgba8();
+pub fn load_png(path: &Path) -> Result<Picture, FileError> {
+    let img = image::open(path).map_err(|e| FileError::new(path, e.to_string()))?.to_rgba8();
     let (width, height) = img.dimensions();
     let pixels = img.pixels().map(|p| p.0).collect();
     Ok(Picture { width, height, pixels })

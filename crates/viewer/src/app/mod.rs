@@ -499,7 +499,7 @@ impl ViewerApp {
         ctx.request_screenshot(move |image| {
             let [w, h] = image.size;
             let bytes: Vec<u8> = image.pixels.iter().flat_map(|p| p.to_array()).collect();
-            let result = rayscope_gpu::render::save_rgba(&req.path, &bytes, w as u32, h as u32);
+            let result = rayscope_gpu::render::save_rgba(&req.path, &bytes, w as u32, h as u32).map_err(String::from);
             *req.done.lock().expect("screenshot result") = Some(result);
             c.send_viewport_cmd(egui::ViewportCommand::Close);
         });
