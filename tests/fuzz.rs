@@ -13,6 +13,7 @@
 //! figures the README gives).
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -23,41 +24,52 @@ use rand_pcg::Pcg64Mcg;
 use rayscope_core::mesh::{Format, Mesh};
 use rayscope_core::workload;
 
-/// A global allocator that tracks the bytes in use and their peak.
+/// A global allocator that tracks, per thread, the bytes in use and their peak (the loaders
+/// parse on the calling thread; other tests running beside the fuzzer do not count).
 pub struct Counting;
 
-static IN_USE: AtomicUsize = AtomicUsize::new(0);
-static PEAK: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    static IN_USE: Cell<isize> = const { Cell::new(0) };
+    static PEAK: Cell<isize> = const { Cell::new(0) };
+}
+
+fn count(delta: isize) {
+    // `try_with`: the thread's counters may already be gone while it exits.
+    let _ = IN_USE.try_with(|u| {
+        let now = u.get() + delta;
+        u.set(now);
+        let _ = PEAK.try_with(|p| p.set(p.get().max(now)));
+    });
+}
 
 // SAFETY: every call is forwarded to the system allocator unchanged; only counters are added.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         let p = unsafe { System.alloc(layout) };
         if !p.is_null() {
-            let now = IN_USE.fetch_add(layout.size(), Ordering::Relaxed) + layout.size();
-            PEAK.fetch_max(now, Ordering::Relaxed);
+            count(layout.size() as isize);
         }
         p
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) };
-        IN_USE.fetch_sub(layout.size(), Ordering::Relaxed);
+        count(-(layout.size() as isize));
     }
 }
 
 /// True when [`Counting`] is the global allocator (else every peak reads 0).
 pub fn peak_is_measured() -> bool {
-    let before = IN_USE.load(Ordering::Relaxed);
+    let before = IN_USE.with(Cell::get);
     let v = std::hint::black_box(vec![0u8; 4096]);
-    let measured = IN_USE.load(Ordering::Relaxed) >= before + 4096;
+    let measured = IN_USE.with(Cell::get) >= before + 4096;
     drop(v);
     measured
 }
 
-/// Start a new peak at the bytes now in use; returns them.
-fn reset_peak() -> usize {
-    let now = IN_USE.load(Ordering::Relaxed);
-    PEAK.store(now, Ordering::Relaxed);
+/// Start a new peak at the bytes now in use on this thread; returns them.
+fn reset_peak() -> isize {
+    let now = IN_USE.with(Cell::get);
+    PEAK.with(|p| p.set(now));
     now
 }
 
@@ -458,7 +470,7 @@ pub fn run(target: &Target, execs: usize, seed: u64, dir: &Path) -> Report {
         let outcome = std::panic::catch_unwind(|| execute(target.reader, &input, dir))
             .unwrap_or_else(|_| Err("panicked out of the loader".into()));
         report.slowest = report.slowest.max(start.elapsed());
-        report.peak_bytes = report.peak_bytes.max(PEAK.load(Ordering::Relaxed).saturating_sub(base));
+        report.peak_bytes = report.peak_bytes.max((PEAK.with(Cell::get) - base).max(0) as usize);
         report.execs += 1;
         let (caught, caught_message) = rayscope_core::mesh::caught_panics();
         let panicked = PANICS.load(Ordering::Relaxed) + caught > panics_before;

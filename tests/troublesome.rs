@@ -2,6 +2,7 @@
 //! huge meshes, one triangle, none, clusters; rays along axes with signed zeros and rays that
 //! start inside boxes, on faces and at vertices.
 
+#[path = "scale.rs"]
 mod scale;
 
 use glam::Vec3;
