@@ -230,7 +230,7 @@ pub struct GpuArgs {
     #[arg(long)]
     pub gpu: bool,
     /// Graphics API for --gpu: vulkan (default; lavapipe without a GPU) or gl.
-    #[arg(long, value_enum, default_value = "vulkan")]
+    #[arg(long, value_enum, default_value = "vulkan", requires = "gpu")]
     pub backend: GpuBackend,
     /// Print the adapter chosen.
     #[arg(short, long)]

@@ -283,6 +283,10 @@ fn render_writes_every_mode_on_the_gpu_and_the_cpu() {
         let base = ["render", "bunny", "--mode", mode, "--size", "96x64", "--accel", "kd-sah"];
         let said = ok(&[&base[..], &["--out", gpu.to_str().unwrap()]].concat());
         assert!(!said.contains("cpu)") && said.contains("Vulkan"), "{said}");
+        // The size said is the file's, the legend named where there is one.
+        let size =
+            if mode.starts_with("heat") { "96x104 (with a 40-pixel legend below the 96x64 image)" } else { "96x64 " };
+        assert!(said.contains(size), "{said}");
         ok(&[&base[..], &["--cpu", "--out", cpu.to_str().unwrap()]].concat());
         let (g, c) = (png(&gpu), png(&cpu));
         let legend = if mode.starts_with("heat") { 40 } else { 0 };
@@ -597,15 +601,36 @@ fn gpu_commands_are_quiet_and_refuse_oversized_meshes_before_building() {
             .output()
             .unwrap()
     };
-    let ok = run("teapot");
-    let err = String::from_utf8_lossy(&ok.stderr);
-    assert!(ok.status.success() && !err.contains("XDG_RUNTIME_DIR"), "{err}");
+    let quiet = run("teapot");
+    let err = String::from_utf8_lossy(&quiet.stderr);
+    assert!(quiet.status.success() && !err.contains("XDG_RUNTIME_DIR"), "{err}");
     // 20 million triangles: 720 MB of triangles alone, over lavapipe's 128 MiB binding.
     let start = std::time::Instant::now();
     let big = run("sphere:20000000");
     let err = String::from_utf8_lossy(&big.stderr);
     assert!(!big.status.success() && err.contains("its triangle array alone") && err.contains("CPU path"), "{err}");
     assert!(start.elapsed().as_secs() < 60, "refused before a build of minutes");
+    // The grid's kernel counts cells: reported as cells, as the CPU reports them.
+    let json = ok(&[
+        "bench",
+        "teapot",
+        "--gpu",
+        "--accel",
+        "grid",
+        "--workload",
+        "primary",
+        "--size",
+        "64",
+        "--runs",
+        "1",
+        "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let primary = &v["workloads"]["primary"];
+    assert!(primary["cells_per_ray"].as_f64().unwrap() > 0.5 && primary["nodes_per_ray"] == 0.0, "{primary}");
+    // --backend without --gpu is refused, not ignored.
+    let o = rayscope(&["trace", "teapot", "--backend", "gl", "--rays", "x", "--out", "y"]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("--gpu"));
 }
 
 /// Every `rayscope` command in the README's code blocks runs as written and succeeds, in a
@@ -630,7 +655,7 @@ fn every_readme_command_runs() {
     }
     assert!(lines.len() >= 15, "the README's commands were found: {lines:?}");
     let dir = scratch().join("readme");
-    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::create_dir_all(dir.join("docs/images")).unwrap();
     std::fs::copy(model("teapot.glb"), dir.join("model.glb")).unwrap();
     std::fs::write(dir.join("q.points"), [0.1f32, 0.2, 0.0, -0.05, 0.1, 0.02].map(f32::to_le_bytes).concat()).unwrap();
     let assets = dir.join("assets");

@@ -252,7 +252,10 @@ fn measure_gpu(
         let seconds = timed(&mut || Ok(gpu.trace(ctx, rays, false).map_err(err)?.timing))?;
         let any_seconds = timed(&mut || Ok(gpu.trace(ctx, rays, true).map_err(err)?.timing))?;
         let hits = counted.hits.iter().filter(|h| h.is_some()).count();
-        out.insert(name.into(), ray_row(rays.len(), seconds, any_seconds, &totals(&counted.counters), hits));
+        out.insert(
+            name.into(),
+            ray_row(rays.len(), seconds, any_seconds, &totals(&counted.counters, gpu.kind()), hits),
+        );
     }
     if !inputs.primary.is_empty() {
         let camera = PixelCamera::new(&Camera::standard(&inputs.bounds), args.size.0, args.size.1);
@@ -260,7 +263,7 @@ fn measure_gpu(
         let seconds = timed(&mut || Ok(gpu.trace_camera(ctx, &camera).map_err(err)?.1))?;
         let counters: Vec<[u32; 2]> = frame.samples.iter().map(|s| [s.nodes, s.prims]).collect();
         let hits = frame.samples.iter().filter(|s| s.hit.is_some()).count();
-        let mut row = ray_row(counters.len(), seconds, f64::NAN, &totals(&counters), hits);
+        let mut row = ray_row(counters.len(), seconds, f64::NAN, &totals(&counters, gpu.kind()), hits);
         row["any_hit_mrays_per_s"] = Value::Null;
         out.insert("primary_raygen".into(), row);
     }
@@ -268,15 +271,24 @@ fn measure_gpu(
         let points = &inputs.points;
         let counted = gpu.closest_points(ctx, points).map_err(err)?;
         let seconds = timed(&mut || Ok(gpu.closest_points(ctx, points).map_err(err)?.timing))?;
-        out.insert("points".into(), points_row(points.len(), seconds, &totals(&counted.counters)));
+        out.insert("points".into(), points_row(points.len(), seconds, &totals(&counted.counters, gpu.kind())));
     }
     Ok((out, clock))
 }
 
 /// Work totals of GPU counters (nodes or cells, primitives).
-fn totals(counters: &[[u32; 2]]) -> WorkTotals {
-    let per: Vec<QueryStats> =
-        counters.iter().map(|c| QueryStats { nodes_visited: c[0], prims_tested: c[1], ..Default::default() }).collect();
+/// The kernels' two counters as the CPU names them: the first is cells walked for the grid,
+/// nodes visited for the others.
+fn totals(counters: &[[u32; 2]], kind: rayscope_gpu::shaders::StructureKind) -> WorkTotals {
+    let grid = kind == rayscope_gpu::shaders::StructureKind::Grid;
+    let per: Vec<QueryStats> = (counters.iter())
+        .map(|&[first, prims]| QueryStats {
+            nodes_visited: if grid { 0 } else { first },
+            cells_walked: if grid { first } else { 0 },
+            prims_tested: prims,
+            ..Default::default()
+        })
+        .collect();
     WorkTotals::of(&per)
 }
 

@@ -88,16 +88,21 @@ fn report(
     if args.json {
         let out = json!({
             "mesh": name, "accel": args.accel.kind()?.name(), "mode": format!("{:?}", args.mode),
-            "width": camera.width, "height": camera.height, "device": device, "out": args.out,
+            "width": picture.width, "height": picture.height, "image_height": camera.height, "device": device, "out": args.out,
             "ms": ms, "hits": hits, "nodes_per_pixel": nodes, "prims_per_pixel": prims,
         });
         emit(&(serde_json::to_string_pretty(&out).map_err(|e| e.to_string())? + "\n"))
     } else {
+        // The file's size: a heatmap's legend band adds rows below the image.
+        let legend = match picture.height - camera.height {
+            0 => String::new(),
+            rows => format!(" (with a {rows}-pixel legend below the {}x{} image)", camera.width, camera.height),
+        };
         emit(&format!(
-            "{}: {}x{} {:?} of {} with {} on {device} in {ms:.0} ms ({hits} pixels hit, {nodes:.1} nodes and {prims:.1} prims per pixel)\n",
+            "{}: {}x{}{legend} {:?} of {} with {} on {device} in {ms:.0} ms ({hits} pixels hit, {nodes:.1} nodes and {prims:.1} prims per pixel)\n",
             args.out.display(),
-            camera.width,
-            camera.height,
+            picture.width,
+            picture.height,
             args.mode,
             name,
             args.accel.kind()?
