@@ -41,7 +41,7 @@ fn direct(tri: &Triangle, ray: &Ray, test: Test) -> Option<f32> {
 /// Relative barycentric distance from an edge under which an f32 test may go either way.
 const GRAZE: f64 = 1e-4;
 
-/// True when `ray` meets `tri` (in exact-ish f64 arithmetic) within [`GRAZE`] of an edge or
+/// True when `ray` meets `tri` (in exact-ish f64 arithmetic) within `GRAZE` (relative) of an edge or
 /// vertex, misses it narrowly, or lies in its plane: the cases where f32 tests legitimately
 /// disagree.
 pub fn grazes(tri: &Triangle, ray: &Ray) -> bool {

@@ -48,7 +48,7 @@ pub(super) fn guarded<T>(
     result.unwrap_or_else(|_| Err(MeshError::new(path, format!("malformed {format} (the parser failed on it)"))))
 }
 
-/// How many parser panics [`guarded`] has turned into errors in this process, and the last
+/// How many parser panics the loaders has turned into errors in this process, and the last
 /// one's message: a fuzzer's measure (each is a bug to fix, although the user saw one line).
 pub fn caught_panics() -> (usize, String) {
     (CAUGHT.load(Ordering::Relaxed), LAST.lock().map(|s| s.clone()).unwrap_or_default())

@@ -4,7 +4,7 @@
 //!
 //! - [`camera`]: [`PixelCamera`], the f32 ray formula shared with the GPU kernel.
 //! - [`frame`]: [`Frame`], tracing on the CPU, shadow rays.
-//! - [`shade`]: modes, colour maps, scales.
+//! - [`shade`](mod@shade): modes, colour maps, scales.
 //! - [`legend`]: the heatmap legend band and its bitmap text.
 
 pub mod camera;

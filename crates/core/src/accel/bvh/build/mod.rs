@@ -2,7 +2,7 @@
 //!
 //! The loop owns everything the strategies share: the leaf-or-split decision by the surface
 //! area heuristic, the fallbacks for splits that fail, the depth guard, parallelism and the
-//! final node layout. A strategy only reorders a node's [`PrimRef`]s and says where to cut.
+//! final node layout. A strategy only reorders a node's `PrimRef`s and says where to cut.
 //! Builders see primitive boxes only and split by box centres.
 
 mod binned;
