@@ -37,7 +37,7 @@ fn every_kernel_validates() {
 
 #[test]
 fn shared_structs_match_their_wgsl_twins() {
-    let (name, source) = shaders::kernel(shaders::StructureKind::Bvh, shaders::Entry::Camera).unwrap();
+    let (name, source) = shaders::kernel(shaders::Family::Bvh, shaders::Entry::Camera).unwrap();
     let module = shaders::validate(&name, &source).unwrap();
     for (name, size, fields) in layout::rust_layouts() {
         let ty = module.types.iter().find(|(_, t)| t.name.as_deref() == Some(name)).map(|(_, t)| t);

@@ -8,7 +8,7 @@ use rayscope_core::select::Structure;
 
 use crate::context::{GpuContext, GpuError};
 use crate::kernels::Kernel;
-use crate::shaders::{ENTRIES, Entry, StructureKind};
+use crate::shaders::{ENTRIES, Entry, Family};
 use crate::structure::GpuStructure;
 
 /// A structure uploaded to the device, with the kernel of each entry point it supports (compiled
@@ -57,7 +57,7 @@ impl GpuAccel {
     }
 
     /// Which kernel family traverses it.
-    pub fn kind(&self) -> StructureKind {
+    pub fn kind(&self) -> Family {
         self.structure.kind
     }
 

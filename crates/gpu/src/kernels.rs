@@ -7,7 +7,7 @@ use std::collections::HashMap;
 use std::sync::{Arc, Mutex, OnceLock};
 
 use crate::context::GpuError;
-use crate::shaders::{self, Entry, StructureKind};
+use crate::shaders::{self, Entry, Family};
 
 /// One entry point's pipeline and the layout of its group 1 (inputs and outputs).
 pub(crate) struct Kernel {
@@ -16,7 +16,7 @@ pub(crate) struct Kernel {
 }
 
 /// Compiled kernels by structure kind and entry point; `None`: the kind has no such entry.
-type Kernels = HashMap<(StructureKind, Entry), Option<Arc<Kernel>>>;
+type Kernels = HashMap<(Family, Entry), Option<Arc<Kernel>>>;
 
 /// The kernels compiled on one device, and the group-0 layout every structure binds.
 #[derive(Default)]
@@ -76,7 +76,7 @@ impl KernelCache {
     /// The kernel for `kind` and `e`, compiled on first use; `None` when the kind has no such
     /// entry point. Shader errors (which validation in the tests rules out) come back as
     /// [`GpuError::Shader`], not panics.
-    pub fn get(&self, device: &wgpu::Device, kind: StructureKind, e: Entry) -> Result<Option<Arc<Kernel>>, GpuError> {
+    pub fn get(&self, device: &wgpu::Device, kind: Family, e: Entry) -> Result<Option<Arc<Kernel>>, GpuError> {
         let mut kernels = self.kernels.lock().map_err(|_| GpuError::Device("kernel cache poisoned".into()))?;
         if let Some(k) = kernels.get(&(kind, e)) {
             return Ok(k.clone());

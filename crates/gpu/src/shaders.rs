@@ -3,30 +3,7 @@
 //! WGSL has no `#include`: a kernel is `common.wgsl`, then `candidates.wgsl` for the space
 //! partitions, then the structure's traversal file, then an entry-point file.
 
-/// Which structure a kernel traverses.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum StructureKind {
-    /// The flat BVH2 (every BVH builder).
-    Bvh,
-    /// The k-d tree.
-    KdTree,
-    /// The uniform grid.
-    Grid,
-    /// The octree.
-    Octree,
-}
-
-impl StructureKind {
-    /// What users call it, for messages.
-    pub fn label(self) -> &'static str {
-        match self {
-            StructureKind::Bvh => "BVH",
-            StructureKind::KdTree => "k-d tree",
-            StructureKind::Grid => "uniform grid",
-            StructureKind::Octree => "octree",
-        }
-    }
-}
+pub use rayscope_core::select::Family;
 
 /// Which batch a kernel answers.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -39,9 +16,9 @@ pub enum Entry {
     Points,
 }
 
-/// Every structure kind.
-pub const STRUCTURES: [StructureKind; 4] =
-    [StructureKind::Bvh, StructureKind::KdTree, StructureKind::Grid, StructureKind::Octree];
+/// Every structure family with kernels (one kernel per family and entry: the builders of a
+/// family share its layout).
+pub const STRUCTURES: [Family; 4] = [Family::Bvh, Family::KdTree, Family::Grid, Family::Octree];
 /// Every entry point.
 pub const ENTRIES: [Entry; 3] = [Entry::Rays, Entry::Camera, Entry::Points];
 
@@ -72,17 +49,18 @@ pub const FILES: [(&str, &str); 10] = [
 
 /// The kernel for a structure and an entry point, or `None` where that pair does not exist
 /// (closest points are a BVH kernel only).
-pub fn kernel(kind: StructureKind, entry: Entry) -> Option<(String, String)> {
+pub fn kernel(kind: Family, entry: Entry) -> Option<(String, String)> {
     let (structure, parts): (&str, &[&str]) = match kind {
-        StructureKind::Bvh => ("bvh", &[BVH]),
-        StructureKind::KdTree => ("kdtree", &[CANDIDATES, KDTREE]),
-        StructureKind::Grid => ("grid", &[CANDIDATES, GRID]),
-        StructureKind::Octree => ("octree", &[CANDIDATES, OCTREE]),
+        Family::Bvh => ("bvh", &[BVH]),
+        Family::KdTree => ("kdtree", &[CANDIDATES, KDTREE]),
+        Family::Grid => ("grid", &[CANDIDATES, GRID]),
+        Family::Octree => ("octree", &[CANDIDATES, OCTREE]),
+        Family::Brute => return None,
     };
     let (name, tail): (&str, &[&str]) = match entry {
         Entry::Rays => ("rays", &[ENTRY_RAYS]),
         Entry::Camera => ("camera", &[ENTRY_CAMERA]),
-        Entry::Points if kind == StructureKind::Bvh => ("points", &[BVH_POINTS, ENTRY_POINTS]),
+        Entry::Points if kind == Family::Bvh => ("points", &[BVH_POINTS, ENTRY_POINTS]),
         Entry::Points => return None,
     };
     let source = [&[COMMON][..], parts, tail].concat().join("\n");

@@ -8,12 +8,12 @@ use rayscope_core::select::Structure;
 use crate::buffers::{storage, uniform};
 use crate::context::{GpuContext, GpuError};
 use crate::layout::{BvhNode, GpuTriangle, KdNode, OctNode, StructureInfo};
-use crate::shaders::StructureKind;
+use crate::shaders::Family;
 
 /// A structure's buffers on the device.
 pub struct GpuStructure {
     /// Which traversal kernel reads it.
-    pub kind: StructureKind,
+    pub kind: Family,
     /// Bindings 0–4 of group 0, in order.
     pub buffers: [wgpu::Buffer; 5],
     /// Bytes uploaded.
@@ -36,18 +36,11 @@ impl GpuStructure {
                 let nodes = &b.bvh().nodes;
                 let bounds = nodes.first().map_or(Aabb::EMPTY, |n| n.bounds());
                 let nodes = storage(ctx, "BVH nodes", nodes, BvhNode::default())?;
-                (StructureKind::Bvh, tris(b.primitives()), b.ids(), nodes, none, info(bounds, b.bvh().nodes.len()))
+                (Family::Bvh, tris(b.primitives()), b.ids(), nodes, none, info(bounds, b.bvh().nodes.len()))
             }
             Structure::KdTree(k) => {
                 let nodes = storage(ctx, "k-d tree nodes", k.nodes(), KdNode::default())?;
-                (
-                    StructureKind::KdTree,
-                    tris(k.primitives()),
-                    k.ids(),
-                    nodes,
-                    k.refs(),
-                    info(k.bounds(), k.nodes().len()),
-                )
+                (Family::KdTree, tris(k.primitives()), k.ids(), nodes, k.refs(), info(k.bounds(), k.nodes().len()))
             }
             Structure::Grid(g) => {
                 let nodes = storage(ctx, "grid cell offsets", g.cell_start(), 0u32)?;
@@ -55,12 +48,12 @@ impl GpuStructure {
                 i.res = g.resolution().to_array();
                 i.cell_size = g.cell_size().to_array();
                 i.inv_cell_size = g.inv_cell_size().to_array();
-                (StructureKind::Grid, tris(g.primitives()), g.ids(), nodes, g.cell_refs(), i)
+                (Family::Grid, tris(g.primitives()), g.ids(), nodes, g.cell_refs(), i)
             }
             Structure::Octree(o) => {
                 let bounds = o.nodes().first().map_or(Aabb::EMPTY, |n| n.bounds());
                 let nodes = storage(ctx, "octree nodes", o.nodes(), OctNode::default())?;
-                (StructureKind::Octree, tris(o.primitives()), o.ids(), nodes, o.refs(), info(bounds, o.nodes().len()))
+                (Family::Octree, tris(o.primitives()), o.ids(), nodes, o.refs(), info(bounds, o.nodes().len()))
             }
         };
         let buffers = [

@@ -43,6 +43,19 @@ pub enum Family {
     Brute,
 }
 
+impl Family {
+    /// What users call it, for messages.
+    pub fn label(self) -> &'static str {
+        match self {
+            Family::Bvh => "BVH",
+            Family::KdTree => "k-d tree",
+            Family::Grid => "uniform grid",
+            Family::Octree => "octree",
+            Family::Brute => "brute force",
+        }
+    }
+}
+
 impl Kind {
     /// Every real structure, in table order (brute force excluded).
     pub const STRUCTURES: [Kind; 8] = [

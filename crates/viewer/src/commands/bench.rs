@@ -279,8 +279,8 @@ fn measure_gpu(
 /// Work totals of GPU counters (nodes or cells, primitives).
 /// The kernels' two counters as the CPU names them: the first is cells walked for the grid,
 /// nodes visited for the others.
-fn totals(counters: &[[u32; 2]], kind: rayscope_gpu::shaders::StructureKind) -> WorkTotals {
-    let grid = kind == rayscope_gpu::shaders::StructureKind::Grid;
+fn totals(counters: &[[u32; 2]], kind: rayscope_gpu::shaders::Family) -> WorkTotals {
+    let grid = kind == rayscope_gpu::shaders::Family::Grid;
     let per: Vec<QueryStats> = (counters.iter())
         .map(|&[first, prims]| QueryStats {
             nodes_visited: if grid { 0 } else { first },
