@@ -173,10 +173,13 @@ fn time<R>(runs: usize, mut f: impl FnMut() -> R) -> f64 {
 }
 
 /// One ray workload's JSON row (the fields of docs/workloads.md, and a few more).
-fn ray_row(rays: usize, seconds: f64, any_seconds: f64, work: &WorkTotals, hits: usize) -> Value {
-    let n = rays as f64;
+fn ray_row(rays: &[Ray], seconds: f64, any_seconds: f64, work: &WorkTotals, hits: usize) -> Value {
+    let n = rays.len() as f64;
     json!({
-        "rays": rays,
+        "rays": rays.len(),
+        // Rays no query answers (NaN or infinite components, zero direction): counted, as
+        // `trace` counts them in files; the standard generators should never make one.
+        "unusable_rays": workload::unusable_rays(rays).map_or(0, |(count, _)| count),
         "mrays_per_s": n / seconds / 1e6,
         "any_hit_mrays_per_s": n / any_seconds / 1e6,
         "nodes_per_ray": work.mean(work.nodes_visited),
@@ -213,7 +216,7 @@ fn measure(accel: &dyn Accel, inputs: &Inputs, args: &BenchArgs) -> Map<String, 
         let counted = accel.closest_hits_counted(rays);
         let hits = counted.iter().filter(|(h, _)| h.is_some()).count();
         let work = WorkTotals::of(counted.iter().map(|(_, s)| s));
-        out.insert(name.into(), ray_row(rays.len(), seconds, any_seconds, &work, hits));
+        out.insert(name.into(), ray_row(rays, seconds, any_seconds, &work, hits));
     }
     if !inputs.points.is_empty() {
         let points = &inputs.points;
@@ -252,10 +255,7 @@ fn measure_gpu(
         let seconds = timed(&mut || Ok(gpu.trace(ctx, rays, false).map_err(err)?.timing))?;
         let any_seconds = timed(&mut || Ok(gpu.trace(ctx, rays, true).map_err(err)?.timing))?;
         let hits = counted.hits.iter().filter(|h| h.is_some()).count();
-        out.insert(
-            name.into(),
-            ray_row(rays.len(), seconds, any_seconds, &totals(&counted.counters, gpu.kind()), hits),
-        );
+        out.insert(name.into(), ray_row(rays, seconds, any_seconds, &totals(&counted.counters, gpu.kind()), hits));
     }
     if !inputs.primary.is_empty() {
         let camera = PixelCamera::new(&Camera::standard(&inputs.bounds), args.size.0, args.size.1);
@@ -263,7 +263,8 @@ fn measure_gpu(
         let seconds = timed(&mut || Ok(gpu.trace_camera(ctx, &camera).map_err(err)?.1))?;
         let counters: Vec<[u32; 2]> = frame.samples.iter().map(|s| [s.nodes, s.prims]).collect();
         let hits = frame.samples.iter().filter(|s| s.hit.is_some()).count();
-        let mut row = ray_row(counters.len(), seconds, f64::NAN, &totals(&counters, gpu.kind()), hits);
+        // The device makes the camera's rays itself: the CPU's twins of them stand for them here.
+        let mut row = ray_row(&camera.rays(), seconds, f64::NAN, &totals(&counters, gpu.kind()), hits);
         row["any_hit_mrays_per_s"] = Value::Null;
         out.insert("primary_raygen".into(), row);
     }

@@ -74,6 +74,7 @@ fn collect(mesh: &Mesh, args: &AccelArgs) -> Result<Vec<Value>, String> {
                 "triangles": mesh.faces.len(),
                 "triangles_dropped": mesh.dropped(),
                 "elements_skipped": mesh.skipped_elements,
+                "unusable_probe_rays": workload::unusable_rays(&probe).map_or(0, |(count, _)| count),
                 "accel": s.accel,
                 "layout": s.layout,
                 "nodes": s.nodes,
