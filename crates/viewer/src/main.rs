@@ -7,6 +7,7 @@ mod app;
 mod args;
 mod commands;
 mod mesh_source;
+mod progress;
 
 use clap::{CommandFactory, Parser};
 

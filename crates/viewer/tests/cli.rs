@@ -680,3 +680,34 @@ fn every_readme_command_runs() {
         assert!(!stdout.trim().is_empty(), "rayscope {}: says nothing", args.join(" "));
     }
 }
+
+/// Long work shows progress on a terminal (run under `script`, which gives it a pseudo-terminal)
+/// and nothing when stderr is a pipe or the output is JSON.
+#[test]
+fn progress_is_shown_on_a_terminal_only() {
+    let dir = scratch();
+    let rays = dir.join("many.rays");
+    let one = [0f32, 0.0, -5.0, 0.0, 0.0, 1.0].map(f32::to_le_bytes).concat();
+    std::fs::write(&rays, one.repeat(200_000)).unwrap();
+    let bin = env!("CARGO_BIN_EXE_rayscope");
+    // Quoted: the scratch folder's name has parentheses, which `script -c`'s shell would read.
+    let trace = format!("'{bin}' trace sphere:200000 --rays '{}' --out '{}'", rays.display(), dir.join("h").display());
+    let typescript = dir.join("typescript");
+    let tty = Command::new("script").args(["-qec", &trace]).arg(&typescript).output().expect("script (bsdutils)");
+    assert!(tty.status.success(), "{}", String::from_utf8_lossy(&tty.stdout));
+    let seen = std::fs::read_to_string(&typescript).unwrap();
+    assert!(seen.contains("building bvh-sah over") && seen.contains("tracing with bvh-sah"), "{seen}");
+    let piped = rayscope(&[
+        "trace",
+        "sphere:200000",
+        "--rays",
+        rays.to_str().unwrap(),
+        "--out",
+        dir.join("h").to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&piped.stderr);
+    assert!(piped.status.success() && !err.contains("tracing with"), "{err}");
+    let json = format!("'{bin}' stats sphere:200000 --json");
+    let tty = Command::new("script").args(["-qec", &json]).arg(&typescript).output().unwrap();
+    assert!(tty.status.success() && !std::fs::read_to_string(&typescript).unwrap().contains("building"));
+}

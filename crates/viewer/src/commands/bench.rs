@@ -32,6 +32,7 @@ struct Inputs {
 
 /// Run `rayscope bench`.
 pub fn run(args: &BenchArgs) -> Result<(), String> {
+    crate::progress::set_json(args.json);
     if args.runs == 0 {
         return Err("--runs must be at least 1".into());
     }
@@ -43,7 +44,10 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
     let mesh = mesh_source::load(&args.mesh)?;
     let pool = args.accel.pool()?;
     let mut results = Vec::new();
-    for kind in args.accel.kinds() {
+    let kinds = args.accel.kinds();
+    let bar = crate::progress::Progress::bar(kinds.len(), "bench");
+    for kind in kinds {
+        bar.say(format!("bench {kind}: builds and workloads"));
         let (build_ms, accel) = time_build(&mesh, kind, args, &pool)?;
         let inputs = pool.install(|| generate(&mesh, accel.as_ref(), args));
         if let Some(dir) = &args.write_workloads {
@@ -74,7 +78,9 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
             "runs": args.runs,
             "workloads": workloads,
         }));
+        bar.inc(1);
     }
+    drop(bar);
     if args.json {
         let out = if results.len() == 1 { results.remove(0) } else { Value::Array(results) };
         emit(&(serde_json::to_string_pretty(&out).map_err(|e| e.to_string())? + "\n"))?;

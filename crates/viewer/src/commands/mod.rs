@@ -23,8 +23,10 @@ pub fn build(
     pool: &rayon::ThreadPool,
 ) -> Result<(Box<dyn Accel>, f64), String> {
     let options = args.options()?;
+    let spinner = crate::progress::Progress::spinner(format!("building {kind} over {} triangles", mesh.kept.len()));
     let start = Instant::now();
     let accel = pool.install(|| rayscope_core::select::build(mesh, kind, &options)).map_err(|e| e.to_string())?;
+    drop(spinner);
     let ms = start.elapsed().as_secs_f64() * 1e3;
     for note in accel.stats().notes {
         eprintln!("rayscope: note: {note}");

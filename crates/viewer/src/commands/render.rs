@@ -14,6 +14,7 @@ use crate::mesh_source;
 
 /// Run `rayscope render`.
 pub fn run(args: &RenderArgs) -> Result<(), String> {
+    crate::progress::set_json(args.json);
     args.accel.kind()?;
     rayscope_core::output::check_output(&args.out, &[std::path::Path::new(&args.mesh)])?;
     rayscope_gpu::render::image_format(&args.out)?;

@@ -16,6 +16,7 @@ const PROBE_SIZE: u32 = 256;
 
 /// Run `rayscope stats`.
 pub fn run(args: &StatsArgs) -> Result<(), String> {
+    crate::progress::set_json(args.json);
     let mesh = mesh_source::load(&args.mesh)?;
     let rows = collect(&mesh, &args.accel)?;
     if args.json {

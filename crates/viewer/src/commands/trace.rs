@@ -10,6 +10,7 @@ use rayscope_core::workload;
 use super::{build, emit};
 use crate::args::{ClosestArgs, TraceArgs};
 use crate::mesh_source;
+use crate::progress::Progress;
 
 /// Run `rayscope trace`.
 pub fn run_trace(args: &TraceArgs) -> Result<(), String> {
@@ -33,7 +34,11 @@ pub fn run_trace(args: &TraceArgs) -> Result<(), String> {
         (scene.accel.trace(&scene.ctx, &rays, args.any_hit).map_err(|e| e.to_string())?.hits, "gpu")
     } else {
         let (accel, _) = build(&mesh, args.accel.kind()?, &args.accel, &pool)?;
-        (pool.install(|| if args.any_hit { accel.any_hits(&rays) } else { accel.closest_hits(&rays) }), "cpu")
+        let bar = Progress::bar(rays.len(), format!("tracing with {}", accel.name()));
+        let hits = bar.map_steps(&rays, |part| {
+            pool.install(|| if args.any_hit { accel.any_hits(part) } else { accel.closest_hits(part) })
+        });
+        (hits, "cpu")
     };
     workload::write_hits(&args.out, &hits)?;
     let found = hits.iter().filter(|h| h.is_some()).count();
@@ -71,7 +76,8 @@ pub fn run_closest(args: &ClosestArgs) -> Result<(), String> {
         (scene.accel.closest_points(&scene.ctx, &points).map_err(|e| e.to_string())?.hits, "gpu")
     } else {
         let (accel, _) = build(&mesh, args.accel.kind()?, &args.accel, &pool)?;
-        (pool.install(|| accel.closest_points(&points)), "cpu")
+        let bar = Progress::bar(points.len(), format!("closest points with {}", accel.name()));
+        (bar.map_steps(&points, |part| pool.install(|| accel.closest_points(part))), "cpu")
     };
     workload::write_closest(&args.out, &hits)?;
     let skipped = unusable.map_or(String::new(), |(n, _)| format!(" ({n} unusable points)"));
