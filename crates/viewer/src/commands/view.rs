@@ -56,7 +56,7 @@ pub fn run(args: &ViewArgs) -> Result<(), String> {
     match open(args, lesson, first, gpu.clone()) {
         // OpenGL may be missing where Vulkan is not (no libEGL / Mesa GL driver): say so, paint
         // through wgpu instead.
-        Err(e) if first == eframe::Renderer::Glow && args.renderer == "auto" => {
+        Err(e) if first == eframe::Renderer::Glow && args.renderer == "auto" && !e.contains(MISSING_LIBRARY) => {
             eprintln!("rayscope: OpenGL painting unavailable ({e}); painting with wgpu");
             open(args, lesson, eframe::Renderer::Wgpu, gpu)
         }
@@ -92,23 +92,25 @@ fn open(
     };
     let bench = args.bench_orbit.map(|s| OrbitBench::new(s, renderer_name(renderer)));
     let result = bench.as_ref().map(|b| b.result.clone());
-    eframe::run_native(
-        "rayscope",
-        options,
-        Box::new(move |cc| {
-            let mut app = ViewerApp::new(&cc.egui_ctx, &scene, screenshot, gpu);
-            if tracer != TracerChoice::Auto {
-                app = app.with_tracer(tracer);
-            }
-            if let Some(b) = bench {
-                app = app.with_bench(b);
-            }
-            if let Some(l) = lesson {
-                app = app.with_lesson(l);
-            }
-            Ok(Box::new(app))
-        }),
-    )
+    missing_library_is_an_error(|| {
+        eframe::run_native(
+            "rayscope",
+            options,
+            Box::new(move |cc| {
+                let mut app = ViewerApp::new(&cc.egui_ctx, &scene, screenshot, gpu);
+                if tracer != TracerChoice::Auto {
+                    app = app.with_tracer(tracer);
+                }
+                if let Some(b) = bench {
+                    app = app.with_bench(b);
+                }
+                if let Some(l) = lesson {
+                    app = app.with_lesson(l);
+                }
+                Ok(Box::new(app))
+            }),
+        )
+    })?
     .map_err(|e| format!("cannot open the viewer window: {e}"))?;
     if let Some(result) = result {
         let json = result.lock().map_err(|e| e.to_string())?.take();
@@ -126,6 +128,38 @@ fn open(
         };
     }
     Ok(())
+}
+
+/// What winit's panic says when a library is missing.
+const MISSING_LIBRARY: &str = "could not be loaded";
+
+/// winit loads the window system's libraries at run time and panics when one is missing
+/// ("Library libxkbcommon-x11.so could not be loaded"): that panic becomes an error naming the
+/// library and the packages to install, without a backtrace. Any other panic is left as it is.
+fn missing_library_is_an_error<T>(open: impl FnOnce() -> T) -> Result<T, String> {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    static MISSING: Mutex<Option<String>> = Mutex::new(None);
+    static INSTALLED: AtomicBool = AtomicBool::new(false);
+    if !INSTALLED.swap(true, Ordering::Relaxed) {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            let text = info.payload_as_str().unwrap_or_default();
+            if text.contains(MISSING_LIBRARY) {
+                *MISSING.lock().unwrap_or_else(|e| e.into_inner()) = Some(text.trim_end_matches('.').to_string());
+            } else {
+                previous(info);
+            }
+        }));
+    }
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(open)).map_err(|panic| {
+        match MISSING.lock().unwrap_or_else(|e| e.into_inner()).take() {
+            Some(text) => format!(
+                "cannot open the viewer window: {text}; on Debian or Ubuntu `apt-get install \
+                 libxkbcommon-x11-0 libxi6 libxcursor1 libx11-xcb1` provides the libraries it loads"
+            ),
+            None => std::panic::resume_unwind(panic),
+        }
+    })
 }
 
 fn renderer_name(r: eframe::Renderer) -> &'static str {
