@@ -8,7 +8,7 @@ use std::path::PathBuf;
 
 use rayscope_core::accel::{Accel, QueryStats};
 use rayscope_core::geometry::{Ray, Triangle};
-use rayscope_core::mesh::{Mesh, scenes};
+use rayscope_core::mesh::scenes;
 use rayscope_core::render::{Frame, PixelCamera};
 use rayscope_core::select::{BuildOptions, Kind, Structure};
 use rayscope_core::workload::{self, Camera};
@@ -232,9 +232,7 @@ fn gpu_answers_do_not_depend_on_the_unit() {
     let ctx = context();
     let bunny = bundled("bunny.ply");
     for k in [-100, 100] {
-        let s = 2f64.powi(k);
-        let positions = bunny.positions.iter().map(|p| (p.as_dvec3() * s).as_vec3()).collect();
-        let mesh = Mesh::new("bunny scaled", positions, bunny.faces.clone());
+        let mesh = rayscope_tests::scaled(&bunny, 2f64.powi(k));
         let bounds = mesh.vertex_bounds();
         let all = mesh.all_triangles();
         let (structure, frame) = Structure::build_in_frame(&mesh, Kind::BvhSah, &BuildOptions::default()).unwrap();

@@ -271,3 +271,10 @@ pub fn nearest_in_f64(all: &[Triangle], ray: &Ray) -> Option<(f64, u32)> {
     }
     best
 }
+
+/// `mesh` with every position multiplied by `s` (in f64, then rounded to f32: exact for powers
+/// of two in range).
+pub fn scaled(mesh: &Mesh, s: f64) -> Mesh {
+    let positions = mesh.positions.iter().map(|p| (p.as_dvec3() * s).as_vec3()).collect();
+    Mesh::new(format!("{} x{s:e}", mesh.name), positions, mesh.faces.clone())
+}

@@ -9,15 +9,10 @@ use rayscope_core::geometry::Ray;
 use rayscope_core::mesh::Mesh;
 use rayscope_core::select::{self, BuildOptions, Kind, TriangleTest};
 use rayscope_core::workload;
-use rayscope_tests::{bundled, grazes, nearest_in_f64};
+use rayscope_tests::{bundled, grazes, nearest_in_f64, scaled};
 
 fn pow2(k: i32) -> f64 {
     2f64.powi(k)
-}
-
-fn scaled_mesh(mesh: &Mesh, k: i32) -> Mesh {
-    let positions = mesh.positions.iter().map(|p| (p.as_dvec3() * pow2(k)).as_vec3()).collect();
-    Mesh::new(format!("{} x2^{k}", mesh.name), positions, mesh.faces.clone())
 }
 
 /// Rays with origins scaled by `2^k`: the same lines, so `t` scales by `2^k` too.
@@ -59,7 +54,7 @@ fn check(mesh: &Mesh, name: Kind, test: TriangleTest, ks: impl Iterator<Item = i
     assert!(hit > 200, "the workload hits the mesh: {hit} of {}", rays.len());
     for k in ks {
         let what = format!("{} {name} {test:?} at 2^{k}", mesh.name);
-        let accel = select::build(&scaled_mesh(mesh, k), name, &options).unwrap();
+        let accel = select::build(&scaled(mesh, pow2(k)), name, &options).unwrap();
         let expected: Vec<_> = hits.iter().map(|h| h.map(|h| scaled_hit(h, k))).collect();
         assert_eq!(accel.closest_hits(&scaled_rays(&rays, k)), expected, "{what}: closest hits");
         let any: Vec<bool> = accel.any_hits(&scaled_rays(&rays, k)).iter().map(Option::is_some).collect();
@@ -89,9 +84,7 @@ fn every_scale_from_2_to_the_minus_100_to_2_to_the_100_gives_the_same_answers() 
 fn a_mesh_near_1e30_or_1e_minus_30_is_hit_where_brute_force_in_f64_says() {
     // Without the frame every ray missed here: e2 · (s × e1) overflows (or underflows) f32.
     for scale in [1e30f64, 1e-30] {
-        let mesh = bundled("bunny.ply");
-        let positions = mesh.positions.iter().map(|p| (p.as_dvec3() * scale).as_vec3()).collect();
-        let big = Mesh::new("bunny scaled", positions, mesh.faces.clone());
+        let big = scaled(&bundled("bunny.ply"), scale);
         let bounds = big.vertex_bounds();
         let rays = workload::primary_rays(&bounds, 32, 24);
         let accel = select::build(&big, Kind::BvhSah, &BuildOptions::default()).unwrap();
