@@ -81,4 +81,49 @@ impl Accel for Framed {
     fn closest_point_recorded(&self, p: Vec3, rec: &mut Recorder) -> Option<PointHit> {
         self.point(p, |q| self.inner.closest_point_recorded(q, rec))
     }
+
+    // Batches go to the inner structure's batch methods (its parallel loop, statically
+    // dispatched per ray), the rays entering the frame once beforehand.
+    fn closest_hits(&self, rays: &[Ray]) -> Vec<Option<Hit>> {
+        self.rays(rays, |local| self.inner.closest_hits(local))
+    }
+    fn any_hits(&self, rays: &[Ray]) -> Vec<Option<Hit>> {
+        self.rays(rays, |local| self.inner.any_hits(local))
+    }
+    fn closest_hits_counted(&self, rays: &[Ray]) -> Vec<(Option<Hit>, QueryStats)> {
+        self.rays(rays, |local| self.inner.closest_hits_counted(local))
+    }
+    fn any_hits_counted(&self, rays: &[Ray]) -> Vec<(Option<Hit>, QueryStats)> {
+        self.rays(rays, |local| self.inner.any_hits_counted(local))
+    }
+}
+
+/// A batch answer's hit, for [`Framed::rays`].
+trait HasHit {
+    fn hit_mut(&mut self) -> &mut Option<Hit>;
+}
+
+impl HasHit for Option<Hit> {
+    fn hit_mut(&mut self) -> &mut Option<Hit> {
+        self
+    }
+}
+
+impl HasHit for (Option<Hit>, QueryStats) {
+    fn hit_mut(&mut self) -> &mut Option<Hit> {
+        &mut self.0
+    }
+}
+
+impl Framed {
+    fn rays<R: HasHit>(&self, rays: &[Ray], batch: impl FnOnce(&[Ray]) -> Vec<R>) -> Vec<R> {
+        let (local, to_t): (Vec<Ray>, Vec<i32>) = rays.iter().map(|r| self.frame.ray_in(r)).unzip();
+        let mut out = batch(&local);
+        for (answer, k) in out.iter_mut().zip(to_t) {
+            if let Some(h) = answer.hit_mut() {
+                h.t = UnitFrame::t_out(h.t, k);
+            }
+        }
+        out
+    }
 }

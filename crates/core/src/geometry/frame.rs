@@ -19,15 +19,26 @@ pub struct UnitFrame {
     pub exponent: i32,
 }
 
-/// `x · 2^k`, exact whenever the result is a normal `f32` (computed in `f64`, whose range
-/// holds every `f32` times any factor used here).
+/// `2^k` as an `f32`, where it is a normal one.
+fn pow2(k: i32) -> Option<f32> {
+    (-126..=127).contains(&k).then(|| f32::from_bits(((k + 127) as u32) << 23))
+}
+
+/// `x · 2^k`, exact whenever the result is a normal `f32`: one `f32` multiply where `2^k` is an
+/// `f32` (every frame of a finite mesh), else in `f64`. Both round the exact product once, so
+/// they agree bit for bit.
 fn scale(x: f32, k: i32) -> f32 {
-    (x as f64 * 2f64.powi(k)) as f32
+    pow2(k).map_or_else(|| (x as f64 * 2f64.powi(k)) as f32, |f| x * f)
 }
 
 fn scale3(v: Vec3, k: i32) -> Vec3 {
-    (v.as_dvec3() * 2f64.powi(k)).as_vec3()
+    pow2(k).map_or_else(|| (v.as_dvec3() * 2f64.powi(k)).as_vec3(), |f| v * f)
 }
+
+/// Directions whose largest component lies within `2^±DIRECTION_WINDOW` are traced as given
+/// (no rescale, no new reciprocal: the per-ray cost of the frame stays one multiply of the
+/// origin); only tiny or huge ones are brought to unit size.
+const DIRECTION_WINDOW: i32 = 60;
 
 /// The binary exponent of `x` (`x = m · 2^e` with `1 ≤ m < 2`), read from its bits so that
 /// `exponent(x · 2^k) = exponent(x) + k` exactly; `None` for zero and non-finite values.
@@ -85,17 +96,28 @@ impl UnitFrame {
         scale(d, -self.exponent)
     }
 
-    /// The ray in the frame, and the exponent `k` with `t_world = t_frame · 2^k`. The
-    /// direction is scaled into `[1, 2)` too, so that tiny or huge directions trace alike.
+    /// The ray in the frame, and the exponent `k` with `t_world = t_frame · 2^k`. A direction
+    /// beyond `2^±60` is scaled into `[1, 2)` too, so that tiny or huge directions trace alike.
+    #[inline]
     pub fn ray_in(&self, ray: &Ray) -> (Ray, i32) {
-        let q = max_exponent(ray.direction).map_or(0, |e| -e);
+        let q = match max_exponent(ray.direction) {
+            Some(e) if e.abs() > DIRECTION_WINDOW => -e,
+            _ => 0,
+        };
         let to_t = q - self.exponent; // t_world = t_frame · 2^(q - e)
-        let local = Ray::with_range(
-            scale3(ray.origin, self.exponent),
-            scale3(ray.direction, q),
-            scale(ray.t_min, -to_t),
-            scale(ray.t_max, -to_t),
-        );
+        let (direction, inv_direction) = if q == 0 {
+            (ray.direction, ray.inv_direction)
+        } else {
+            let d = scale3(ray.direction, q);
+            (d, d.recip())
+        };
+        let local = Ray {
+            origin: scale3(ray.origin, self.exponent),
+            direction,
+            inv_direction,
+            t_min: scale(ray.t_min, -to_t),
+            t_max: scale(ray.t_max, -to_t),
+        };
         (local, to_t)
     }
 
@@ -152,7 +174,7 @@ mod tests {
         let ray = Ray::with_range(Vec3::new(1e-20, -3e-25, 2e-27), Vec3::new(0.0, -0.0, 3e-30), 1e-5, 7.0);
         let (local, k) = f.ray_in(&ray);
         assert_eq!(f.point_out(local.origin), ray.origin);
-        assert!((1.0..2.0).contains(&local.direction.abs().max_element()));
+        assert!((1.0..2.0).contains(&local.direction.abs().max_element()), "a direction near 2^-98 is rescaled");
         assert_eq!(local.direction.y.to_bits(), (-0.0f32).to_bits(), "the sign of zero survives");
         assert_eq!(UnitFrame::t_out(local.t_min, k), ray.t_min);
         assert_eq!(UnitFrame::t_out(local.t_max, k), ray.t_max);

@@ -55,7 +55,9 @@ pub fn build_over<P: Primitive + AsShape>(
 ) -> Result<Box<dyn Accel>, BuildError> {
     options.validate()?;
     let frame = frame_of(prims);
-    if frame.is_identity() {
+    // Meshes within 2^±24 of unit size trace exactly unframed (no product of their coordinates
+    // leaves f32's normal range), and the frame's per-ray step costs measurable speed.
+    if frame.exponent.abs() <= 24 {
         return Ok(build_unframed(prims, ids, kind, options));
     }
     let local: Vec<P> = prims.iter().map(|p| p.in_frame(&frame)).collect();
