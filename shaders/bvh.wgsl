@@ -14,6 +14,7 @@ fn trace_ray(ray: Ray, any_hit: bool) -> Hit {
     let o = ray.origin;
     let d = ray.dir;
     let inv = inverse_dir(d);
+    begin_ray(d);
     var stack: array<vec2<u32>, BVH_STACK>;
     var sp = 0u;
     var current = 0u;

@@ -22,6 +22,7 @@ fn begin_partition(ray: Ray) -> vec2<f32> {
     if (info.node_count == 0u || !ray_valid(ray)) {
         return vec2<f32>(1.0, 0.0);
     }
+    begin_ray(ray.dir);
     return slab(info.lo, info.hi, ray.origin, ray.dir, inverse_dir(ray.dir), ray.t_min, ray.t_max);
 }
 

@@ -1,10 +1,12 @@
 // Shared by every rayscope kernel: the layouts mirrored by crates/gpu/src/layout.rs (a test
 // checks sizes and offsets through naga), the bindings every structure has, the per-query
-// state, the slab test, the Möller–Trumbore test and the closest point on a triangle, written
-// to give the same answers as the CPU code in crates/core/src/geometry.
+// state, the slab test and the closest point on a triangle, written to give the same answers
+// as the CPU code in crates/core/src/geometry.
 //
-// A kernel is this file, then (for the space partitions) candidates.wgsl, then one structure
-// file defining `trace_ray` (bvh, kdtree, grid, octree), then one entry file (entry_*.wgsl).
+// A kernel is this file, then one triangle test (triangle_mt.wgsl or triangle_watertight.wgsl:
+// `begin_ray` and `intersect_triangle`), then (for the space partitions) candidates.wgsl, then
+// one structure file defining `trace_ray` (bvh, kdtree, grid, octree), then one entry file
+// (entry_*.wgsl).
 
 struct Ray {
     origin: vec3<f32>,
@@ -50,7 +52,7 @@ struct StructureInfo {
     lo: vec3<f32>,
     node_count: u32,
     hi: vec3<f32>,
-    pad0: u32,
+    zero: u32,
     res: vec3<u32>,
     pad1: u32,
     cell_size: vec3<f32>,
@@ -149,35 +151,6 @@ fn slab(lo: vec3<f32>, hi: vec3<f32>, o: vec3<f32>, d: vec3<f32>, inv: vec3<f32>
     let exit = min(min(t_max, t_far.x), min(t_far.y, t_far.z));
     let outside = zero & ((o < lo) | (o > hi));
     return select(vec2<f32>(enter, exit), vec2<f32>(1.0, 0.0), any(outside));
-}
-
-// Möller & Trumbore 1997, two-sided: (t, u, v, 1) for a hit with t in [t_min, t_max], w = 0
-// for a miss. Comparisons are written so that a NaN rejects, as on the CPU.
-fn intersect_triangle(tri: Triangle, o: vec3<f32>, d: vec3<f32>, t_min: f32, t_max: f32) -> vec4<f32> {
-    let miss = vec4<f32>(0.0);
-    let e1 = tri.v1 - tri.v0;
-    let e2 = tri.v2 - tri.v0;
-    let p = cross(d, e2);
-    let det = dot(e1, p);
-    if (det == 0.0) {
-        return miss;
-    }
-    let inv_det = 1.0 / det;
-    let s = o - tri.v0;
-    let u = dot(s, p) * inv_det;
-    if (!(u >= 0.0 && u <= 1.0)) {
-        return miss;
-    }
-    let q = cross(s, e1);
-    let v = dot(d, q) * inv_det;
-    if (!(v >= 0.0 && u + v <= 1.0)) {
-        return miss;
-    }
-    let t = dot(e2, q) * inv_det;
-    if (t >= t_min && t <= t_max) {
-        return vec4<f32>(t, u, v, 1.0);
-    }
-    return miss;
 }
 
 // Closest point on a triangle (Ericson, Real-Time Collision Detection, §5.1.5), the CPU's

@@ -10,10 +10,10 @@ use rayscope_core::accel::{Accel, QueryStats};
 use rayscope_core::geometry::{Ray, Triangle};
 use rayscope_core::mesh::scenes;
 use rayscope_core::render::{Frame, PixelCamera};
-use rayscope_core::select::{BuildOptions, Kind, Structure};
+use rayscope_core::select::{BuildOptions, Kind, Structure, TriangleTest};
 use rayscope_core::workload::{self, Camera};
 use rayscope_gpu::{Backend, GpuAccel, GpuContext, layout, shaders};
-use rayscope_tests::{bundled, compare_hits, troublesome_rays};
+use rayscope_tests::{Test, bundled, compare_hits, troublesome_rays};
 
 fn context() -> GpuContext {
     GpuContext::new(Backend::Auto).unwrap_or_else(|e| panic!("GPU tests need an adapter: {e}"))
@@ -22,8 +22,9 @@ fn context() -> GpuContext {
 #[test]
 fn every_kernel_validates() {
     let kernels = shaders::kernels();
-    // Four structures answer rays and camera rays; the BVH also closest points.
-    assert_eq!(kernels.len(), 9);
+    // Four structures answer rays and camera rays with either triangle test; the BVH also
+    // closest points (one kernel: they test no ray).
+    assert_eq!(kernels.len(), 17);
     for (name, source) in kernels {
         shaders::validate(&name, &source).unwrap_or_else(|e| panic!("{e}"));
     }
@@ -37,7 +38,8 @@ fn every_kernel_validates() {
 
 #[test]
 fn shared_structs_match_their_wgsl_twins() {
-    let (name, source) = shaders::kernel(shaders::Family::Bvh, shaders::Entry::Camera).unwrap();
+    let (name, source) =
+        shaders::kernel(shaders::Family::Bvh, shaders::Entry::Camera, TriangleTest::Watertight).unwrap();
     let module = shaders::validate(&name, &source).unwrap();
     for (name, size, fields) in layout::rust_layouts() {
         let ty = module.types.iter().find(|(_, t)| t.name.as_deref() == Some(name)).map(|(_, t)| t);
@@ -57,8 +59,12 @@ fn compare(what: &str, cpu: &dyn Accel, gpu: &GpuAccel, ctx: &GpuContext, all: &
         let got = gpu.trace(ctx, rays, any_hit).unwrap();
         let got: Vec<_> = got.hits.into_iter().zip(got.counters).collect();
         let expected = if any_hit { cpu.any_hits_counted(rays) } else { cpu.closest_hits_counted(rays) };
-        compare_hits(what, any_hit, all, rays, &expected, &got);
+        compare_hits(what, any_hit, gpu.test().into(), all, rays, &expected, &got);
     }
+}
+
+fn options(test: TriangleTest) -> BuildOptions {
+    BuildOptions { triangle_test: test, ..BuildOptions::default() }
 }
 
 /// One structure of each kernel family on the full standard workloads; the other builders
@@ -74,16 +80,23 @@ fn gpu_equals_cpu_for_every_structure_on_the_standard_workloads() {
         let mesh = bundled(file);
         let all = mesh.all_triangles();
         let bounds = mesh.vertex_bounds();
-        for (names, side, random) in [(&FULL, 1024, 1_000_000), (&REDUCED, 256, 100_000)] {
+        // The default (watertight) test on the full workloads; Möller–Trumbore, whose kernels
+        // differ only in the triangle test, on the reduced ones.
+        let runs = [
+            (&FULL, 1024, 1_000_000, TriangleTest::Watertight),
+            (&REDUCED, 256, 100_000, TriangleTest::Watertight),
+            (&FULL, 256, 100_000, TriangleTest::MollerTrumbore),
+        ];
+        for (names, side, random, test) in runs {
             let primary = workload::primary_rays(&bounds, side, side);
             let random = workload::random_rays(&bounds, random, workload::RANDOM_SEED);
             for name in names {
-                let cpu = Structure::build(&mesh, *name, &BuildOptions::default()).unwrap();
+                let cpu = Structure::build(&mesh, *name, &options(test)).unwrap();
                 let gpu = GpuAccel::new(&ctx, &cpu).unwrap();
                 let hits = cpu.accel().closest_hits(&primary);
                 let diffuse = workload::diffuse_rays(&primary, &hits, &all, &bounds, workload::DIFFUSE_SEED);
                 for (set, rays) in [("primary", &primary), ("diffuse", &diffuse), ("random", &random)] {
-                    compare(&format!("{file} {name} {set}"), cpu.accel(), &gpu, &ctx, &all, rays);
+                    compare(&format!("{file} {name} {set} {}", test.name()), cpu.accel(), &gpu, &ctx, &all, rays);
                 }
             }
         }
@@ -105,10 +118,11 @@ fn gpu_equals_cpu_for_every_structure_on_troublesome_scenes() {
         let all = mesh.all_triangles();
         let mut rays = troublesome_rays(&mesh);
         rays.extend(workload::random_rays(&mesh.vertex_bounds(), 2000, 7));
-        for name in FULL.iter().chain(&REDUCED) {
-            let cpu = Structure::build(&mesh, *name, &BuildOptions::default()).unwrap();
+        let runs = FULL.iter().chain(&REDUCED).flat_map(|&k| TriangleTest::ALL.map(|t| (k, t)));
+        for (name, test) in runs {
+            let cpu = Structure::build(&mesh, name, &options(test)).unwrap();
             let gpu = GpuAccel::new(&ctx, &cpu).unwrap();
-            compare(&format!("{} {name}", mesh.name), cpu.accel(), &gpu, &ctx, &all, &rays);
+            compare(&format!("{} {name} {}", mesh.name, test.name()), cpu.accel(), &gpu, &ctx, &all, &rays);
         }
     }
 }
@@ -131,6 +145,10 @@ fn kernels_compile_once_per_device_and_kind() {
     assert_eq!(ctx.kernels_compiled(), compiled, "a second BVH compiled kernels again");
     GpuAccel::new(&ctx, &build(Kind::Grid, 8)).unwrap();
     assert_eq!(ctx.kernels_compiled(), compiled + 2, "the grid's rays and camera kernels, once");
+    // The other triangle test is two more ray kernels; closest points are shared.
+    let mt = Structure::build(&mesh, Kind::BvhSah, &options(TriangleTest::MollerTrumbore)).unwrap();
+    GpuAccel::new(&ctx, &mt).unwrap();
+    assert_eq!(ctx.kernels_compiled(), compiled + 4, "Möller–Trumbore's rays and camera kernels of the BVH");
     // Both BVHs still answer with their own buffers through the shared pipelines.
     let rays = PixelCamera::new(&Camera::standard(&mesh.vertex_bounds()), 64, 48).rays();
     for (gpu, name, leaf) in [(&first, Kind::BvhSah, 8), (&second, Kind::BvhMedian, 2)] {
@@ -162,7 +180,7 @@ fn gpu_camera_frames_equal_cpu_frames() {
             .map(|s| (s.hit, QueryStats { nodes_visited: s.nodes, prims_tested: s.prims, ..Default::default() }))
             .collect();
         let got: Vec<_> = frame.samples.iter().map(|s| (s.hit, [s.nodes, s.prims])).collect();
-        compare_hits(&format!("camera {name}"), false, &all, &rays, &cpu_stats, &got);
+        compare_hits(&format!("camera {name}"), false, Test::Watertight, &all, &rays, &cpu_stats, &got);
         let hits = frame.samples.iter().filter(|s| s.hit.is_some()).count();
         assert!(hits > frame.samples.len() / 20, "the bunny covers {hits} pixels only");
     }
@@ -250,7 +268,7 @@ fn gpu_answers_do_not_depend_on_the_unit() {
         let expected = Frame::trace_cpu(cpu.as_ref(), camera);
         let expected: Vec<_> = expected.samples.iter().map(|s| (s.hit, QueryStats::default())).collect();
         let got: Vec<_> = frame.samples.iter().map(|s| (s.hit, [0, 0])).collect();
-        compare_hits(&format!("camera 2^{k}"), false, &all, &camera.rays(), &expected, &got);
+        compare_hits(&format!("camera 2^{k}"), false, Test::Watertight, &all, &camera.rays(), &expected, &got);
 
         let points = workload::random_points(&bounds, 2000, 9);
         let got = gpu.closest_points(&ctx, &points).unwrap().hits;
@@ -267,5 +285,34 @@ fn gpu_answers_do_not_depend_on_the_unit() {
     for (p, h) in far.iter().zip(got) {
         let h = h.unwrap_or_else(|| panic!("no closest point to {p}"));
         assert_eq!(h.distance, h.point.as_dvec3().distance(p.as_dvec3()) as f32);
+    }
+}
+
+/// The watertight kernels let no ray out of the closed sphere (also those aimed exactly at its
+/// vertices and edges, where the exact-sign fallback decides), for every kernel family, and
+/// answer as the CPU does (on a software adapter, bit for bit).
+#[test]
+fn gpu_watertight_kernels_let_no_ray_out_of_a_closed_sphere() {
+    let ctx = context();
+    let mesh = rayscope_tests::closed_sphere();
+    let all = mesh.all_triangles();
+    let rays = rayscope_tests::closed_sphere_rays(&mesh);
+    for name in FULL {
+        let cpu = Structure::build(&mesh, name, &options(TriangleTest::Watertight)).unwrap();
+        let gpu = GpuAccel::new(&ctx, &cpu).unwrap();
+        let got = gpu.trace(&ctx, &rays, false).unwrap().hits;
+        let escaped = got.iter().filter(|h| h.is_none()).count();
+        assert_eq!(escaped, 0, "{name}: {escaped} of {} rays escaped on the GPU", rays.len());
+        let cpu_hits = cpu.accel().closest_hits(&rays);
+        let bits = |h: &Option<rayscope_core::accel::Hit>| {
+            h.map(|h| (h.prim, h.t.to_bits(), h.uv.to_array().map(f32::to_bits)))
+        };
+        let same = got.iter().zip(&cpu_hits).filter(|(g, c)| bits(g) == bits(c)).count();
+        // lavapipe runs the kernel's arithmetic exactly as the CPU does (real GPUs may fuse
+        // multiply-adds, which WGSL allows): there every answer is the CPU's, bit for bit.
+        if ctx.is_software() {
+            assert_eq!(same, rays.len(), "{name}: answers differ from the CPU's in their bits");
+        }
+        compare(&format!("sphere {name}"), cpu.accel(), &gpu, &ctx, &all, &rays);
     }
 }

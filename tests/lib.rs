@@ -14,6 +14,7 @@ use glam::Vec3;
 use rayscope_core::accel::{Accel, Hit, QueryStats};
 use rayscope_core::geometry::{Aabb, Ray, Triangle, WatertightRay};
 use rayscope_core::mesh::Mesh;
+use rayscope_core::select::TriangleTest;
 
 /// Relative tolerance on hit distances and closest-point distances.
 pub const T_TOLERANCE: f32 = 1e-5;
@@ -25,6 +26,15 @@ pub enum Test {
     Mt,
     /// Woop et al. watertight.
     Watertight,
+}
+
+impl From<TriangleTest> for Test {
+    fn from(t: TriangleTest) -> Self {
+        match t {
+            TriangleTest::MollerTrumbore => Test::Mt,
+            TriangleTest::Watertight => Test::Watertight,
+        }
+    }
 }
 
 fn close(a: f32, b: f32) -> bool {
@@ -196,13 +206,16 @@ pub fn scale_of(b: &Aabb) -> f32 {
 }
 
 /// Compare a GPU tracer's answers (with its per-ray [nodes or cells, primitives] counters)
-/// to the CPU traversal of the same structure, ray by ray: the same hit mask and primitive (a tie or a ray
-/// grazing an edge excepted, proven in f64), t within 1e-4 relative, and the same counters
-/// wherever the answers are identical, but for at most 0.5% of rays (f32 rounding on the device
-/// may decide a graze differently on the way, which changes the pruning).
+/// to the CPU traversal of the same structure with triangle test `test`, ray by ray: the same
+/// hit mask and primitive (a tie or a ray grazing an edge excepted, proven in f64), t within
+/// 1e-4 relative, and the same counters wherever the answers are identical, but for at most
+/// 0.5% of rays (f32 rounding on the device may decide a graze differently on the way, which
+/// changes the pruning).
+#[allow(clippy::too_many_arguments)]
 pub fn compare_hits(
     what: &str,
     any_hit: bool,
+    test: Test,
     all: &[Triangle],
     rays: &[Ray],
     expected: &[(Option<Hit>, QueryStats)],
@@ -218,7 +231,11 @@ pub fn compare_hits(
             (Some(e), Some(g)) if !any_hit => {
                 if (e.t - g.t).abs() <= 1e-4 * e.t.abs().max(1e-30) {
                     if e.prim != g.prim {
-                        let t = all[g.prim as usize].intersect(ray, f32::INFINITY).map(|h| h.0);
+                        let t = direct(
+                            &all[g.prim as usize],
+                            &Ray::with_range(ray.origin, ray.direction, ray.t_min, f32::INFINITY),
+                            test,
+                        );
                         let tied = t.is_some_and(|t| (t - e.t).abs() <= 1e-4 * e.t.abs());
                         assert!(tied || grazes(&all[e.prim as usize], ray), "{}", ctx());
                     }
@@ -277,4 +294,26 @@ pub fn nearest_in_f64(all: &[Triangle], ray: &Ray) -> Option<(f64, u32)> {
 pub fn scaled(mesh: &Mesh, s: f64) -> Mesh {
     let positions = mesh.positions.iter().map(|p| (p.as_dvec3() * s).as_vec3()).collect();
     Mesh::new(format!("{} x{s:e}", mesh.name), positions, mesh.faces.clone())
+}
+
+/// The closed, jittered, tessellated sphere of the watertightness tests.
+pub fn closed_sphere() -> Mesh {
+    rayscope_core::mesh::scenes::sphere(48, 64, 1.0, 0.2, 11)
+}
+
+/// Rays from inside [`closed_sphere`] that must all hit it: random ones, and rays aimed exactly
+/// at every vertex and edge midpoint from a few inside points.
+pub fn closed_sphere_rays(mesh: &Mesh) -> Vec<Ray> {
+    let inner = Aabb::new(Vec3::splat(-0.3), Vec3::splat(0.3));
+    let mut rays = rayscope_core::workload::random_rays(&inner, 20_000, 12);
+    for o in [Vec3::ZERO, Vec3::new(0.1, -0.2, 0.05), Vec3::new(-0.25, 0.1, 0.2)] {
+        for &p in &mesh.positions {
+            rays.push(Ray::new(o, p - o));
+        }
+        for f in &mesh.faces {
+            let (a, b) = (mesh.positions[f[0] as usize], mesh.positions[f[1] as usize]);
+            rays.push(Ray::new(o, 0.5 * (a + b) - o));
+        }
+    }
+    rays
 }

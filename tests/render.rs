@@ -12,7 +12,7 @@ use rayscope_core::select::{BuildOptions, Kind, Structure};
 use rayscope_core::workload::Camera;
 use rayscope_gpu::render::{load_png, render, save_png};
 use rayscope_gpu::{Backend, GpuAccel, GpuContext};
-use rayscope_tests::compare_hits;
+use rayscope_tests::{Test, compare_hits};
 
 fn context() -> GpuContext {
     GpuContext::new(Backend::Auto).unwrap_or_else(|e| panic!("GPU tests need an adapter: {e}"))
@@ -57,7 +57,7 @@ fn gpu_and_cpu_renders_agree_for_every_structure() {
             .map(|s| (s.hit, QueryStats { nodes_visited: s.nodes, prims_tested: s.prims, ..Default::default() }))
             .collect();
         let got: Vec<_> = gpu_frame.samples.iter().map(|s| (s.hit, [s.nodes, s.prims])).collect();
-        compare_hits(&format!("render {name}"), false, &all, &rays, &expected, &got);
+        compare_hits(&format!("render {name}"), false, Test::Watertight, &all, &rays, &expected, &got);
         let shadow_flips = cpu_frame.shadowed.iter().zip(&gpu_frame.shadowed).filter(|(a, b)| a != b).count();
         assert!(shadow_flips * 1000 <= rays.len(), "{name}: {shadow_flips} shadow rays disagree");
         // The pictures: identical but where the frames differ (rounding of t moves a colour by

@@ -4,7 +4,7 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 use rayscope_core::geometry::UnitFrame;
-use rayscope_core::select::Structure;
+use rayscope_core::select::{Structure, TriangleTest};
 
 use crate::context::{GpuContext, GpuError};
 use crate::kernels::Kernel;
@@ -17,6 +17,8 @@ pub struct GpuAccel {
     pub(crate) structure: GpuStructure,
     pub(crate) group0: wgpu::BindGroup,
     pub(crate) pipelines: HashMap<Entry, Arc<Kernel>>,
+    /// The triangle test its kernels run (the structure's).
+    pub(crate) test: TriangleTest,
     /// The frame the structure was built in: queries enter it on the host, answers leave it.
     pub(crate) frame: UnitFrame,
 }
@@ -49,16 +51,21 @@ impl GpuAccel {
         });
         let mut pipelines = HashMap::new();
         for e in ENTRIES {
-            if let Some(kernel) = ctx.kernels.get(device, structure.kind, e)? {
+            if let Some(kernel) = ctx.kernels.get(device, structure.kind, e, s.test())? {
                 pipelines.insert(e, kernel);
             }
         }
-        Ok(Self { structure, group0, pipelines, frame })
+        Ok(Self { structure, group0, pipelines, test: s.test(), frame })
     }
 
     /// Which kernel family traverses it.
     pub fn kind(&self) -> Family {
         self.structure.kind
+    }
+
+    /// The triangle test its ray kernels run.
+    pub fn test(&self) -> TriangleTest {
+        self.test
     }
 
     /// Bytes of the structure on the device.

@@ -7,7 +7,7 @@ use std::collections::HashMap;
 use std::sync::{Arc, Mutex, OnceLock};
 
 use crate::context::GpuError;
-use crate::shaders::{self, Entry, Family};
+use crate::shaders::{self, Entry, Family, TriangleTest};
 
 /// One entry point's pipeline and the layout of its group 1 (inputs and outputs).
 pub(crate) struct Kernel {
@@ -15,8 +15,9 @@ pub(crate) struct Kernel {
     pub group1: wgpu::BindGroupLayout,
 }
 
-/// Compiled kernels by structure kind and entry point; `None`: the kind has no such entry.
-type Kernels = HashMap<(Family, Entry), Option<Arc<Kernel>>>;
+/// Compiled kernels by structure kind, entry point and triangle test; `None`: the kind has no
+/// such entry.
+type Kernels = HashMap<(Family, Entry, TriangleTest), Option<Arc<Kernel>>>;
 
 /// The kernels compiled on one device, and the group-0 layout every structure binds.
 #[derive(Default)]
@@ -73,19 +74,27 @@ impl KernelCache {
         self.compiled.load(std::sync::atomic::Ordering::Relaxed)
     }
 
-    /// The kernel for `kind` and `e`, compiled on first use; `None` when the kind has no such
-    /// entry point. Shader errors (which validation in the tests rules out) come back as
-    /// [`GpuError::Shader`], not panics.
-    pub fn get(&self, device: &wgpu::Device, kind: Family, e: Entry) -> Result<Option<Arc<Kernel>>, GpuError> {
+    /// The kernel for `kind`, `e` and `test`, compiled on first use; `None` when the kind has
+    /// no such entry point. Shader errors (which validation in the tests rules out) come back
+    /// as [`GpuError::Shader`], not panics.
+    pub fn get(
+        &self,
+        device: &wgpu::Device,
+        kind: Family,
+        e: Entry,
+        test: TriangleTest,
+    ) -> Result<Option<Arc<Kernel>>, GpuError> {
+        // Closest points test no ray: one kernel for both tests.
+        let key = (kind, e, if e == Entry::Points { TriangleTest::default() } else { test });
         let mut kernels = self.kernels.lock().map_err(|_| GpuError::Device("kernel cache poisoned".into()))?;
-        if let Some(k) = kernels.get(&(kind, e)) {
+        if let Some(k) = kernels.get(&key) {
             return Ok(k.clone());
         }
-        let kernel = match shaders::kernel(kind, e) {
+        let kernel = match shaders::kernel(key.0, key.1, key.2) {
             Some((name, source)) => Some(Arc::new(self.compile(device, &name, source, e)?)),
             None => None,
         };
-        kernels.insert((kind, e), kernel.clone());
+        kernels.insert(key, kernel.clone());
         Ok(kernel)
     }
 

@@ -81,8 +81,9 @@ pub struct StructureInfo {
     pub node_count: u32,
     /// Box maximum.
     pub hi: [f32; 3],
-    /// Padding.
-    pub pad0: u32,
+    /// Always 0, but unknown to the shader compiler: the watertight kernel mixes it into its
+    /// error-free arithmetic so that no algebraic simplification (`a - (a - b)` to `b`) undoes it.
+    pub zero: u32,
     /// Grid cells per axis.
     pub res: [u32; 3],
     /// Padding.

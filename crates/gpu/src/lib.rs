@@ -15,6 +15,8 @@
 mod accel;
 mod buffers;
 pub mod context;
+#[cfg(test)]
+mod exact_tests;
 mod kernels;
 pub mod layout;
 mod query;

@@ -1,9 +1,10 @@
 //! The WGSL kernels of `shaders/`, assembled and validated.
 //!
-//! WGSL has no `#include`: a kernel is `common.wgsl`, then `candidates.wgsl` for the space
-//! partitions, then the structure's traversal file, then an entry-point file.
+//! WGSL has no `#include`: a kernel is `common.wgsl`, then the triangle test's file, then
+//! `candidates.wgsl` for the space partitions, then the structure's traversal file, then an
+//! entry-point file.
 
-pub use rayscope_core::select::Family;
+pub use rayscope_core::select::{Family, TriangleTest};
 
 /// Which batch a kernel answers.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -23,6 +24,8 @@ pub const STRUCTURES: [Family; 4] = [Family::Bvh, Family::KdTree, Family::Grid, 
 pub const ENTRIES: [Entry; 3] = [Entry::Rays, Entry::Camera, Entry::Points];
 
 const COMMON: &str = include_str!("../../../shaders/common.wgsl");
+const TRIANGLE_MT: &str = include_str!("../../../shaders/triangle_mt.wgsl");
+const TRIANGLE_WATERTIGHT: &str = include_str!("../../../shaders/triangle_watertight.wgsl");
 const CANDIDATES: &str = include_str!("../../../shaders/candidates.wgsl");
 const BVH: &str = include_str!("../../../shaders/bvh.wgsl");
 const BVH_POINTS: &str = include_str!("../../../shaders/bvh_points.wgsl");
@@ -34,8 +37,10 @@ const ENTRY_CAMERA: &str = include_str!("../../../shaders/entry_camera.wgsl");
 const ENTRY_POINTS: &str = include_str!("../../../shaders/entry_points.wgsl");
 
 /// Every `.wgsl` file, by name, as written (for validation and reports).
-pub const FILES: [(&str, &str); 10] = [
+pub const FILES: [(&str, &str); 12] = [
     ("common.wgsl", COMMON),
+    ("triangle_mt.wgsl", TRIANGLE_MT),
+    ("triangle_watertight.wgsl", TRIANGLE_WATERTIGHT),
     ("candidates.wgsl", CANDIDATES),
     ("bvh.wgsl", BVH),
     ("bvh_points.wgsl", BVH_POINTS),
@@ -47,9 +52,9 @@ pub const FILES: [(&str, &str); 10] = [
     ("entry_points.wgsl", ENTRY_POINTS),
 ];
 
-/// The kernel for a structure and an entry point, or `None` where that pair does not exist
-/// (closest points are a BVH kernel only).
-pub fn kernel(kind: Family, entry: Entry) -> Option<(String, String)> {
+/// The kernel for a structure, an entry point and a triangle test, or `None` where that
+/// combination does not exist (closest points are a BVH kernel only, and test no ray).
+pub fn kernel(kind: Family, entry: Entry, test: TriangleTest) -> Option<(String, String)> {
     let (structure, parts): (&str, &[&str]) = match kind {
         Family::Bvh => ("bvh", &[BVH]),
         Family::KdTree => ("kdtree", &[CANDIDATES, KDTREE]),
@@ -63,13 +68,23 @@ pub fn kernel(kind: Family, entry: Entry) -> Option<(String, String)> {
         Entry::Points if kind == Family::Bvh => ("points", &[BVH_POINTS, ENTRY_POINTS]),
         Entry::Points => return None,
     };
-    let source = [&[COMMON][..], parts, tail].concat().join("\n");
-    Some((format!("{structure}+{name}"), source))
+    // Closest points test no ray: one kernel serves both tests.
+    let test = if entry == Entry::Points { TriangleTest::default() } else { test };
+    let triangle = match test {
+        TriangleTest::MollerTrumbore => TRIANGLE_MT,
+        TriangleTest::Watertight => TRIANGLE_WATERTIGHT,
+    };
+    let source = [&[COMMON, triangle][..], parts, tail].concat().join("\n");
+    Some((format!("{structure}+{name}+{}", test.name()), source))
 }
 
-/// Every kernel, by name (`structure+entry`), as compiled.
+/// Every distinct kernel, by name (`structure+entry+test`), as compiled.
 pub fn kernels() -> Vec<(String, String)> {
-    STRUCTURES.iter().flat_map(|&k| ENTRIES.iter().filter_map(move |&e| kernel(k, e))).collect()
+    let combos =
+        STRUCTURES.iter().flat_map(|&k| ENTRIES.iter().flat_map(move |&e| TriangleTest::ALL.map(|t| (k, e, t))));
+    let mut all: Vec<(String, String)> = combos.filter_map(|(k, e, t)| kernel(k, e, t)).collect();
+    all.dedup_by(|a, b| a.0 == b.0);
+    all
 }
 
 /// Parse and validate WGSL with naga, returning the module or an annotated error.

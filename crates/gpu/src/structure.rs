@@ -2,8 +2,9 @@
 //! triangles (in the order the structure indexes them), their mesh ids, nodes (or grid cell
 //! offsets), leaf references, and a [`StructureInfo`] uniform.
 
+use rayscope_core::Primitive;
 use rayscope_core::geometry::{Aabb, Triangle};
-use rayscope_core::select::Structure;
+use rayscope_core::select::{Structure, StructureOf};
 
 use crate::buffers::{storage, uniform};
 use crate::context::{GpuContext, GpuError};
@@ -29,20 +30,28 @@ impl GpuStructure {
     /// Flatten and upload `s`. Buffers over the device's per-buffer limit are refused with a
     /// message naming the buffer, its size and the limit.
     pub fn upload(ctx: &GpuContext, s: &Structure) -> Result<Self, GpuError> {
-        let tris = |prims: &[Triangle]| prims.iter().map(GpuTriangle::from).collect::<Vec<_>>();
+        match s {
+            Structure::MollerTrumbore(s) => Self::upload_of(ctx, s),
+            Structure::Watertight(s) => Self::upload_of(ctx, s),
+        }
+    }
+
+    /// The buffers are the same for either triangle test: the kernel decides.
+    fn upload_of<P: Primitive + Into<Triangle>>(ctx: &GpuContext, s: &StructureOf<P>) -> Result<Self, GpuError> {
+        let tris = |prims: &[P]| prims.iter().map(|&p| GpuTriangle::from(&p.into())).collect::<Vec<_>>();
         let none: &[u32] = &[];
         let (kind, triangles, ids, nodes, refs, info) = match s {
-            Structure::Bvh(b) => {
+            StructureOf::Bvh(b) => {
                 let nodes = &b.bvh().nodes;
                 let bounds = nodes.first().map_or(Aabb::EMPTY, |n| n.bounds());
                 let nodes = storage(ctx, "BVH nodes", nodes, BvhNode::default())?;
                 (Family::Bvh, tris(b.primitives()), b.ids(), nodes, none, info(bounds, b.bvh().nodes.len()))
             }
-            Structure::KdTree(k) => {
+            StructureOf::KdTree(k) => {
                 let nodes = storage(ctx, "k-d tree nodes", k.nodes(), KdNode::default())?;
                 (Family::KdTree, tris(k.primitives()), k.ids(), nodes, k.refs(), info(k.bounds(), k.nodes().len()))
             }
-            Structure::Grid(g) => {
+            StructureOf::Grid(g) => {
                 let nodes = storage(ctx, "grid cell offsets", g.cell_start(), 0u32)?;
                 let mut i = info(g.bounds(), g.cell_count());
                 i.res = g.resolution().to_array();
@@ -50,7 +59,7 @@ impl GpuStructure {
                 i.inv_cell_size = g.inv_cell_size().to_array();
                 (Family::Grid, tris(g.primitives()), g.ids(), nodes, g.cell_refs(), i)
             }
-            Structure::Octree(o) => {
+            StructureOf::Octree(o) => {
                 let bounds = o.nodes().first().map_or(Aabb::EMPTY, |n| n.bounds());
                 let nodes = storage(ctx, "octree nodes", o.nodes(), OctNode::default())?;
                 (Family::Octree, tris(o.primitives()), o.ids(), nodes, o.refs(), info(bounds, o.nodes().len()))

@@ -54,9 +54,9 @@ pub struct AccelArgs {
     /// Largest leaf.
     #[arg(long, default_value_t = 8)]
     pub max_leaf: usize,
-    /// Use the watertight triangle test (Woop et al. 2013) instead of Möller–Trumbore.
-    #[arg(long)]
-    pub watertight: bool,
+    /// Triangle test: watertight (Woop et al. 2013: no ray slips between triangles that share an edge) or mt (Möller–Trumbore 1997, the textbook test).
+    #[arg(long, value_enum, default_value = "watertight")]
+    pub triangle: TriangleArg,
     /// Uniform grid: cells per primitive (λ; about λ·N cells shaped to the box).
     #[arg(long, default_value_t = 2.0)]
     pub grid_density: f32,
@@ -128,7 +128,10 @@ impl AccelArgs {
             all_axes: !self.longest_axis_only,
             ..BuildParams::default()
         };
-        let triangle_test = if self.watertight { TriangleTest::Watertight } else { TriangleTest::MollerTrumbore };
+        let triangle_test = match self.triangle {
+            TriangleArg::Mt => TriangleTest::MollerTrumbore,
+            TriangleArg::Watertight => TriangleTest::Watertight,
+        };
         let grid = GridParams { density: self.grid_density, resolution: self.grid_res };
         let octree = OctreeParams { leaf_size: self.octree_leaf, max_depth: self.octree_depth.map(usize::from) };
         let kd = KdParams {
@@ -182,6 +185,15 @@ fn parse_resolution(s: &str) -> Result<[u32; 3], String> {
         [_, _, _] => Err(format!("{s}: each count must be at least 1 and the product at most {MAX_CELLS}")),
         _ => Err(format!("{s}: expected three counts, X,Y,Z")),
     }
+}
+
+/// Triangle tests (core's `TriangleTest`, as the CLI spells them).
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TriangleArg {
+    /// Woop, Benthin & Wald 2013: watertight on shared edges (the default).
+    Watertight,
+    /// Möller–Trumbore 1997.
+    Mt,
 }
 
 /// BVH traversal layouts.

@@ -5,6 +5,7 @@ use std::process::{Command, Output};
 
 use rayscope_core::accel::Accel;
 use rayscope_core::accel::brute::BruteForce;
+use rayscope_core::geometry::{Ray, Triangle, WatertightRay, WatertightTriangle};
 use rayscope_core::mesh::Mesh;
 use rayscope_core::workload;
 
@@ -75,7 +76,10 @@ fn trace_agrees_with_brute_force(file: &str) {
     let mesh = Mesh::load(&mesh_path).unwrap();
     let (tris, ids) = mesh.triangles();
     let all = mesh.all_triangles();
-    let brute = BruteForce::new(tris, ids);
+    // The reference uses the default triangle test, the watertight one.
+    let brute = BruteForce::new(tris.into_iter().map(WatertightTriangle).collect(), ids);
+    let direct =
+        |tri: &Triangle, ray: &Ray| tri.intersect_watertight(&WatertightRay::new(ray), ray, f32::INFINITY).map(|h| h.0);
     for set in ["primary", "diffuse", "random"] {
         let rays_path = dir.join(format!("{set}.rays"));
         let rays = workload::read_rays(&rays_path).unwrap();
@@ -116,7 +120,7 @@ fn trace_agrees_with_brute_force(file: &str) {
                     }
                     (Some(e), Some(g)) => {
                         // A tie: the reported primitive must really be hit at the same distance.
-                        let t = all[g.prim as usize].intersect(ray, f32::INFINITY).map(|h| h.0);
+                        let t = direct(&all[g.prim as usize], ray);
                         assert!(
                             t.is_some_and(|t| (t - e.t).abs() <= 1e-5 * e.t.abs()),
                             "{file} {set} {accel} ray {i}: {e:?} vs {g:?}"
@@ -132,7 +136,7 @@ fn trace_agrees_with_brute_force(file: &str) {
         for (i, (e, a)) in reference.iter().zip(read_hits(&out)).enumerate() {
             assert_eq!(e.is_some(), a.is_some(), "{file} {set} any-hit ray {i}");
             if let Some(a) = a {
-                let t = all[a.prim as usize].intersect(&rays[i], f32::INFINITY).map(|h| h.0);
+                let t = direct(&all[a.prim as usize], &rays[i]);
                 assert_eq!(t, Some(a.t), "{file} {set} any-hit ray {i}");
             }
         }
@@ -185,9 +189,12 @@ fn closest_agrees_with_brute_force_for_every_structure() {
 fn bench_json_has_the_standard_fields() {
     let out = ok(&["bench", "teapot", "--json", "--runs", "1", "--size", "64", "--count", "2000"]);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    for field in ["mesh", "triangles", "accel", "threads", "device", "build_ms", "memory_bytes", "workloads"] {
+    for field in
+        ["mesh", "triangles", "accel", "triangle_test", "threads", "device", "build_ms", "memory_bytes", "workloads"]
+    {
         assert!(!v[field].is_null(), "missing {field}");
     }
+    assert_eq!(v["triangle_test"], "watertight", "the default triangle test");
     for w in ["primary", "diffuse", "random"] {
         for field in ["rays", "mrays_per_s", "nodes_per_ray", "prims_per_ray", "hits"] {
             assert!(v["workloads"][w][field].is_number(), "{w}.{field}");
@@ -214,6 +221,7 @@ fn errors_are_one_line_and_a_nonzero_exit() {
         ],
         vec!["bench".into(), "teapot".into(), "--bins".into(), "1".into()],
         vec!["stats".into(), "teapot".into(), "--bins".into(), "100".into()],
+        vec!["stats".into(), "teapot".into(), "--triangle".into(), "exact".into()],
     ];
     for args in cases {
         let args: Vec<&str> = args.iter().map(String::as_str).collect();
@@ -234,7 +242,8 @@ fn trace_on_the_gpu_matches_the_cpu() {
     let mesh_arg = mesh.to_str().unwrap();
     ok(&["bench", mesh_arg, "--workload", "primary", "--size", "256", "--write-workloads", dir.to_str().unwrap()]);
     let rays = dir.join("primary.rays");
-    for extra in [&[][..], &["--any-hit"][..]] {
+    // Both triangle tests run on the GPU (watertight, the default, and Möller–Trumbore).
+    for extra in [&[][..], &["--any-hit"][..], &["--triangle", "mt"][..]] {
         let (cpu, gpu) = (dir.join("cpu.hits"), dir.join("gpu.hits"));
         let base = ["trace", mesh_arg, "--rays", rays.to_str().unwrap()];
         ok(&[&base[..], extra, &["--out", cpu.to_str().unwrap()]].concat());
@@ -243,7 +252,7 @@ fn trace_on_the_gpu_matches_the_cpu() {
         assert_eq!(c.len(), g.len());
         let same_mask = c.iter().zip(&g).filter(|(a, b)| a.is_some() == b.is_some()).count();
         assert_eq!(same_mask, c.len(), "hit masks differ ({extra:?})");
-        if extra.is_empty() {
+        if extra != ["--any-hit"] {
             for (a, b) in c.iter().zip(&g).filter_map(|(a, b)| a.zip(*b)) {
                 assert!((a.t - b.t).abs() <= 1e-4 * a.t, "{a:?} vs {b:?}");
             }

@@ -4,6 +4,7 @@
 //! lying in a box face), so the tests in each file pin those cases by name.
 
 mod aabb;
+mod exact;
 mod frame;
 mod mt_terms;
 mod overlap;
@@ -13,6 +14,7 @@ mod sphere;
 mod triangle;
 
 pub use aabb::Aabb;
+pub use exact::cross_exact;
 pub use frame::{UnitFrame, distance, distance_squared};
 pub use mt_terms::{MtTerms, MtVerdict};
 pub use overlap::{clip_triangle_bounds, triangle_box_overlap};

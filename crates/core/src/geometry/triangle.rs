@@ -1,5 +1,6 @@
 use glam::{DVec3, Vec2, Vec3};
 
+use super::exact::cross_exact;
 use super::{Aabb, Ray};
 
 /// A triangle by its three corners. Barycentrics `(u, v)` follow the Möller–Trumbore
@@ -93,12 +94,12 @@ impl Triangle {
         let mut u = cx * by - cy * bx;
         let mut v = ax * cy - ay * cx;
         let mut w = bx * ay - by * ax;
-        // Edge functions that round to zero are recomputed in double precision (§3.3).
+        // Edge functions that round to zero are recomputed with an exact sign (§3.3 of the
+        // paper does it in f64; `cross_exact` needs only f32, so the GPU can do the same).
         if u == 0.0 || v == 0.0 || w == 0.0 {
-            let f = |px: f32, py: f32, qx: f32, qy: f32| (px as f64 * qy as f64 - py as f64 * qx as f64) as f32;
-            u = f(cx, cy, bx, by);
-            v = f(ax, ay, cx, cy);
-            w = f(bx, by, ax, ay);
+            u = cross_exact(cx, cy, bx, by);
+            v = cross_exact(ax, ay, cx, cy);
+            w = cross_exact(bx, by, ax, ay);
         }
         if (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0) {
             return None;
@@ -224,6 +225,12 @@ impl WatertightRay {
 /// the test at compile time (see [`crate::Primitive`]) instead of branching per triangle.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WatertightTriangle(pub Triangle);
+
+impl From<WatertightTriangle> for Triangle {
+    fn from(t: WatertightTriangle) -> Self {
+        t.0
+    }
+}
 
 #[cfg(test)]
 mod tests {

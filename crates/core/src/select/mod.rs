@@ -7,7 +7,7 @@ pub use kind::{Family, Kind};
 pub use options::{BuildOptions, MAX_GRID_DENSITY, OptionError, TriangleTest};
 
 use crate::Primitive;
-use crate::accel::bvh::{BuildParams, BvhAccel};
+use crate::accel::bvh::{BuildParams, Bvh, BvhAccel};
 use crate::accel::grid::Grid;
 use crate::accel::kdtree::{KdParams, KdTree};
 use crate::accel::octree::Octree;
@@ -24,9 +24,6 @@ pub enum BuildError {
     /// Brute force asked for where a structure is needed (the GPU, the inspectors).
     #[error("brute force has no structure to flatten or inspect: choose one of {}", structure_names())]
     NoStructure,
-    /// The watertight test asked for where only Möller–Trumbore runs (the GPU kernels).
-    #[error("this path uses the Möller–Trumbore triangle test; drop --watertight")]
-    NotMollerTrumbore,
 }
 
 fn structure_names() -> String {
@@ -90,16 +87,20 @@ pub enum StructureOf<P> {
     Octree(Octree<P>),
 }
 
-/// A structure over Möller–Trumbore triangles: what the GPU crate flattens.
-pub type Structure = StructureOf<Triangle>;
+/// A structure over a mesh's triangles with the triangle test its queries use: what the GPU
+/// crate flattens (its kernels run either test) and the viewer inspects.
+#[derive(Clone, Debug)]
+pub enum Structure {
+    /// Tested with Möller–Trumbore.
+    MollerTrumbore(StructureOf<Triangle>),
+    /// Tested with the watertight test (the default).
+    Watertight(StructureOf<WatertightTriangle>),
+}
 
 impl Structure {
-    /// Build a structure of `kind` (not brute force) over the mesh's usable triangles, for
-    /// Möller–Trumbore only.
+    /// Build a structure of `kind` (not brute force) over the mesh's usable triangles, with
+    /// the options' triangle test.
     pub fn build(mesh: &Mesh, kind: Kind, options: &BuildOptions) -> Result<Self, BuildError> {
-        if options.triangle_test != TriangleTest::MollerTrumbore {
-            return Err(BuildError::NotMollerTrumbore);
-        }
         let (tris, ids) = mesh.triangles();
         Self::build_over(&tris, &ids, kind, options)
     }
@@ -108,13 +109,53 @@ impl Structure {
     /// returned with it: for callers that scale queries themselves (the GPU crate), so that
     /// answers do not depend on the mesh's unit.
     pub fn build_in_frame(mesh: &Mesh, kind: Kind, options: &BuildOptions) -> Result<(Self, UnitFrame), BuildError> {
-        if options.triangle_test != TriangleTest::MollerTrumbore {
-            return Err(BuildError::NotMollerTrumbore);
-        }
         let (tris, ids) = mesh.triangles();
         let frame = frame_of(&tris);
         let local: Vec<Triangle> = tris.iter().map(|t| t.in_frame(&frame)).collect();
         Ok((Self::build_over(&local, &ids, kind, options)?, frame))
+    }
+
+    fn build_over(tris: &[Triangle], ids: &[u32], kind: Kind, options: &BuildOptions) -> Result<Self, BuildError> {
+        Ok(match options.triangle_test {
+            TriangleTest::MollerTrumbore => {
+                Structure::MollerTrumbore(StructureOf::build_over(tris, ids, kind, options)?)
+            }
+            TriangleTest::Watertight => {
+                Structure::Watertight(StructureOf::build_over(&watertight(tris), ids, kind, options)?)
+            }
+        })
+    }
+
+    /// The triangle test its queries use.
+    pub fn test(&self) -> TriangleTest {
+        match self {
+            Structure::MollerTrumbore(_) => TriangleTest::MollerTrumbore,
+            Structure::Watertight(_) => TriangleTest::Watertight,
+        }
+    }
+
+    /// The structure behind the common query interface.
+    pub fn accel(&self) -> &dyn Accel {
+        match self {
+            Structure::MollerTrumbore(s) => s.accel(),
+            Structure::Watertight(s) => s.accel(),
+        }
+    }
+
+    /// The structure's answers about the nodes and primitives a recording names.
+    pub fn inspect(&self) -> &dyn Inspect {
+        match self {
+            Structure::MollerTrumbore(s) => s.inspect(),
+            Structure::Watertight(s) => s.inspect(),
+        }
+    }
+
+    /// The hierarchy, when it is a BVH.
+    pub fn bvh(&self) -> Option<&Bvh> {
+        match self {
+            Structure::MollerTrumbore(s) => s.bvh(),
+            Structure::Watertight(s) => s.bvh(),
+        }
     }
 }
 
@@ -154,6 +195,14 @@ impl<P: Primitive + AsShape> StructureOf<P> {
             StructureOf::KdTree(s) => Box::new(s),
             StructureOf::Grid(s) => Box::new(s),
             StructureOf::Octree(s) => Box::new(s),
+        }
+    }
+
+    /// The hierarchy, when it is a BVH.
+    pub fn bvh(&self) -> Option<&Bvh> {
+        match self {
+            StructureOf::Bvh(s) => Some(s.bvh()),
+            _ => None,
         }
     }
 

@@ -4,13 +4,36 @@ use crate::accel::kdtree::KdParams;
 use crate::accel::octree::OctreeParams;
 
 /// Which triangle test the structure uses.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum TriangleTest {
-    /// Möller–Trumbore: the fast default.
-    #[default]
+    /// Möller–Trumbore 1997: the textbook test. Rounds each triangle on its own, so a ray
+    /// through an edge two triangles share can miss both (kept for teaching and comparison).
     MollerTrumbore,
-    /// Woop, Benthin & Wald 2013: no cracks on shared edges.
+    /// Woop, Benthin & Wald 2013: no ray passes between triangles that share an edge. The
+    /// default, on the CPU and the GPU.
+    #[default]
     Watertight,
+}
+
+impl TriangleTest {
+    /// Both tests, default first.
+    pub const ALL: [TriangleTest; 2] = [TriangleTest::Watertight, TriangleTest::MollerTrumbore];
+
+    /// The name the CLI and the reports use (`--triangle mt|watertight`).
+    pub fn name(self) -> &'static str {
+        match self {
+            TriangleTest::MollerTrumbore => "mt",
+            TriangleTest::Watertight => "watertight",
+        }
+    }
+
+    /// What users call it, for messages and the viewer.
+    pub fn label(self) -> &'static str {
+        match self {
+            TriangleTest::MollerTrumbore => "Möller–Trumbore",
+            TriangleTest::Watertight => "watertight (Woop et al.)",
+        }
+    }
 }
 
 /// Options for [`super::build`] beyond the structure's kind; [`BuildOptions::validate`] says

@@ -13,10 +13,9 @@ use rayscope_core::accel::Inspect;
 use rayscope_core::accel::bvh::inspect::{BucketSweep, SahTerms, Topology};
 use rayscope_core::accel::bvh::{Builder, Bvh};
 use rayscope_core::geometry::{Aabb, Ray};
-use rayscope_core::select::StructureOf;
 
 use super::overlay::{Projector, draw_box, draw_plane, draw_shape};
-use super::scene::{Built, Held};
+use super::scene::Built;
 
 /// What the inspector reads of a BVH over any primitive: its nodes, its primitives by slot
 /// (node ranges index them), and its topology.
@@ -41,11 +40,7 @@ impl BvhOf<'_> {
 /// The BVH and its topology, when the built structure is one.
 pub fn bvh_of(built: Option<&Built>) -> Option<BvhOf<'_>> {
     let built = built?;
-    let bvh = match &built.structure {
-        Held::Mesh(StructureOf::Bvh(b)) => b.bvh(),
-        Held::Shapes(StructureOf::Bvh(b)) => b.bvh(),
-        _ => return None,
-    };
+    let bvh = built.structure.bvh()?;
     Some(BvhOf { bvh, prims: built.structure.inspect(), topo: built.topology.as_ref()? })
 }
 

@@ -8,7 +8,7 @@ use rayscope_core::Primitive;
 use rayscope_core::accel::kdtree::{KdNode, KdTerms, KdTree};
 use rayscope_core::accel::{NodeRef, Recorder};
 use rayscope_core::geometry::{Aabb, Ray};
-use rayscope_core::select::StructureOf;
+use rayscope_core::select::{Structure, StructureOf};
 
 use super::inspect::{CHILD_A, CHILD_B, SELECTED};
 use super::overlay::{Projector, draw_box, draw_plane};
@@ -40,7 +40,8 @@ impl<P: Primitive> KdView for KdTree<P> {
 /// The k-d tree, when the built structure is one.
 pub fn kd_of(built: Option<&Built>) -> Option<&dyn KdView> {
     match &built?.structure {
-        Held::Mesh(StructureOf::KdTree(k)) => Some(k),
+        Held::Mesh(Structure::MollerTrumbore(StructureOf::KdTree(k))) => Some(k),
+        Held::Mesh(Structure::Watertight(StructureOf::KdTree(k))) => Some(k),
         Held::Shapes(StructureOf::KdTree(k)) => Some(k),
         _ => None,
     }

@@ -73,8 +73,9 @@ pub const LESSONS: &[Lesson] = &[
     Lesson {
         name: "moller-trumbore",
         title: "Ray–triangle: Möller–Trumbore",
-        caption: "The test that found the hit, term by term: edges, the determinant (zero when parallel), \
-                  u and v against the edges, then t; the watertight test's answer beside it.",
+        caption: "The textbook ray-triangle test on the triangle of the hit, term by term: edges, the \
+                  determinant (zero when parallel), u and v against the edges, then t; beside it the \
+                  answer of the watertight test, which the structures use by default.",
         scene: "bunny",
         setup: |_| {},
         opens: Opens::HitTest,

@@ -4,7 +4,7 @@
 
 use egui::{ComboBox, DragValue, Slider, Ui};
 use rayscope_core::render::{Colormap, HeatScale, Mode};
-use rayscope_core::select::{Family, Kind};
+use rayscope_core::select::{Family, Kind, TriangleTest};
 
 use super::overlay::BoxColor;
 use super::render::{Rendered, Tracer, TracerChoice};
@@ -283,6 +283,18 @@ fn structure_section(app: &mut ViewerApp, ui: &mut Ui) {
             .on_hover_text("a cell with more triangles than this is cut in eight (until the depth limit)");
         max_depth(ui, &mut o.octree.max_depth, 8, rayscope_core::accel::octree::MAX_DEPTH);
     }
+    ComboBox::from_label("triangle test")
+        .selected_text(o.triangle_test.label())
+        .show_ui(ui, |ui| {
+            for test in TriangleTest::ALL {
+                ui.selectable_value(&mut o.triangle_test, test, test.label());
+            }
+        })
+        .response
+        .on_hover_text(
+            "watertight: no ray slips between two triangles that share an edge; Möller–Trumbore rounds \
+             each triangle on its own, so a ray exactly through a shared edge can miss both (CPU and GPU)",
+        );
     ui.separator();
     ui.checkbox(&mut s.compare, "compare side by side with");
     if s.compare {

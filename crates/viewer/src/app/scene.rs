@@ -8,6 +8,7 @@ use std::sync::mpsc::{Receiver, channel};
 use std::time::Instant;
 
 use rayscope_core::accel::AccelStats;
+use rayscope_core::accel::bvh::Bvh;
 use rayscope_core::accel::bvh::inspect::{NodeMetrics, Topology};
 use rayscope_core::accel::{Accel, Inspect};
 use rayscope_core::accel::{NodeRef, Step};
@@ -196,6 +197,14 @@ impl Held {
         }
     }
 
+    /// The hierarchy, when it is a BVH.
+    pub fn bvh(&self) -> Option<&Bvh> {
+        match self {
+            Held::Mesh(s) => s.bvh(),
+            Held::Shapes(s) => s.bvh(),
+        }
+    }
+
     /// Its answers about the nodes and primitives a recording names.
     pub fn inspect(&self) -> &dyn Inspect {
         match self {
@@ -292,11 +301,7 @@ impl Job {
                     }
                     (None, _) => Err("not uploaded: the CPU traces".to_string()),
                 };
-                let bvh = match &structure {
-                    Held::Mesh(Structure::Bvh(b)) => Some(b.bvh()),
-                    Held::Shapes(StructureOf::Bvh(b)) => Some(b.bvh()),
-                    _ => None,
-                };
+                let bvh = structure.bvh();
                 let topology = bvh.map(|b| Topology::of(&b.nodes));
                 let metrics = bvh.map(NodeMetrics::of);
                 let levels = structure.inspect().levels();

@@ -13,7 +13,7 @@ use super::{OrbitCamera, ViewerApp};
 pub(super) fn harness() -> Harness<'static, ViewerApp> {
     // The render worker wakes the UI when a frame arrives: a step or two more than a
     // synchronous app needs to settle.
-    let builder = Harness::builder().with_size(egui::vec2(1100.0, 700.0)).with_max_steps(32);
+    let builder = Harness::builder().with_size(egui::vec2(1100.0, 740.0)).with_max_steps(32);
     let mut h = builder.wgpu().build_eframe(|cc| {
         let mut app = ViewerApp::new(&cc.egui_ctx, "bunny", None, super::open_gpu());
         app.hide_timings = true;
@@ -512,6 +512,29 @@ fn heat_scale_and_structure_parameters_take_effect() {
     settle(&mut h);
     assert_eq!(h.state().main.built.as_ref().unwrap().stats.nodes, 16 * 16 * 16);
     h.snapshot("viewer_grid_16_viridis_fixed");
+}
+
+/// The triangle test is a build option like the others: choosing Möller–Trumbore rebuilds the
+/// structure with it (and the GPU copy with its kernels), and back.
+#[test]
+fn the_triangle_test_can_be_switched_and_rebuilds() {
+    use rayscope_core::select::TriangleTest;
+    let mut h = harness();
+    let built = |h: &Harness<'static, ViewerApp>| match &h.state().main.built.as_ref().unwrap().structure {
+        super::scene::Held::Mesh(s) => s.test(),
+        super::scene::Held::Shapes(_) => panic!("the bunny is a mesh"),
+    };
+    assert_eq!(built(&h), TriangleTest::Watertight, "the default");
+    h.get_by_label("triangle test").click();
+    h.run_steps(2);
+    h.get_by_label("Möller–Trumbore").click();
+    settle(&mut h);
+    assert_eq!(h.state().settings.options.triangle_test, TriangleTest::MollerTrumbore);
+    assert_eq!(built(&h), TriangleTest::MollerTrumbore);
+    if let Ok(gpu) = &h.state().main.built.as_ref().unwrap().gpu {
+        assert_eq!(gpu.test(), TriangleTest::MollerTrumbore);
+    }
+    assert!(h.state().main.rendered.as_ref().unwrap().frame.samples.iter().any(|s| s.hit.is_some()));
 }
 
 #[test]

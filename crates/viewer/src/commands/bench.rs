@@ -69,6 +69,7 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
             "triangles": mesh.faces.len(),
             "accel": kind.name(),
             "layout": s.layout,
+            "triangle_test": args.accel.options()?.triangle_test.name(),
             "threads": pool.current_num_threads(),
             "device": device,
             "timing": timing,
@@ -304,10 +305,11 @@ fn print_table(results: &[Value]) -> Result<(), String> {
     for r in results {
         let _ = writeln!(
             s,
-            "{} ({} triangles), {}, on {} ({} CPU threads): build {:.2} ms, {:.1} KiB, SAH cost {}",
+            "{} ({} triangles), {}, {} test, on {} ({} CPU threads): build {:.2} ms, {:.1} KiB, SAH cost {}",
             r["mesh"].as_str().unwrap_or("?"),
             r["triangles"],
             r["accel"].as_str().unwrap_or("?"),
+            r["triangle_test"].as_str().unwrap_or("?"),
             r["device"].as_str().unwrap_or("?"),
             r["threads"],
             r["build_ms"].as_f64().unwrap_or(0.0),

@@ -8,6 +8,8 @@ use serde_json::{Value, json};
 use std::fmt::Write;
 
 use super::{build, emit};
+use clap::Parser;
+
 use crate::args::{AccelArgs, AccelChoice, StatsArgs};
 use crate::mesh_source;
 
@@ -35,27 +37,10 @@ pub fn default_view(cmd: &mut clap::Command) -> Result<(), String> {
         "{}\nNo display to open the viewer on (DISPLAY is unset), so instead: the statistics of the bundled\nStanford bunny (`rayscope stats bunny --accel all`):\n\n",
         cmd.render_help()
     ))?;
-    let args = StatsArgs {
-        mesh: "bunny".into(),
-        accel: AccelArgs {
-            accel: AccelChoice::All,
-            bins: 16,
-            longest_axis_only: false,
-            c_trav: 1.0,
-            c_isect: 1.0,
-            max_leaf: 8,
-            watertight: false,
-            grid_density: 2.0,
-            grid_res: None,
-            octree_leaf: 8,
-            kd_c_trav: 1.0,
-            kd_c_isect: 1.5,
-            kd_depth: None,
-            octree_depth: None,
-            layout: crate::args::Layout::Bvh2,
-            threads: None,
-        },
-        json: false,
+    // Parsed, so that every option keeps the default `--help` shows.
+    let cli = crate::args::Cli::try_parse_from(["rayscope", "stats", "bunny", "--accel", "all"]);
+    let Ok(crate::args::Cli { command: Some(crate::args::Command::Stats(args)) }) = cli else {
+        return Err("internal: the default stats command does not parse".into());
     };
     run(&args)
 }
@@ -78,6 +63,7 @@ fn collect(mesh: &Mesh, args: &AccelArgs) -> Result<Vec<Value>, String> {
                 "unusable_probe_rays": workload::unusable_rays(&probe).map_or(0, |(count, _)| count),
                 "accel": s.accel,
                 "layout": s.layout,
+                "triangle_test": args.options()?.triangle_test.name(),
                 "nodes": s.nodes,
                 "leaves": s.leaves,
                 "empty_leaves": s.empty_leaves,
