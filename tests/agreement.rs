@@ -3,7 +3,7 @@
 
 use proptest::prelude::*;
 use rayscope_core::accel::brute::BruteForce;
-use rayscope_core::accel::bvh::{BuildParams, Builder, BvhAccel};
+use rayscope_core::accel::bvh::{BuildParams, Builder, BvhAccel, Layout};
 use rayscope_core::accel::grid::{Grid, GridParams};
 use rayscope_core::accel::kdtree::{KdParams, KdSplit, KdTree};
 use rayscope_core::accel::octree::{Octree, OctreeParams};
@@ -48,8 +48,10 @@ proptest! {
         let bounds = mesh.vertex_bounds();
         let rays = workload::random_rays(&bounds, 200, seed ^ 1);
         prop_assert_eq!(check_rays(&brute, &bvh, &all, &rays, Test::Mt), Ok(()));
-        let wide = bvh.clone().with_wide_layout();
-        prop_assert_eq!(check_rays(&brute, &wide, &all, &rays, Test::Mt), Ok(()));
+        for layout in [Layout::Bvh4, Layout::Bvh8] {
+            let wide = bvh.clone().with_layout(layout);
+            prop_assert_eq!(check_rays(&brute, &wide, &all, &rays, Test::Mt), Ok(()), "{:?}", layout);
+        }
         let points = workload::random_points(&bounds, 60, seed ^ 2);
         prop_assert_eq!(check_points(&brute, &bvh, &all, &points, scale_of(&bounds)), Ok(()));
 
@@ -91,11 +93,17 @@ fn recorded_queries_match_counted_ones_for_every_structure_and_layout() {
         let bounds = mesh.vertex_bounds();
         let rays = workload::random_rays(&bounds, 200, 12);
         let points = workload::random_points(&bounds, 60, 13);
-        let mut names: Vec<(Kind, bool)> = Kind::STRUCTURES.iter().map(|&n| (n, false)).collect();
-        names.extend([(Kind::BvhSah, true), (Kind::BvhMedian, true), (Kind::Brute, false)]);
-        for (name, wide) in names {
-            let accel = build(mesh, name, &BuildOptions { wide, ..BuildOptions::default() }).unwrap();
-            let label = format!("{name}{}", if wide { " bvh4" } else { "" });
+        let mut names: Vec<(Kind, Layout)> = Kind::STRUCTURES.iter().map(|&n| (n, Layout::Bvh2)).collect();
+        names.extend([
+            (Kind::BvhSah, Layout::Bvh4),
+            (Kind::BvhMedian, Layout::Bvh4),
+            (Kind::BvhSah, Layout::Bvh8),
+            (Kind::BvhMidpoint, Layout::Bvh8),
+            (Kind::Brute, Layout::Bvh2),
+        ]);
+        for (name, layout) in names {
+            let accel = build(mesh, name, &BuildOptions { layout, ..BuildOptions::default() }).unwrap();
+            let label = format!("{name} {}", layout.name());
             let (mut culls, mut visits) = (0, 0);
             for ray in &rays {
                 for any in [false, true] {
@@ -196,10 +204,16 @@ fn explanations_follow_the_recording() {
     use rayscope_core::select::{BuildOptions, Kind, Structure};
     let mesh = scenes::soup(300, 0.5, 21);
     let rays = workload::random_rays(&mesh.vertex_bounds(), 300, 22);
-    for (name, wide) in
-        [(Kind::BvhSah, false), (Kind::BvhSah, true), (Kind::KdSah, false), (Kind::Grid, false), (Kind::Octree, false)]
-    {
-        let s = Structure::build(&mesh, name, &BuildOptions { wide, ..BuildOptions::default() }).unwrap();
+    let runs = [
+        (Kind::BvhSah, Layout::Bvh2),
+        (Kind::BvhSah, Layout::Bvh4),
+        (Kind::BvhSah, Layout::Bvh8),
+        (Kind::KdSah, Layout::Bvh2),
+        (Kind::Grid, Layout::Bvh2),
+        (Kind::Octree, Layout::Bvh2),
+    ];
+    for (name, layout) in runs {
+        let s = Structure::build(&mesh, name, &BuildOptions { layout, ..BuildOptions::default() }).unwrap();
         let (mut deferred, mut ordered) = (0, 0);
         for ray in &rays {
             let mut rec = Recorder::default();
@@ -243,7 +257,8 @@ fn mixed_spheres_planes_and_triangles_agree_with_brute_force_in_every_structure(
     let mut structures: Vec<(String, Box<dyn Accel>)> = Vec::new();
     for builder in Builder::ALL {
         let bvh = BvhAccel::build(&shapes, &ids, &BuildParams::with_builder(builder));
-        structures.push((format!("{builder:?} bvh4"), Box::new(bvh.clone().with_wide_layout())));
+        structures.push((format!("{builder:?} bvh4"), Box::new(bvh.clone().with_layout(Layout::Bvh4))));
+        structures.push((format!("{builder:?} bvh8"), Box::new(bvh.clone().with_layout(Layout::Bvh8))));
         structures.push((format!("{builder:?}"), Box::new(bvh)));
     }
     for split in [KdSplit::Sah, KdSplit::Median] {

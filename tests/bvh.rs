@@ -3,7 +3,7 @@
 
 use glam::Vec3;
 use rayscope_core::accel::brute::BruteForce;
-use rayscope_core::accel::bvh::{BuildParams, Builder, BvhAccel};
+use rayscope_core::accel::bvh::{BuildParams, Builder, BvhAccel, Layout};
 use rayscope_core::accel::{Accel, QueryStats};
 use rayscope_core::geometry::Triangle;
 use rayscope_core::mesh::{Mesh, scenes};
@@ -114,18 +114,27 @@ fn counters_count_and_uncounted_queries_agree() {
 }
 
 #[test]
-fn wide_layout_holds_every_leaf_once_and_visits_fewer_nodes() {
+fn wide_layouts_hold_every_leaf_once_and_visit_fewer_nodes() {
     let mesh = bundled("bunny.ply");
     let (tris, ids) = mesh.triangles();
     let bvh = BvhAccel::build(&tris, &ids, &BuildParams::default());
     let leaves = bvh.stats().leaves;
-    let wide = bvh.clone().with_wide_layout();
-    let layout = wide.wide().unwrap();
-    let leaf_slots: usize = layout.nodes.iter().map(|n| n.count.iter().filter(|&&c| c > 0).count()).sum();
-    assert_eq!(leaf_slots, leaves);
-    assert!(layout.nodes.len() < bvh.stats().nodes / 2);
     let rays = workload::primary_rays(&mesh.vertex_bounds(), 64, 64);
     let nodes = |a: &dyn Accel| a.closest_hits_counted(&rays).iter().map(|(_, s)| s.nodes_visited as u64).sum::<u64>();
-    assert!(nodes(&wide) < nodes(&bvh));
-    assert_eq!(wide.stats().layout, "bvh4");
+    let four = bvh.clone().with_layout(Layout::Bvh4);
+    let eight = bvh.clone().with_layout(Layout::Bvh8);
+    let (w4, w8) = (four.wide4().unwrap(), eight.wide8().unwrap());
+    let leaf_slots = |counts: &mut dyn Iterator<Item = u32>| counts.filter(|&c| c > 0).count();
+    assert_eq!(leaf_slots(&mut w4.nodes.iter().flat_map(|n| n.count)), leaves);
+    assert_eq!(leaf_slots(&mut w8.nodes.iter().flat_map(|n| n.count)), leaves);
+    assert!(w4.nodes.len() < bvh.stats().nodes / 2);
+    assert!(
+        w8.nodes.len() < w4.nodes.len() * 2 / 3,
+        "{} eight-wide vs {} four-wide nodes",
+        w8.nodes.len(),
+        w4.nodes.len()
+    );
+    assert!(nodes(&four) < nodes(&bvh));
+    assert!(nodes(&eight) < nodes(&four));
+    assert_eq!((four.stats().layout.as_str(), eight.stats().layout.as_str()), ("bvh4", "bvh8"));
 }

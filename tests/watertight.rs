@@ -5,6 +5,7 @@
 
 use std::collections::HashMap;
 
+use rayscope_core::accel::bvh::Layout;
 use rayscope_core::geometry::Ray;
 use rayscope_core::mesh::Mesh;
 use rayscope_core::select::{self, BuildOptions, Kind, TriangleTest};
@@ -21,8 +22,8 @@ fn rays_from_inside_a_closed_sphere_all_hit() {
     let mesh = closed_sphere();
     let options = BuildOptions::default();
     let rays = closed_sphere_rays(&mesh);
-    for (name, wide) in Kind::STRUCTURES.into_iter().chain([Kind::Brute]).flat_map(|n| [(n, false), (n, true)]) {
-        let accel = select::build(&mesh, name, &BuildOptions { wide, ..options }).unwrap();
+    for (name, layout) in Kind::STRUCTURES.into_iter().chain([Kind::Brute]).flat_map(|n| Layout::ALL.map(|l| (n, l))) {
+        let accel = select::build(&mesh, name, &BuildOptions { layout, ..options }).unwrap();
         let misses: Vec<usize> =
             accel.closest_hits(&rays).iter().enumerate().filter(|(_, h)| h.is_none()).map(|(i, _)| i).collect();
         assert!(

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use rayscope_core::accel::bvh::BuildParams;
+use rayscope_core::accel::bvh::{BuildParams, Layout as BvhLayout};
 use rayscope_core::accel::grid::{GridParams, MAX_CELLS};
 use rayscope_core::accel::kdtree::KdParams;
 use rayscope_core::accel::octree::OctreeParams;
@@ -78,7 +78,7 @@ pub struct AccelArgs {
     /// Octree: deepest level (default 8 + 1.3·log2 N, at most 16).
     #[arg(long, value_parser = clap::value_parser!(u8).range(0..=16))]
     pub octree_depth: Option<u8>,
-    /// Memory layout BVH rays traverse: the binary tree, or its four-wide collapse.
+    /// Memory layout BVH rays traverse on the CPU: the binary tree, or its four- or eight-wide collapse.
     #[arg(long, value_enum, default_value = "bvh2")]
     pub layout: Layout,
     /// Worker threads (default: all cores).
@@ -140,7 +140,12 @@ impl AccelArgs {
             max_depth: self.kd_depth.map(usize::from),
             ..KdParams::default()
         };
-        let options = BuildOptions { bvh, triangle_test, grid, octree, kd, wide: self.layout == Layout::Bvh4 };
+        let layout = match self.layout {
+            Layout::Bvh2 => BvhLayout::Bvh2,
+            Layout::Bvh4 => BvhLayout::Bvh4,
+            Layout::Bvh8 => BvhLayout::Bvh8,
+        };
+        let options = BuildOptions { bvh, triangle_test, grid, octree, kd, layout };
         options.validate().map_err(|e| format!("--{}: {e}", e.option()))?;
         Ok(options)
     }
@@ -203,6 +208,8 @@ pub enum Layout {
     Bvh2,
     /// 128-byte four-wide nodes (SoA boxes), one SIMD test per node.
     Bvh4,
+    /// 256-byte eight-wide nodes (SoA boxes), one AVX2 test per node (a portable loop without AVX2).
+    Bvh8,
 }
 
 #[derive(Args, Debug)]

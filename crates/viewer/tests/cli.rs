@@ -100,6 +100,7 @@ fn trace_agrees_with_brute_force(file: &str) {
             ("bvh-median", "bvh2"),
             ("bvh-midpoint", "bvh2"),
             ("bvh-sah", "bvh4"),
+            ("bvh-sah", "bvh8"),
             ("kd-sah", "bvh2"),
             ("kd-median", "bvh2"),
             ("grid", "bvh2"),

@@ -12,13 +12,13 @@ use super::grid::CellVisit;
 pub enum NodeRef {
     /// Node `i` of a binary BVH (depth-first order).
     Bvh(u32),
-    /// The root of a four-wide BVH (no slot holds it).
-    Bvh4Root,
-    /// The child held in slot `lane` of four-wide node `node`: its box lives in that node.
-    Bvh4Slot {
-        /// The four-wide node.
+    /// The root of a wide (four- or eight-wide) BVH layout (no slot holds it).
+    WideRoot,
+    /// The child held in slot `lane` of wide node `node`: its box lives in that node.
+    WideSlot {
+        /// The wide node.
         node: u32,
-        /// Which of its four slots.
+        /// Which of its slots.
         lane: u8,
     },
     /// Node `i` of a k-d tree.
@@ -33,8 +33,8 @@ impl std::fmt::Display for NodeRef {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match *self {
             NodeRef::Bvh(i) => write!(f, "node {i}"),
-            NodeRef::Bvh4Root => write!(f, "root"),
-            NodeRef::Bvh4Slot { node, lane } => write!(f, "node {node} slot {lane}"),
+            NodeRef::WideRoot => write!(f, "root"),
+            NodeRef::WideSlot { node, lane } => write!(f, "node {node} slot {lane}"),
             NodeRef::Kd(i) => write!(f, "k-d node {i}"),
             NodeRef::Octree(i) => write!(f, "octree node {i}"),
             NodeRef::Cell([x, y, z]) => write!(f, "cell ({x}, {y}, {z})"),

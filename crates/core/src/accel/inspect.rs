@@ -3,7 +3,7 @@
 //! viewer draws any recording without knowing which structure made it.
 
 use super::NodeRef;
-use super::bvh::BvhAccel;
+use super::bvh::{BvhAccel, WideBvh};
 use super::grid::Grid;
 use super::kdtree::KdTree;
 use super::octree::Octree;
@@ -90,17 +90,60 @@ fn slot<P: AsShape>(prims: &[P], ids: &[u32], s: u32) -> Option<(Shape, u32)> {
     Some((prims.get(s as usize)?.as_shape(), *ids.get(s as usize)?))
 }
 
+/// One slot of a wide node, whatever the width.
+struct WideSlotView {
+    bounds: Aabb,
+    used: bool,
+    child: u32,
+    count: u32,
+}
+
+/// A wide layout seen through its slots, so that one inspector serves four and eight lanes.
+trait WideView {
+    fn width(&self) -> usize;
+    fn slot(&self, node: u32, lane: usize) -> Option<WideSlotView>;
+    /// The used lanes of `node`, as references.
+    fn lanes(&self, node: u32) -> Vec<NodeRef> {
+        (0..self.width())
+            .filter(|&k| self.slot(node, k).is_some_and(|s| s.used))
+            .map(|lane| NodeRef::WideSlot { node, lane: lane as u8 })
+            .collect()
+    }
+}
+
+impl<const N: usize> WideView for WideBvh<N> {
+    fn width(&self) -> usize {
+        N
+    }
+    fn slot(&self, node: u32, k: usize) -> Option<WideSlotView> {
+        let n = self.nodes.get(node as usize)?;
+        (k < N).then(|| WideSlotView {
+            bounds: Aabb::new(Vec3::new(n.lo_x[k], n.lo_y[k], n.lo_z[k]), Vec3::new(n.hi_x[k], n.hi_y[k], n.hi_z[k])),
+            used: n.used(k),
+            child: n.child[k],
+            count: n.count[k],
+        })
+    }
+}
+
+impl<P: Primitive> BvhAccel<P> {
+    fn wide_view(&self) -> Option<&dyn WideView> {
+        match (self.wide4(), self.wide8()) {
+            (Some(w), _) => Some(w),
+            (_, Some(w)) => Some(w),
+            _ => None,
+        }
+    }
+}
+
 impl<P: Primitive + AsShape> Inspect for BvhAccel<P> {
     fn node_box(&self, node: NodeRef) -> Option<Aabb> {
         match node {
             NodeRef::Bvh(i) => self.bvh().nodes.get(i as usize).map(|n| n.bounds()),
-            NodeRef::Bvh4Root => self.bvh().nodes.first().map(|n| n.bounds()),
-            NodeRef::Bvh4Slot { node, lane } => {
-                let n = self.wide()?.nodes.get(node as usize)?;
-                let k = lane as usize;
-                let b =
-                    Aabb::new(Vec3::new(n.lo_x[k], n.lo_y[k], n.lo_z[k]), Vec3::new(n.hi_x[k], n.hi_y[k], n.hi_z[k]));
-                (b.min.cmple(b.max).all()).then_some(b)
+            NodeRef::WideRoot => self.bvh().nodes.first().map(|n| n.bounds()),
+            NodeRef::WideSlot { node, lane } => {
+                let s = self.wide_view()?.slot(node, lane as usize)?;
+                s.used.then_some(s.bounds)
             }
             _ => None,
         }
@@ -111,20 +154,16 @@ impl<P: Primitive + AsShape> Inspect for BvhAccel<P> {
                 let n = self.bvh().nodes.get(i as usize)?;
                 Some(if n.is_leaf() { NodeKind::Leaf(n.count) } else { NodeKind::Inner(2) })
             }
-            NodeRef::Bvh4Root => {
-                let n = self.wide()?.nodes.first()?;
-                Some(NodeKind::Inner((0..4).filter(|&k| n.lo_x[k] <= n.hi_x[k]).count() as u32))
-            }
-            NodeRef::Bvh4Slot { node, lane } => {
-                let n = self.wide()?.nodes.get(node as usize)?;
-                let k = lane as usize;
-                Some(if n.lo_x[k] > n.hi_x[k] {
+            NodeRef::WideRoot => Some(NodeKind::Inner(self.wide_view()?.lanes(0).len() as u32)),
+            NodeRef::WideSlot { node, lane } => {
+                let w = self.wide_view()?;
+                let s = w.slot(node, lane as usize)?;
+                Some(if !s.used {
                     NodeKind::Empty
-                } else if n.count[k] > 0 {
-                    NodeKind::Leaf(n.count[k])
+                } else if s.count > 0 {
+                    NodeKind::Leaf(s.count)
                 } else {
-                    let c = &self.wide()?.nodes[n.child[k] as usize];
-                    NodeKind::Inner((0..4).filter(|&j| c.lo_x[j] <= c.hi_x[j]).count() as u32)
+                    NodeKind::Inner(w.lanes(s.child).len() as u32)
                 })
             }
             _ => None,
@@ -134,25 +173,19 @@ impl<P: Primitive + AsShape> Inspect for BvhAccel<P> {
         slot(self.primitives(), self.ids(), s)
     }
     fn children(&self, node: NodeRef) -> Vec<NodeRef> {
-        let lanes = |i: u32| -> Vec<NodeRef> {
-            let Some(n) = self.wide().and_then(|w| w.nodes.get(i as usize)) else { return Vec::new() };
-            (0..4u8)
-                .filter(|&k| n.lo_x[k as usize] <= n.hi_x[k as usize])
-                .map(|lane| NodeRef::Bvh4Slot { node: i, lane })
-                .collect()
-        };
         match node {
             NodeRef::Bvh(i) => match self.bvh().nodes.get(i as usize) {
                 Some(n) if !n.is_leaf() => vec![NodeRef::Bvh(i + 1), NodeRef::Bvh(n.index)],
                 _ => Vec::new(),
             },
-            NodeRef::Bvh4Root => lanes(0),
-            NodeRef::Bvh4Slot { node, lane } => match self.wide().and_then(|w| w.nodes.get(node as usize)) {
-                Some(n) if n.count[lane as usize] == 0 && n.lo_x[lane as usize] <= n.hi_x[lane as usize] => {
-                    lanes(n.child[lane as usize])
+            NodeRef::WideRoot => self.wide_view().map_or(Vec::new(), |w| w.lanes(0)),
+            NodeRef::WideSlot { node, lane } => {
+                let Some(w) = self.wide_view() else { return Vec::new() };
+                match w.slot(node, lane as usize) {
+                    Some(s) if s.count == 0 && s.used => w.lanes(s.child),
+                    _ => Vec::new(),
                 }
-                _ => Vec::new(),
-            },
+            }
             _ => Vec::new(),
         }
     }
@@ -162,8 +195,8 @@ impl<P: Primitive + AsShape> Inspect for BvhAccel<P> {
                 Some(n) if n.is_leaf() => (n.index..n.index + n.count).collect(),
                 _ => Vec::new(),
             },
-            NodeRef::Bvh4Slot { node, lane } => match self.wide().and_then(|w| w.nodes.get(node as usize)) {
-                Some(n) => (n.child[lane as usize]..n.child[lane as usize] + n.count[lane as usize]).collect(),
+            NodeRef::WideSlot { node, lane } => match self.wide_view().and_then(|w| w.slot(node, lane as usize)) {
+                Some(s) => (s.child..s.child + s.count).collect(),
                 None => Vec::new(),
             },
             _ => Vec::new(),
@@ -291,6 +324,7 @@ impl<P: Primitive + AsShape> Inspect for Grid<P> {
 #[cfg(test)]
 mod tests {
     use crate::accel::NodeRef;
+    use crate::accel::bvh::Layout;
     use crate::mesh::scenes;
     use crate::select::{BuildOptions, Kind, Structure};
 
@@ -298,8 +332,9 @@ mod tests {
     fn levels_hold_every_node_once_with_a_box() {
         let mesh = scenes::soup(300, 0.4, 8);
         for name in Kind::STRUCTURES {
-            for wide in [false, true] {
-                let s = Structure::build(&mesh, name, &BuildOptions { wide, ..BuildOptions::default() }).unwrap();
+            for layout in Layout::ALL {
+                let wide = layout != Layout::Bvh2;
+                let s = Structure::build(&mesh, name, &BuildOptions { layout, ..BuildOptions::default() }).unwrap();
                 let levels = s.inspect().levels();
                 let all: Vec<_> = levels.iter().flatten().collect();
                 let unique: std::collections::HashSet<_> = all.iter().collect();
@@ -332,13 +367,13 @@ mod tests {
                     assert!(listed.iter().all(|&c| c == 1), "{name}");
                 }
                 if wide && name.is_bvh() {
-                    // The four-wide layout's own tree, from its root slots down.
-                    let (mut stack, mut seen) = (vec![NodeRef::Bvh4Root], vec![0u32; mesh.kept.len()]);
+                    // The wide layout's own tree, from its root slots down.
+                    let (mut stack, mut seen) = (vec![NodeRef::WideRoot], vec![0u32; mesh.kept.len()]);
                     while let Some(n) = stack.pop() {
                         inspect.leaf_slots(n).iter().for_each(|&k| seen[k as usize] += 1);
                         stack.extend(inspect.children(n));
                     }
-                    assert!(seen.iter().all(|&c| c == 1), "{name}: four-wide leaves hold every primitive once");
+                    assert!(seen.iter().all(|&c| c == 1), "{name} {layout:?}: wide leaves hold every primitive once");
                 }
             }
         }

@@ -176,7 +176,7 @@ impl<P: Primitive + AsShape> StructureOf<P> {
     fn make(prims: &[P], ids: &[u32], kind: Kind, options: &BuildOptions) -> Option<Self> {
         if let Some(builder) = kind.builder() {
             let bvh = BvhAccel::build(prims, ids, &BuildParams { builder, ..options.bvh });
-            return Some(StructureOf::Bvh(if options.wide { bvh.with_wide_layout() } else { bvh }));
+            return Some(StructureOf::Bvh(bvh.with_layout(options.layout)));
         }
         if let Some(split) = kind.kd_split() {
             return Some(StructureOf::KdTree(KdTree::build(prims, ids, &KdParams { split, ..options.kd })));

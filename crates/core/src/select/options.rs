@@ -1,4 +1,4 @@
-use crate::accel::bvh::{BuildParams, MAX_BINS};
+use crate::accel::bvh::{BuildParams, Layout, MAX_BINS};
 use crate::accel::grid::GridParams;
 use crate::accel::kdtree::KdParams;
 use crate::accel::octree::OctreeParams;
@@ -50,8 +50,8 @@ pub struct BuildOptions {
     pub octree: OctreeParams,
     /// k-d tree settings (the split field is overridden by the kind).
     pub kd: KdParams,
-    /// Traverse BVHs on the four-wide layout ([`crate::accel::bvh::Bvh4`]).
-    pub wide: bool,
+    /// The layout BVH rays traverse on the CPU (binary, four- or eight-wide).
+    pub layout: Layout,
 }
 
 use crate::accel::kdtree::MAX_DEPTH as KD_MAX_DEPTH;

@@ -48,6 +48,7 @@ use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
+use rayscope_core::accel::bvh::Layout;
 use rayscope_core::render::{HeatOptions, Mode};
 use rayscope_core::select::{BuildOptions, Kind};
 use rayscope_gpu::{Backend, GpuContext};
@@ -378,8 +379,9 @@ impl ViewerApp {
     fn rebuild_if_needed(&mut self) {
         let s = &self.applied;
         let tracer = self.tracer();
-        // The four-wide collapse is read by the CPU traversal only: not built for the GPU.
-        let options = BuildOptions { wide: s.options.wide && tracer == render::Tracer::Cpu, ..s.options };
+        // The wide collapses are read by the CPU traversal only: not built for the GPU.
+        let layout = if tracer == render::Tracer::Cpu { s.options.layout } else { Layout::Bvh2 };
+        let options = BuildOptions { layout, ..s.options };
         let key = |kind: Kind| (kind, options, tracer);
         self.main.rebuild_if_needed(&self.scene, key(s.accel), self.gpu.clone());
         if s.compare {

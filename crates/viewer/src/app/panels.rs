@@ -3,6 +3,7 @@
 //! bottom dock (ray steps, node inspector, plots), one tab at a time, closable.
 
 use egui::{ComboBox, DragValue, Slider, Ui};
+use rayscope_core::accel::bvh::Layout;
 use rayscope_core::render::{Colormap, HeatScale, Mode};
 use rayscope_core::select::{Family, Kind, TriangleTest};
 
@@ -210,6 +211,14 @@ fn scene_section(app: &mut ViewerApp, ui: &mut Ui) {
     ui.small("drag: orbit · right/middle drag: pan · wheel: zoom · WASD/QE: fly");
 }
 
+fn layout_label(layout: Layout) -> &'static str {
+    match layout {
+        Layout::Bvh2 => "binary",
+        Layout::Bvh4 => "four-wide",
+        Layout::Bvh8 => "eight-wide",
+    }
+}
+
 fn structure_section(app: &mut ViewerApp, ui: &mut Ui) {
     ui.heading("Structure");
     let s = &mut app.settings;
@@ -245,8 +254,17 @@ fn structure_section(app: &mut ViewerApp, ui: &mut Ui) {
                 .labelled_by(l.id)
                 .on_hover_text("SAH cost of one triangle test: higher splits further");
         });
-        ui.checkbox(&mut o.wide, "four-wide layout (CPU traversal)")
-            .on_hover_text("the same tree collapsed to four children per node, tested with one SIMD slab test");
+        ComboBox::from_label("layout (CPU traversal)")
+            .selected_text(layout_label(o.layout))
+            .show_ui(ui, |ui| {
+                for layout in Layout::ALL {
+                    ui.selectable_value(&mut o.layout, layout, layout_label(layout));
+                }
+            })
+            .response
+            .on_hover_text(
+                "the same tree collapsed to four or eight children per node, all tested with one SIMD slab test",
+            );
     } else if s.accel.family() == Family::KdTree {
         ui.horizontal(|ui| {
             let l = ui.label("K_T");

@@ -113,7 +113,7 @@ impl Sweep {
         aspect: f32,
         heat: HeatOptions,
     ) -> Self {
-        let points = kind.points(&BuildOptions { wide: false, ..base });
+        let points = kind.points(&BuildOptions { layout: rayscope_core::accel::bvh::Layout::Bvh2, ..base });
         let total = points.len();
         let (tx, rx) = channel();
         let h = (WIDTH as f32 / aspect.max(0.01)).round().clamp(1.0, 4.0 * WIDTH as f32) as u32;

@@ -4,6 +4,7 @@
 use egui_kittest::kittest::Queryable;
 use rayscope_core::accel::{Cull, Step};
 
+use rayscope_core::accel::bvh::Layout;
 use rayscope_core::select::Kind;
 
 use super::ray_inspect::QueryKind;
@@ -408,24 +409,25 @@ fn the_sphere_scene_is_traced_by_every_structure_and_its_tests_explained() {
     h.get_by_label_contains("24 spheres, 2 rectangles, 12 triangles");
     let ids: Vec<u32> = (0..shapes.len() as u32).collect();
     let brute = BruteForce::new(shapes.clone(), ids);
-    // Every structure (both BVH layouts too) gives brute force's answer, shown by kind: on the
+    // Every structure (every BVH layout too) gives brute force's answer, shown by kind: on the
     // big sphere (primitive 2) and the floor (0).
     click(&mut h, CENTRE); // opens the ray dock, which moves the image
     for name in Kind::STRUCTURES {
-        for wide in [false, true] {
-            if wide && !name.is_bvh() {
+        for layout in Layout::ALL {
+            if layout != Layout::Bvh2 && !name.is_bvh() {
                 continue;
             }
-            apply(&mut h, |s| (s.accel, s.options.wide) = (name, wide));
+            apply(&mut h, |s| (s.accel, s.options.layout) = (name, layout));
             let built = h.state().main.built.as_ref().unwrap();
-            assert_eq!((built.name, built.stats.layout == "bvh4"), (name, wide));
+            let expected = if name.is_bvh() { layout.name() } else { built.stats.layout.as_str() };
+            assert_eq!((built.name, built.stats.layout.as_str()), (name, expected));
             for target in [2, 0] {
                 let at = screen_of(&h, target);
                 click(&mut h, at);
                 let insp = h.state().inspection.as_ref().unwrap();
                 let want = brute.closest_hit(&insp.ray).expect("the ray meets the scene");
                 let got = insp.hit.expect("the structure finds it");
-                assert_eq!((got.prim, got.t), (want.prim, want.t), "{name} wide {wide}");
+                assert_eq!((got.prim, got.t), (want.prim, want.t), "{name} {layout:?}");
                 assert_eq!(want.prim, target, "{name}: the click hit what it aimed at");
                 assert_eq!(insp.frame_sample.hit.map(|h| h.prim), Some(want.prim), "{name}: the image agrees");
                 let kind = shapes[want.prim as usize].kind();
@@ -433,7 +435,7 @@ fn the_sphere_scene_is_traced_by_every_structure_and_its_tests_explained() {
             }
         }
     }
-    apply(&mut h, |s| (s.accel, s.options.wide) = (Kind::BvhSah, false));
+    apply(&mut h, |s| (s.accel, s.options.layout) = (Kind::BvhSah, Layout::Bvh2));
     let at = screen_of(&h, 0);
     click(&mut h, at);
     h.get_by_label_contains("ray–rectangle on primitive 0");

@@ -1,7 +1,45 @@
 use rayon::prelude::*;
 
-use super::{BuildParams, Bvh, Bvh4, build};
+use super::{BuildParams, Bvh, Bvh4, Bvh8, build};
 use crate::Primitive;
+
+/// The memory layout BVH ray queries traverse (closest points always walk the binary tree).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Layout {
+    /// 32-byte binary nodes, depth first: what the builders make and the GPU flattens.
+    #[default]
+    Bvh2,
+    /// The four-wide collapse ([`Bvh4`], 128-byte nodes).
+    Bvh4,
+    /// The eight-wide collapse ([`Bvh8`], 256-byte nodes, AVX2 where the CPU has it).
+    Bvh8,
+}
+
+impl Layout {
+    /// Every layout.
+    pub const ALL: [Layout; 3] = [Layout::Bvh2, Layout::Bvh4, Layout::Bvh8];
+
+    /// The name the CLI and the reports use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Layout::Bvh2 => "bvh2",
+            Layout::Bvh4 => "bvh4",
+            Layout::Bvh8 => "bvh8",
+        }
+    }
+}
+
+/// A wide layout collapsed from the tree, when the BVH traverses one (CPU only: the GPU
+/// flattens the binary nodes and never pays for these).
+#[derive(Clone, Debug)]
+pub(super) enum Wide {
+    /// Rays traverse the binary tree.
+    None,
+    /// Rays traverse the four-wide collapse.
+    Four(Bvh4),
+    /// Rays traverse the eight-wide collapse.
+    Eight(Bvh8),
+}
 
 /// A BVH together with its primitives in leaf order: what queries run on.
 ///
@@ -12,8 +50,8 @@ pub struct BvhAccel<P> {
     pub(super) bvh: Bvh,
     pub(super) prims: Vec<P>,
     pub(super) ids: Vec<u32>,
-    /// When set, ray queries traverse this four-wide collapse of `bvh` instead.
-    pub(super) wide: Option<Bvh4>,
+    /// The wide collapse of `bvh` ray queries traverse instead, if any.
+    pub(super) wide: Wide,
 }
 
 impl<P: Primitive> BvhAccel<P> {
@@ -27,19 +65,43 @@ impl<P: Primitive> BvhAccel<P> {
         let mut bvh = bvh;
         // The whole build, boxes to reordered primitives, is what statistics report.
         bvh.build_time = start.elapsed();
-        Self { bvh, prims, ids, wide: None }
+        Self { bvh, prims, ids, wide: Wide::None }
     }
 
-    /// Traverse rays on the four-wide layout ([`Bvh4`]) collapsed from the tree: same answers,
-    /// fewer memory fetches per ray. Counters then count wide nodes and four boxes per node.
-    pub fn with_wide_layout(mut self) -> Self {
-        self.wide = Some(Bvh4::collapse(&self.bvh));
+    /// Traverse rays on `layout`, collapsed from the tree: same answers, fewer memory fetches
+    /// per ray. Counters then count wide nodes and a box per slot.
+    pub fn with_layout(mut self, layout: Layout) -> Self {
+        self.wide = match layout {
+            Layout::Bvh2 => Wide::None,
+            Layout::Bvh4 => Wide::Four(Bvh4::collapse(&self.bvh)),
+            Layout::Bvh8 => Wide::Eight(Bvh8::collapse(&self.bvh)),
+        };
         self
     }
 
-    /// The four-wide layout, when [`Self::with_wide_layout`] made one.
-    pub fn wide(&self) -> Option<&Bvh4> {
-        self.wide.as_ref()
+    /// The layout rays traverse.
+    pub fn layout(&self) -> Layout {
+        match self.wide {
+            Wide::None => Layout::Bvh2,
+            Wide::Four(_) => Layout::Bvh4,
+            Wide::Eight(_) => Layout::Bvh8,
+        }
+    }
+
+    /// The four-wide layout, when rays traverse it.
+    pub fn wide4(&self) -> Option<&Bvh4> {
+        match &self.wide {
+            Wide::Four(w) => Some(w),
+            _ => None,
+        }
+    }
+
+    /// The eight-wide layout, when rays traverse it.
+    pub fn wide8(&self) -> Option<&Bvh8> {
+        match &self.wide {
+            Wide::Eight(w) => Some(w),
+            _ => None,
+        }
     }
 
     /// The hierarchy.

@@ -19,10 +19,10 @@ mod traverse_wide;
 mod validate;
 pub mod wide;
 
-pub use accel::BvhAccel;
+pub use accel::{BvhAccel, Layout};
 pub use build::{BuildParams, Builder, MAX_BINS};
 pub use node::BvhNode;
-pub use wide::{Bvh4, Bvh4Node};
+pub use wide::{Bvh4, Bvh4Node, Bvh8, Bvh8Node, WideBvh, WideNode};
 
 use std::time::Duration;
 

@@ -7,6 +7,7 @@
 
 use glam::{BVec3A, Vec2, Vec3, Vec3A};
 
+use super::accel::Wide;
 use super::{BvhAccel, BvhNode, MAX_DEPTH};
 use crate::Primitive;
 use crate::accel::{AccelStats, Counter, Cull, Hit, NodeRef, PointHit, Stop, Traversal};
@@ -166,8 +167,9 @@ impl<P: Primitive> Traversal for BvhAccel<P> {
 
     fn ray_query<C: Counter, const ANY: bool>(&self, ray: &Ray, c: &mut C) -> Option<Hit> {
         match &self.wide {
-            Some(wide) => self.trace_wide::<C, ANY>(wide, ray, c),
-            None => self.trace::<C, ANY>(ray, c),
+            Wide::Four(wide) => self.trace_wide4::<C, ANY>(wide, ray, c),
+            Wide::Eight(wide) => self.trace_wide8::<C, ANY>(wide, ray, c),
+            Wide::None => self.trace::<C, ANY>(ray, c),
         }
     }
 
@@ -237,10 +239,12 @@ impl<P: Primitive> Traversal for BvhAccel<P> {
 
     fn structure_stats(&self) -> AccelStats {
         let mut s = self.bvh.stats(self.prims.len(), size_of::<P>());
-        if let Some(wide) = &self.wide {
-            s.layout = "bvh4".into();
-            s.memory_bytes += wide.nodes.len() * size_of::<super::Bvh4Node>();
-        }
+        s.layout = self.layout().name().into();
+        s.memory_bytes += match &self.wide {
+            Wide::None => 0,
+            Wide::Four(w) => w.nodes.len() * size_of::<super::Bvh4Node>(),
+            Wide::Eight(w) => w.nodes.len() * size_of::<super::Bvh8Node>(),
+        };
         s
     }
 }

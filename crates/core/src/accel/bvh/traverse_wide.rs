@@ -1,19 +1,41 @@
-//! Closest and any hit on the four-wide layout: all four child boxes of a node in one SIMD
-//! slab test, hit children visited nearest first, each pushed with its entry distance and
-//! skipped when that lies beyond the best hit. Same answers as the binary traversal.
+//! Closest and any hit on the wide layouts: all child boxes of a node in one SIMD slab test
+//! (four lanes with SSE through glam; eight with AVX2 intrinsics where the CPU has them, chosen
+//! at run time, else a portable loop with identical answers), hit children visited nearest
+//! first, each pushed with its entry distance and skipped when that lies beyond the best hit.
+//! Same answers as the binary traversal.
 
 use std::mem::MaybeUninit;
 
 use glam::{Vec2, Vec4};
 
-use super::wide::{Bvh4, Bvh4Node};
+use super::wide::{Bvh8, WideBvh, WideNode};
 use super::{BvhAccel, MAX_DEPTH};
 use crate::Primitive;
 use crate::accel::{Counter, Cull, Hit, NodeRef, Stop};
 use crate::geometry::{Ray, SLAB_EXIT_WIDEN};
 
-/// Per-ray constants, splatted for four boxes at a time.
-struct Slab4 {
+/// A ray's slab test against the `N` child boxes of a wide node: the mask of boxes entered and
+/// the entry and exit distance of each, clipped to `[t_min, t_max]`. As in the scalar test, NaN
+/// lanes (origin in a face, zero direction component) drop out: `max` and `min` keep their
+/// second operand for NaN, and a NaN comparison is false.
+pub(super) trait WideSlab<const N: usize> {
+    /// Entered mask, entry and exit distances.
+    fn test(&self, n: &WideNode<N>, t_min: f32, t_max: f32) -> (u32, [f32; N], [f32; N]);
+}
+
+/// The planes of a wide node an axis's slab test reads, near first, for the ray's direction.
+#[inline(always)]
+fn planes<const N: usize>(n: &WideNode<N>, negative: [bool; 3]) -> [(&[f32; N], &[f32; N]); 3] {
+    let pick = |lo, hi, neg: bool| if neg { (hi, lo) } else { (lo, hi) };
+    [pick(&n.lo_x, &n.hi_x, negative[0]), pick(&n.lo_y, &n.hi_y, negative[1]), pick(&n.lo_z, &n.hi_z, negative[2])]
+}
+
+fn negative(ray: &Ray) -> [bool; 3] {
+    [0, 1, 2].map(|k| ray.inv_direction[k].is_sign_negative())
+}
+
+/// Four boxes at a time, with glam's SSE vectors.
+pub(super) struct Slab4 {
     origin: [Vec4; 3],
     inv: [Vec4; 3],
     inv_far: [Vec4; 3],
@@ -21,38 +43,129 @@ struct Slab4 {
 }
 
 impl Slab4 {
-    fn new(ray: &Ray) -> Self {
+    pub(super) fn new(ray: &Ray) -> Self {
         let axis = |k: usize| Vec4::splat(ray.inv_direction[k]);
         Self {
             origin: [0, 1, 2].map(|k| Vec4::splat(ray.origin[k])),
             inv: [0, 1, 2].map(axis),
             inv_far: [0, 1, 2].map(|k| axis(k) * SLAB_EXIT_WIDEN),
-            negative: [0, 1, 2].map(|k| ray.inv_direction[k].is_sign_negative()),
+            negative: negative(ray),
         }
     }
+}
 
-    /// Entry and exit distances of the four child boxes, clipped to `[t_min, t_max]`. As in the
-    /// scalar test, NaN lanes (origin in a face, zero direction component) drop out: `max` and
-    /// `min` return their second operand for NaN.
+impl WideSlab<4> for Slab4 {
     #[inline(always)]
-    fn test(&self, n: &Bvh4Node, t_min: f32, t_max: f32) -> (Vec4, Vec4) {
-        let planes = [(&n.lo_x, &n.hi_x), (&n.lo_y, &n.hi_y), (&n.lo_z, &n.hi_z)];
+    fn test(&self, n: &WideNode<4>, t_min: f32, t_max: f32) -> (u32, [f32; 4], [f32; 4]) {
         let mut enter = Vec4::splat(t_min);
         // Finite clip: see `Aabb::slab_interval`.
         let mut exit = Vec4::splat(t_max.min(f32::MAX));
-        for (k, (lo, hi)) in planes.into_iter().enumerate() {
-            let (near, far) = if self.negative[k] { (hi, lo) } else { (lo, hi) };
+        for (k, (near, far)) in planes(n, self.negative).into_iter().enumerate() {
             let t_near = (Vec4::from_array(*near) - self.origin[k]) * self.inv[k];
             let t_far = (Vec4::from_array(*far) - self.origin[k]) * self.inv_far[k];
             enter = t_near.max(enter);
             exit = t_far.min(exit);
         }
-        (enter, exit)
+        (enter.cmple(exit).bitmask(), enter.to_array(), exit.to_array())
+    }
+}
+
+/// Eight boxes in a plain loop: the fallback without AVX2, the same arithmetic lane by lane
+/// (`if a > b { a } else { b }` is SSE's `max`, NaN handling included).
+pub(super) struct Slab8 {
+    origin: [f32; 3],
+    inv: [f32; 3],
+    inv_far: [f32; 3],
+    negative: [bool; 3],
+}
+
+impl Slab8 {
+    pub(super) fn new(ray: &Ray) -> Self {
+        let inv = ray.inv_direction.to_array();
+        Self { origin: ray.origin.to_array(), inv, inv_far: inv.map(|i| i * SLAB_EXIT_WIDEN), negative: negative(ray) }
+    }
+}
+
+impl WideSlab<8> for Slab8 {
+    #[inline(always)]
+    fn test(&self, n: &WideNode<8>, t_min: f32, t_max: f32) -> (u32, [f32; 8], [f32; 8]) {
+        let mut enter = [t_min; 8];
+        let mut exit = [t_max.min(f32::MAX); 8];
+        for (k, (near, far)) in planes(n, self.negative).into_iter().enumerate() {
+            for lane in 0..8 {
+                let t_near = (near[lane] - self.origin[k]) * self.inv[k];
+                let t_far = (far[lane] - self.origin[k]) * self.inv_far[k];
+                enter[lane] = if t_near > enter[lane] { t_near } else { enter[lane] };
+                exit[lane] = if t_far < exit[lane] { t_far } else { exit[lane] };
+            }
+        }
+        let mask = (0..8).fold(0, |m, lane| m | ((enter[lane] <= exit[lane]) as u32) << lane);
+        (mask, enter, exit)
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use std::arch::x86_64::*;
+
+    use super::{Ray, SLAB_EXIT_WIDEN, WideNode, WideSlab, negative, planes};
+
+    /// Eight boxes in one AVX register per plane. Made only where the CPU has AVX2 (the
+    /// traversal that builds it is entered after the check).
+    pub(in super::super) struct Slab8Avx2 {
+        origin: [__m256; 3],
+        inv: [__m256; 3],
+        inv_far: [__m256; 3],
+        negative: [bool; 3],
+    }
+
+    impl Slab8Avx2 {
+        #[target_feature(enable = "avx2")]
+        pub(in super::super) fn new(ray: &Ray) -> Self {
+            let inv = |k: usize| _mm256_set1_ps(ray.inv_direction[k]);
+            Self {
+                origin: [0, 1, 2].map(|k| _mm256_set1_ps(ray.origin[k])),
+                inv: [0, 1, 2].map(inv),
+                inv_far: [0, 1, 2].map(|k| _mm256_set1_ps(ray.inv_direction[k] * SLAB_EXIT_WIDEN)),
+                negative: negative(ray),
+            }
+        }
+
+        #[target_feature(enable = "avx2")]
+        fn slab(&self, n: &WideNode<8>, t_min: f32, t_max: f32) -> (u32, [f32; 8], [f32; 8]) {
+            let mut enter = _mm256_set1_ps(t_min);
+            let mut exit = _mm256_set1_ps(t_max.min(f32::MAX));
+            for (k, (near, far)) in planes(n, self.negative).into_iter().enumerate() {
+                // SAFETY: each plane is eight f32 in the node.
+                let (near, far) = unsafe { (_mm256_loadu_ps(near.as_ptr()), _mm256_loadu_ps(far.as_ptr())) };
+                let t_near = _mm256_mul_ps(_mm256_sub_ps(near, self.origin[k]), self.inv[k]);
+                let t_far = _mm256_mul_ps(_mm256_sub_ps(far, self.origin[k]), self.inv_far[k]);
+                // maxps/minps keep the second operand for NaN, as glam's Vec4 does.
+                enter = _mm256_max_ps(t_near, enter);
+                exit = _mm256_min_ps(t_far, exit);
+            }
+            let mask = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(enter, exit)) as u32;
+            let (mut e, mut x) = ([0.0f32; 8], [0.0f32; 8]);
+            // SAFETY: eight f32 each.
+            unsafe {
+                _mm256_storeu_ps(e.as_mut_ptr(), enter);
+                _mm256_storeu_ps(x.as_mut_ptr(), exit);
+            }
+            (mask, e, x)
+        }
+    }
+
+    impl WideSlab<8> for Slab8Avx2 {
+        #[inline(always)]
+        fn test(&self, n: &WideNode<8>, t_min: f32, t_max: f32) -> (u32, [f32; 8], [f32; 8]) {
+            // SAFETY: a Slab8Avx2 exists only where the CPU has AVX2 (`new` needs it).
+            unsafe { self.slab(n, t_min, t_max) }
+        }
     }
 }
 
 /// A child to visit: an inner node (`count == 0`) or a leaf range, with its entry distance
-/// and the slot it came from (`4 · node + lane`; `u32::MAX` for the root), which names it.
+/// and the slot it came from (`N · node + lane`; `u32::MAX` for the root), which names it.
 #[derive(Clone, Copy, Default)]
 struct Entry {
     child: u32,
@@ -61,38 +174,69 @@ struct Entry {
     slot: u32,
 }
 
-impl Entry {
-    #[inline(always)]
-    fn node_ref(&self) -> NodeRef {
-        slot_ref(self.slot)
+#[inline(always)]
+fn slot_ref<const N: usize>(slot: u32) -> NodeRef {
+    if slot == u32::MAX {
+        NodeRef::WideRoot
+    } else {
+        NodeRef::WideSlot { node: slot / N as u32, lane: (slot % N as u32) as u8 }
     }
 }
 
-#[inline(always)]
-fn slot_ref(slot: u32) -> NodeRef {
-    if slot == u32::MAX { NodeRef::Bvh4Root } else { NodeRef::Bvh4Slot { node: slot / 4, lane: (slot % 4) as u8 } }
-}
-
 impl<P: Primitive> BvhAccel<P> {
-    /// The shared loop of closest and any hit on `wide`; `ANY` returns on the first hit.
+    /// Closest or any hit on the eight-wide layout, with AVX2 where the CPU has it.
+    pub(super) fn trace_wide8<C: Counter, const ANY: bool>(&self, wide: &Bvh8, ray: &Ray, c: &mut C) -> Option<Hit> {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just now.
+            return unsafe { self.trace_wide8_avx2::<C, ANY>(wide, ray, c) };
+        }
+        self.trace_wide_with::<C, ANY, 8, _>(wide, ray, Slab8::new(ray), c)
+    }
+
+    /// The eight-wide loop compiled with AVX2 (the leaf tests inline into it too).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn trace_wide8_avx2<C: Counter, const ANY: bool>(&self, wide: &Bvh8, ray: &Ray, c: &mut C) -> Option<Hit> {
+        self.trace_wide_with::<C, ANY, 8, _>(wide, ray, avx2::Slab8Avx2::new(ray), c)
+    }
+
+    /// Closest or any hit on the four-wide layout.
     #[inline(always)]
-    pub(super) fn trace_wide<C: Counter, const ANY: bool>(&self, wide: &Bvh4, ray: &Ray, c: &mut C) -> Option<Hit> {
+    pub(super) fn trace_wide4<C: Counter, const ANY: bool>(
+        &self,
+        wide: &WideBvh<4>,
+        ray: &Ray,
+        c: &mut C,
+    ) -> Option<Hit> {
+        self.trace_wide_with::<C, ANY, 4, _>(wide, ray, Slab4::new(ray), c)
+    }
+
+    /// The shared loop of closest and any hit on an `N`-wide layout; `ANY` returns on the
+    /// first hit.
+    #[inline(always)]
+    fn trace_wide_with<C: Counter, const ANY: bool, const N: usize, S: WideSlab<N>>(
+        &self,
+        wide: &WideBvh<N>,
+        ray: &Ray,
+        slab: S,
+        c: &mut C,
+    ) -> Option<Hit> {
         let nodes = &wide.nodes[..];
         if nodes.is_empty() || !ray.is_valid() {
             return None;
         }
         let data = P::prepare(ray);
-        let slab = Slab4::new(ray);
         let t_min = ray.t_min;
         let mut best_t = ray.t_max;
         let mut best: Option<(usize, Vec2)> = None;
-        // Up to three entries per level. Left uninitialised: zeroing 2 KiB per ray costs as much
-        // as tracing a ray that misses everything.
-        let mut stack = [MaybeUninit::<Entry>::uninit(); 3 * MAX_DEPTH + 1];
+        // Up to N - 1 entries per level. Left uninitialised: zeroing kilobytes per ray costs as
+        // much as tracing a ray that misses everything.
+        let mut stack = [const { MaybeUninit::<Entry>::uninit() }; 7 * MAX_DEPTH + 1];
         let mut sp = 0usize;
         let mut current = Entry { child: 0, count: 0, t: t_min, slot: u32::MAX };
         'walk: loop {
-            c.visit(current.node_ref(), current.t, f32::NAN);
+            c.visit(slot_ref::<N>(current.slot), current.t, f32::NAN);
             if current.count > 0 {
                 if self.test_leaf::<C, ANY>(current.child, current.count, &data, ray, &mut best_t, &mut best, c) {
                     c.stop(Stop::AnyHit);
@@ -100,20 +244,18 @@ impl<P: Primitive> BvhAccel<P> {
                 }
             } else {
                 let node = &nodes[current.child as usize];
-                let (enter, exit) = slab.test(node, t_min, best_t);
-                let mut mask = enter.cmple(exit).bitmask();
-                let base = 4 * current.child;
-                for lane in 0..4 {
-                    let node = NodeRef::Bvh4Slot { node: current.child, lane: lane as u8 };
+                let (mut mask, enter, exit) = slab.test(node, t_min, best_t);
+                let base = N as u32 * current.child;
+                for lane in 0..N {
+                    let node = NodeRef::WideSlot { node: current.child, lane: lane as u8 };
                     c.box_test(node, enter[lane], exit[lane]);
                     if C::RECORDS && mask & (1 << lane) == 0 {
                         c.cull(node, Cull::of_slab(enter[lane], best_t));
                     }
                 }
                 if mask != 0 {
-                    // Order the hit children nearest first (at most four: insertion sort).
-                    let enter = enter.to_array();
-                    let mut hits = [Entry::default(); 4];
+                    // Order the hit children nearest first (at most N: insertion sort).
+                    let mut hits = [Entry::default(); N];
                     let mut n = 0;
                     while mask != 0 {
                         let k = mask.trailing_zeros() as usize;
@@ -149,9 +291,80 @@ impl<P: Primitive> BvhAccel<P> {
                     current = entry;
                     continue 'walk;
                 }
-                c.cull(entry.node_ref(), Cull::Beyond { enter: entry.t, best: best_t });
+                c.cull(slot_ref::<N>(entry.slot), Cull::Beyond { enter: entry.t, best: best_t });
             }
         }
         best.map(|(i, uv)| Hit { t: best_t, prim: self.ids[i], uv })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::Vec3;
+
+    use super::*;
+    use crate::accel::QueryStats;
+    use crate::accel::bvh::{BuildParams, Layout};
+    use crate::mesh::scenes;
+    use crate::workload;
+
+    /// Rays of every awkward kind: random, along each axis with ±0.0 in the others, from
+    /// inside and from box corners (origins on faces).
+    fn rays(bounds: &crate::geometry::Aabb) -> Vec<Ray> {
+        let mut rays = workload::random_rays(bounds, 4000, 5);
+        for o in [bounds.min, bounds.max, bounds.centroid(), Vec3::new(bounds.min.x, 0.0, bounds.max.z)] {
+            for axis in 0..3 {
+                for (sign, zero) in [(1.0, 0.0), (-1.0, -0.0), (1.0, -0.0), (-1.0, 0.0)] {
+                    let mut d = Vec3::splat(zero);
+                    d[axis] = sign;
+                    rays.push(Ray::new(o, d));
+                }
+            }
+        }
+        rays
+    }
+
+    /// The AVX2 slab test and the portable loop agree bit for bit, node by node and ray by
+    /// ray (answers and counters), so the machine never changes an answer.
+    #[test]
+    fn avx2_and_portable_eight_wide_traversals_agree() {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            let (tris, ids) = scenes::soup(3000, 0.3, 4).triangles();
+            let bvh = BvhAccel::build(&tris, &ids, &BuildParams::default()).with_layout(Layout::Bvh8);
+            let wide = bvh.wide8().unwrap();
+            let bounds = bvh.bvh().nodes[0].bounds();
+            for ray in rays(&bounds) {
+                // SAFETY: AVX2 checked above.
+                let fast = unsafe { avx2::Slab8Avx2::new(&ray) };
+                let slow = Slab8::new(&ray);
+                for node in &wide.nodes {
+                    let (a, b) = (fast.test(node, ray.t_min, 7.5), slow.test(node, ray.t_min, 7.5));
+                    assert_eq!(a.0, b.0, "{ray:?}");
+                    assert_eq!(a.1.map(f32::to_bits), b.1.map(f32::to_bits), "{ray:?}");
+                    assert_eq!(a.2.map(f32::to_bits), b.2.map(f32::to_bits), "{ray:?}");
+                }
+                for any in [false, true] {
+                    let (mut c1, mut c2) = (QueryStats::default(), QueryStats::default());
+                    // SAFETY: AVX2 checked above.
+                    let h1 = unsafe {
+                        if any {
+                            bvh.trace_wide8_avx2::<_, true>(wide, &ray, &mut c1)
+                        } else {
+                            bvh.trace_wide8_avx2::<_, false>(wide, &ray, &mut c1)
+                        }
+                    };
+                    let h2 = if any {
+                        bvh.trace_wide_with::<_, true, 8, _>(wide, &ray, Slab8::new(&ray), &mut c2)
+                    } else {
+                        bvh.trace_wide_with::<_, false, 8, _>(wide, &ray, Slab8::new(&ray), &mut c2)
+                    };
+                    assert_eq!(h1, h2, "{ray:?}");
+                    assert_eq!(c1, c2, "{ray:?}");
+                }
+            }
+            return;
+        }
+        eprintln!("no AVX2 on this CPU: only the portable eight-wide traversal runs here");
     }
 }

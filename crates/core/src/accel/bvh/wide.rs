@@ -1,68 +1,88 @@
-//! A four-wide traversal layout collapsed from the binary tree: each node holds the boxes of
-//! up to four children in structure-of-arrays form, so one SIMD slab test checks all four
-//! (the layout of Embree's BVH4; Wald et al., "Embree: A Kernel Framework for Efficient CPU Ray
-//! Tracing", SIGGRAPH 2014). Fewer, fatter nodes mean fewer dependent memory fetches per ray.
+//! Wide traversal layouts collapsed from the binary tree: each node holds the boxes of up to
+//! `N` children (four or eight) in structure-of-arrays form, so one SIMD slab test checks them
+//! all (the layouts of Embree's BVH4 and BVH8; Wald et al., "Embree: A Kernel Framework for
+//! Efficient CPU Ray Tracing", SIGGRAPH 2014). Fewer, fatter nodes mean fewer dependent memory
+//! fetches per ray.
 //!
 //! Only the layout is new: the leaves, primitive order and ids are those of the BVH2 it came
-//! from, so the two answer queries identically.
+//! from, so the layouts answer queries identically.
 
-use bytemuck::{Pod, Zeroable};
 use rayon::prelude::*;
 
 use super::{Bvh, BvhNode};
 
-/// One node: four child boxes by axis, and what each child is.
+/// One node: `N` child boxes by axis, and what each child is.
 ///
 /// `count[k] == 0` makes child `k` an inner node at index `child[k]`; `count[k] > 0` a leaf of
 /// `count[k]` primitives from `child[k]`. Unused slots have an empty box (`lo = +inf`,
 /// `hi = -inf`), which no ray enters, so traversal needs no validity mask.
 #[repr(C, align(64))]
-#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
-pub struct Bvh4Node {
-    /// Box minimum x of the four children.
-    pub lo_x: [f32; 4],
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WideNode<const N: usize> {
+    /// Box minimum x of the children.
+    pub lo_x: [f32; N],
     /// Box maximum x.
-    pub hi_x: [f32; 4],
+    pub hi_x: [f32; N],
     /// Box minimum y.
-    pub lo_y: [f32; 4],
+    pub lo_y: [f32; N],
     /// Box maximum y.
-    pub hi_y: [f32; 4],
+    pub hi_y: [f32; N],
     /// Box minimum z.
-    pub lo_z: [f32; 4],
+    pub lo_z: [f32; N],
     /// Box maximum z.
-    pub hi_z: [f32; 4],
+    pub hi_z: [f32; N],
     /// Inner-node index or first primitive.
-    pub child: [u32; 4],
+    pub child: [u32; N],
     /// Primitive count (0 for inner nodes).
-    pub count: [u32; 4],
+    pub count: [u32; N],
 }
 
-const _: () = assert!(size_of::<Bvh4Node>() == 128);
+/// A four-wide node (128 bytes).
+pub type Bvh4Node = WideNode<4>;
+/// An eight-wide node (256 bytes: four cache lines).
+pub type Bvh8Node = WideNode<8>;
 
-impl Bvh4Node {
+const _: () = assert!(size_of::<Bvh4Node>() == 128 && size_of::<Bvh8Node>() == 256);
+
+impl<const N: usize> WideNode<N> {
     const EMPTY: Self = Self {
-        lo_x: [f32::INFINITY; 4],
-        hi_x: [f32::NEG_INFINITY; 4],
-        lo_y: [f32::INFINITY; 4],
-        hi_y: [f32::NEG_INFINITY; 4],
-        lo_z: [f32::INFINITY; 4],
-        hi_z: [f32::NEG_INFINITY; 4],
-        child: [0; 4],
-        count: [0; 4],
+        lo_x: [f32::INFINITY; N],
+        hi_x: [f32::NEG_INFINITY; N],
+        lo_y: [f32::INFINITY; N],
+        hi_y: [f32::NEG_INFINITY; N],
+        lo_z: [f32::INFINITY; N],
+        hi_z: [f32::NEG_INFINITY; N],
+        child: [0; N],
+        count: [0; N],
     };
+
+    /// True when slot `k` holds a child (its box is not the empty box).
+    pub fn used(&self, k: usize) -> bool {
+        self.lo_x[k] <= self.hi_x[k]
+    }
+
+    /// How many slots hold a child.
+    pub fn children(&self) -> u32 {
+        (0..N).filter(|&k| self.used(k)).count() as u32
+    }
 }
 
-/// The four-wide layout of a [`Bvh`]. `nodes[0]` is the root; a tree that is a single leaf is
+/// The `N`-wide layout of a [`Bvh`]. `nodes[0]` is the root; a tree that is a single leaf is
 /// kept as a root with that leaf as its only child.
 #[derive(Clone, Debug, Default)]
-pub struct Bvh4 {
+pub struct WideBvh<const N: usize> {
     /// Nodes, root first.
-    pub nodes: Vec<Bvh4Node>,
+    pub nodes: Vec<WideNode<N>>,
 }
 
-impl Bvh4 {
+/// The four-wide layout.
+pub type Bvh4 = WideBvh<4>;
+/// The eight-wide layout.
+pub type Bvh8 = WideBvh<8>;
+
+impl<const N: usize> WideBvh<N> {
     /// Collapse a binary tree: each wide node takes a binary node's children and keeps opening
-    /// the inner child with the largest surface area until it has four (the greedy collapse
+    /// the inner child with the largest surface area until it has `N` (the greedy collapse
     /// of Wald, Benthin & Boulos, "Getting Rid of Packets", IRT 2008). Wide nodes are laid out
     /// depth first; large subtrees are collapsed in parallel, to the same layout.
     pub fn collapse(bvh: &Bvh) -> Self {
@@ -71,12 +91,12 @@ impl Bvh4 {
             return Self::default();
         };
         if root.is_leaf() {
-            let mut node = Bvh4Node::EMPTY;
+            let mut node = WideNode::EMPTY;
             set_child(&mut node, 0, root, root.index);
             return Self { nodes: vec![node] };
         }
         let part = collapse_part(src, 0);
-        let mut nodes = vec![Bvh4Node::EMPTY; part.len()];
+        let mut nodes = vec![WideNode::EMPTY; part.len()];
         part.write(&mut nodes, 0);
         Self { nodes }
     }
@@ -87,12 +107,12 @@ const PARALLEL_COLLAPSE: usize = 1 << 13;
 
 /// A wide subtree: collapsed on one thread (indices counted from its root), or a root whose
 /// inner children, by slot, were collapsed in parallel.
-enum Part {
-    Nodes(Vec<Bvh4Node>),
-    Join { root: Bvh4Node, children: Vec<(usize, Part)>, len: usize },
+enum Part<const N: usize> {
+    Nodes(Vec<WideNode<N>>),
+    Join { root: WideNode<N>, children: Vec<(usize, Part<N>)>, len: usize },
 }
 
-impl Part {
+impl<const N: usize> Part<N> {
     fn len(&self) -> usize {
         match self {
             Part::Nodes(nodes) => nodes.len(),
@@ -101,13 +121,13 @@ impl Part {
     }
 
     /// Write into `out` (exactly `self.len()` nodes) as if it started at node `base`.
-    fn write(self, out: &mut [Bvh4Node], base: u32) {
+    fn write(self, out: &mut [WideNode<N>], base: u32) {
         match self {
             Part::Nodes(nodes) => {
                 // An inner slot never points at its subtree's root (0); leaves and empty
                 // slots keep their values.
                 for (o, mut n) in out.iter_mut().zip(nodes) {
-                    for k in 0..4 {
+                    for k in 0..N {
                         if n.count[k] == 0 && n.child[k] > 0 {
                             n.child[k] += base;
                         }
@@ -134,30 +154,30 @@ impl Part {
 }
 
 /// The wide subtree made from inner binary node `b`.
-fn collapse_part(src: &[BvhNode], b: usize) -> Part {
+fn collapse_part<const N: usize>(src: &[BvhNode], b: usize) -> Part<N> {
     let size = subtree_end(src, b) - b;
     if size < PARALLEL_COLLAPSE || rayon::current_num_threads() == 1 {
         let mut nodes = Vec::with_capacity(size / 3 + 1);
         collapse_serial(src, b, &mut nodes);
         return Part::Nodes(nodes);
     }
-    let (children, len) = open_children(src, b);
-    let mut root = Bvh4Node::EMPTY;
+    let (children, len) = open_children::<N>(src, b);
+    let mut root = WideNode::EMPTY;
     for (slot, &c) in children[..len].iter().enumerate() {
         set_child(&mut root, slot, &src[c], src[c].index); // inner targets are set when written
     }
     let inner: Vec<usize> = (0..len).filter(|&slot| !src[children[slot]].is_leaf()).collect();
-    let parts: Vec<(usize, Part)> =
+    let parts: Vec<(usize, Part<N>)> =
         inner.into_par_iter().map(|slot| (slot, collapse_part(src, children[slot]))).collect();
     let len = 1 + parts.iter().map(|(_, p)| p.len()).sum::<usize>();
     Part::Join { root, children: parts, len }
 }
 
 /// Depth first on this thread; returns the index of the wide node made from `b`.
-fn collapse_serial(src: &[BvhNode], b: usize, out: &mut Vec<Bvh4Node>) -> u32 {
+fn collapse_serial<const N: usize>(src: &[BvhNode], b: usize, out: &mut Vec<WideNode<N>>) -> u32 {
     let w = out.len();
-    out.push(Bvh4Node::EMPTY);
-    let (children, len) = open_children(src, b);
+    out.push(WideNode::EMPTY);
+    let (children, len) = open_children::<N>(src, b);
     for (slot, &c) in children[..len].iter().enumerate() {
         let node = &src[c];
         let target = if node.is_leaf() { node.index } else { collapse_serial(src, c, out) };
@@ -174,13 +194,14 @@ fn subtree_end(src: &[BvhNode], mut b: usize) -> usize {
     b + 1
 }
 
-/// The up to four binary nodes that become the children of the wide node made from inner node
+/// The up to `N` binary nodes that become the children of the wide node made from inner node
 /// `b`: its two children, then the inner one with the largest surface area replaced by its
-/// own two (the last of equal ones), in place, until there are four or only leaves.
-fn open_children(src: &[BvhNode], b: usize) -> ([usize; 4], usize) {
-    let mut children = [b + 1, src[b].index as usize, 0, 0];
+/// own two (the last of equal ones), in place, until there are `N` or only leaves.
+fn open_children<const N: usize>(src: &[BvhNode], b: usize) -> ([usize; N], usize) {
+    let mut children = [0; N];
+    (children[0], children[1]) = (b + 1, src[b].index as usize);
     let mut len = 2;
-    while len < 4 {
+    while len < N {
         let mut open: Option<(usize, f32)> = None;
         for (k, &c) in children[..len].iter().enumerate() {
             let area = src[c].bounds().surface_area();
@@ -198,7 +219,7 @@ fn open_children(src: &[BvhNode], b: usize) -> ([usize; 4], usize) {
     (children, len)
 }
 
-fn set_child(wide: &mut Bvh4Node, slot: usize, node: &BvhNode, target: u32) {
+fn set_child<const N: usize>(wide: &mut WideNode<N>, slot: usize, node: &BvhNode, target: u32) {
     wide.lo_x[slot] = node.min[0];
     wide.lo_y[slot] = node.min[1];
     wide.lo_z[slot] = node.min[2];
@@ -225,6 +246,10 @@ mod tests {
         assert!(bvh.nodes.len() > 2 * PARALLEL_COLLAPSE, "the tree must reach the parallel path");
         let pool = rayon::ThreadPoolBuilder::new().num_threads(3).build().unwrap();
         let parallel = pool.install(|| Bvh4::collapse(&bvh));
+        let mut serial = Vec::new();
+        collapse_serial(&bvh.nodes, 0, &mut serial);
+        assert_eq!(parallel.nodes, serial);
+        let parallel = pool.install(|| Bvh8::collapse(&bvh));
         let mut serial = Vec::new();
         collapse_serial(&bvh.nodes, 0, &mut serial);
         assert_eq!(parallel.nodes, serial);
