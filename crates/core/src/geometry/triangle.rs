@@ -1,4 +1,4 @@
-use glam::{DVec3, Vec2, Vec3};
+use glam::{DVec3, Vec2, Vec3, Vec3Swizzles};
 
 use super::exact::cross_exact;
 use super::{Aabb, Ray};
@@ -78,19 +78,19 @@ impl Triangle {
     /// Woop, Benthin & Wald, "Watertight Ray/Triangle Intersection" (JCGT 2013): no ray passes
     /// between two triangles sharing an edge, and edges and vertices are hit exactly once up to
     /// the tie rule. Slower than [`Self::intersect`]; needs the per-ray [`WatertightRay`].
-    #[inline]
+    #[inline(always)]
     pub fn intersect_watertight(&self, wr: &WatertightRay, ray: &Ray, t_max: f32) -> Option<(f32, Vec2)> {
-        let [kx, ky, kz] = wr.axes;
-        let a = self.v0 - ray.origin;
-        let b = self.v1 - ray.origin;
-        let c = self.v2 - ray.origin;
+        // The vertices relative to the origin, permuted to (kx, ky, kz): one swizzle each.
+        let a = wr.permute(self.v0 - ray.origin);
+        let b = wr.permute(self.v1 - ray.origin);
+        let c = wr.permute(self.v2 - ray.origin);
         // Shear and scale the vertices so that the ray becomes the +z axis.
-        let ax = a[kx] - wr.shear.x * a[kz];
-        let ay = a[ky] - wr.shear.y * a[kz];
-        let bx = b[kx] - wr.shear.x * b[kz];
-        let by = b[ky] - wr.shear.y * b[kz];
-        let cx = c[kx] - wr.shear.x * c[kz];
-        let cy = c[ky] - wr.shear.y * c[kz];
+        let ax = a.x - wr.shear.x * a.z;
+        let ay = a.y - wr.shear.y * a.z;
+        let bx = b.x - wr.shear.x * b.z;
+        let by = b.y - wr.shear.y * b.z;
+        let cx = c.x - wr.shear.x * c.z;
+        let cy = c.y - wr.shear.y * c.z;
         let mut u = cx * by - cy * bx;
         let mut v = ax * cy - ay * cx;
         let mut w = bx * ay - by * ax;
@@ -108,9 +108,9 @@ impl Triangle {
         if det == 0.0 {
             return None;
         }
-        let az = wr.shear.z * a[kz];
-        let bz = wr.shear.z * b[kz];
-        let cz = wr.shear.z * c[kz];
+        let az = wr.shear.z * a.z;
+        let bz = wr.shear.z * b.z;
+        let cz = wr.shear.z * c.z;
         let t_scaled = u * az + v * bz + w * cz;
         let inv_det = 1.0 / det;
         let t = t_scaled * inv_det;
@@ -218,6 +218,22 @@ impl WatertightRay {
         }
         let shear = Vec3::new(d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]);
         Self { axes: [kx, ky, kz], shear }
+    }
+
+    /// `(v[kx], v[ky], v[kz])`. The permutation is one of six, the same for every triangle
+    /// of the ray, so the branch is predicted and each case is a single swizzle (indexing the
+    /// components one by one cost more than a tenth of a traversal).
+    #[inline(always)]
+    fn permute(&self, v: Vec3) -> Vec3 {
+        match self.axes {
+            [1, 2, 0] => v.yzx(),
+            [2, 1, 0] => v.zyx(),
+            [2, 0, 1] => v.zxy(),
+            [0, 2, 1] => v.xzy(),
+            [0, 1, 2] => v,
+            [1, 0, 2] => v.yxz(),
+            [kx, ky, kz] => Vec3::new(v[kx], v[ky], v[kz]),
+        }
     }
 }
 
