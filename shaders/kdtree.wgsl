@@ -10,7 +10,9 @@ struct KdEntry {
     far: f32,
 }
 
+// crates/core/src/accel/kdtree: TRAVERSAL_STACK and KdNode::LEAF (tests/gpu.rs checks both).
 const KD_STACK: u32 = 64u;
+const KD_LEAF: u32 = 3u;
 
 fn trace_ray(ray: Ray, any_hit: bool) -> Hit {
     let root = begin_partition(ray);
@@ -28,7 +30,7 @@ fn trace_ray(ray: Ray, any_hit: bool) -> Hit {
         let node = kd_nodes[index];
         visited += 1u;
         let axis = node.flags & 3u;
-        if (axis != 3u) {
+        if (axis != KD_LEAF) {
             let oa = o[axis];
             let da = d[axis];
             let split = bitcast<f32>(node.data);

@@ -4,8 +4,9 @@
 
 @group(0) @binding(2) var<storage, read> oct_nodes: array<OctNode>;
 
+// crates/core/src/accel/octree: OctNode::INNER and TRAVERSAL_STACK (seven children waiting per
+// level, 17 levels, and one); tests/gpu.rs checks both.
 const INNER: u32 = 0xffffffffu;
-// Seven children waiting per level, 17 levels, and one.
 const OCT_STACK: u32 = 120u;
 
 fn trace_ray(ray: Ray, any_hit: bool) -> Hit {

@@ -54,6 +54,50 @@ fn shared_structs_match_their_wgsl_twins() {
     }
 }
 
+/// The constants and group-0 bindings the kernels share with Rust are declared alike: each of
+/// `layout::rust_constants()` has the same value in every kernel that declares it (and some
+/// kernel declares it), and every kernel's group-0 variables are those of `layout::GROUP0`.
+#[test]
+fn shared_constants_and_bindings_match_their_wgsl_twins() {
+    let modules: Vec<(String, naga::Module)> = (shaders::kernels().into_iter())
+        .map(|(name, source)| {
+            let module = shaders::validate(&name, &source).unwrap();
+            (name, module)
+        })
+        .collect();
+    for (name, want) in layout::rust_constants() {
+        let mut seen = 0;
+        for (kernel, module) in &modules {
+            for (_, c) in module.constants.iter().filter(|(_, c)| c.name.as_deref() == Some(name)) {
+                let got = match module.global_expressions[c.init] {
+                    naga::Expression::Literal(naga::Literal::U32(v)) => layout::ConstValue::U32(v),
+                    naga::Expression::Literal(naga::Literal::F32(v)) => layout::ConstValue::F32(v),
+                    ref other => panic!("{kernel}: {name} is {other:?}"),
+                };
+                let same = match (got, want) {
+                    (layout::ConstValue::F32(a), layout::ConstValue::F32(b)) => a.to_bits() == b.to_bits(),
+                    (a, b) => a == b,
+                };
+                assert!(same, "{kernel}: {name} = {got:?} in WGSL, {want:?} in Rust");
+                seen += 1;
+            }
+        }
+        assert!(seen > 0, "no kernel declares {name}");
+    }
+    for (kernel, module) in &modules {
+        for (_, var) in module.global_variables.iter() {
+            let Some(binding) = var.binding.as_ref().filter(|b| b.group == 0) else { continue };
+            let name = var.name.as_deref().unwrap_or("?");
+            let entry = layout::GROUP0.iter().find(|(b, _, _)| *b == binding.binding);
+            let (_, names, uniform) =
+                entry.unwrap_or_else(|| panic!("{kernel}: {name} at binding {}", binding.binding));
+            assert!(names.contains(&name), "{kernel}: binding {} is {name}, Rust expects {names:?}", binding.binding);
+            let is_uniform = var.space == naga::AddressSpace::Uniform;
+            assert_eq!(is_uniform, *uniform, "{kernel}: {name} uniform {is_uniform}");
+        }
+    }
+}
+
 fn compare(what: &str, cpu: &dyn Accel, gpu: &GpuAccel, ctx: &GpuContext, all: &[Triangle], rays: &[Ray]) {
     for any_hit in [false, true] {
         let got = gpu.trace(ctx, rays, any_hit).unwrap();

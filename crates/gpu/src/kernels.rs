@@ -56,15 +56,11 @@ impl KernelCache {
     /// Group 0: the structure's four storage buffers and its `StructureInfo` uniform.
     pub fn group0(&self, device: &wgpu::Device) -> &wgpu::BindGroupLayout {
         self.group0.get_or_init(|| {
+            let entries =
+                crate::layout::GROUP0.map(|(b, _, uniform)| entry(b, if uniform { UNIFORM } else { storage(true) }));
             device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("structure"),
-                entries: &[
-                    entry(0, storage(true)),
-                    entry(1, storage(true)),
-                    entry(2, storage(true)),
-                    entry(3, storage(true)),
-                    entry(4, UNIFORM),
-                ],
+                entries: &entries,
             })
         })
     }

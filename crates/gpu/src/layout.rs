@@ -249,3 +249,42 @@ pub fn rust_layouts() -> Vec<StructLayout> {
         ),
     ]
 }
+
+/// A constant's value as Rust holds it, for the test against the WGSL's declaration.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ConstValue {
+    /// A `u32` constant.
+    U32(u32),
+    /// An `f32` constant (compared bit for bit).
+    F32(f32),
+}
+
+/// Every constant the kernels share with Rust, by its WGSL name (declared in `shaders/`):
+/// stack depths, node tags and the miss marker, which the test compares with naga's reading of
+/// the kernels so that a change on one side cannot go unnoticed.
+pub fn rust_constants() -> Vec<(&'static str, ConstValue)> {
+    use ConstValue::{F32, U32};
+    use rayscope_core::accel::{bvh, kdtree, octree};
+    vec![
+        ("BVH_STACK", U32(bvh::MAX_DEPTH as u32)),
+        ("KD_STACK", U32(kdtree::TRAVERSAL_STACK as u32)),
+        ("KD_LEAF", U32(kdtree::KdNode::LEAF)),
+        ("OCT_STACK", U32(octree::TRAVERSAL_STACK as u32)),
+        ("INNER", U32(OctNode::INNER)),
+        ("MISS", U32(u32::MAX)),
+        ("F32_MAX", F32(f32::MAX)),
+        ("NEVER", F32(f32::MAX)),
+        ("SLAB_EXIT_WIDEN", F32(rayscope_core::geometry::SLAB_EXIT_WIDEN)),
+    ]
+}
+
+/// Group 0, which every structure binds: `(binding, WGSL variable names, uniform)`. The
+/// kernels' bind-group layout is made from it and the test checks every kernel's group-0
+/// variables against it. Binding 2 is each structure's node array, under its own name.
+pub const GROUP0: [(u32, &[&str], bool); 5] = [
+    (0, &["triangles"], false),
+    (1, &["ids"], false),
+    (2, &["nodes", "kd_nodes", "cell_start", "oct_nodes"], false),
+    (3, &["refs"], false),
+    (4, &["info"], true),
+];

@@ -13,6 +13,9 @@ mod traverse;
 
 pub use inspect::KdTerms;
 
+/// Entries of the traversal stack (the GPU kernel's `KD_STACK`, checked by a test).
+pub const TRAVERSAL_STACK: usize = 64;
+
 use std::time::Duration;
 
 use bytemuck::{Pod, Zeroable};
@@ -66,7 +69,8 @@ pub struct KdNode {
 }
 
 impl KdNode {
-    const LEAF: u32 = 3;
+    /// The axis value of `flags` that marks a leaf (the GPU kernel's `KD_LEAF`).
+    pub const LEAF: u32 = 3;
 
     fn leaf(first: u32, count: u32) -> Self {
         Self { data: first, flags: (count << 2) | Self::LEAF }

@@ -16,7 +16,7 @@ use crate::accel::candidates::{PointCandidates, RayCandidates};
 use crate::accel::{AccelStats, Counter, Cull, Hit, NodeRef, PointHit, Stop, Traversal};
 use crate::geometry::{Aabb, Ray};
 
-const STACK: usize = 64;
+const STACK: usize = super::TRAVERSAL_STACK;
 
 impl<P: Primitive> KdTree<P> {
     fn trace<C: Counter, const ANY: bool>(&self, ray: &Ray, c: &mut C) -> Option<Hit> {

@@ -10,6 +10,10 @@
 mod build;
 mod traverse;
 
+/// Entries of the traversal stack: eight children per level, at most seven waiting per level,
+/// 17 levels, and one (the GPU kernel's `OCT_STACK`, checked by a test).
+pub const TRAVERSAL_STACK: usize = 7 * 17 + 1;
+
 use std::time::Duration;
 
 use bytemuck::{Pod, Zeroable};

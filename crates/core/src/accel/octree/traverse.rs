@@ -14,8 +14,7 @@ use crate::accel::candidates::{PointCandidates, RayCandidates};
 use crate::accel::{AccelStats, Counter, Cull, Hit, NodeRef, PointHit, Stop, Traversal};
 use crate::geometry::Ray;
 
-/// Eight children per level, at most seven waiting per level, 16 levels.
-const STACK: usize = 7 * 17 + 1;
+const STACK: usize = super::TRAVERSAL_STACK;
 
 /// Push the children with a key (entry distance, or squared distance for points) onto the
 /// stack, largest key first, so that the smallest is popped next.
