@@ -48,12 +48,13 @@ proptest! {
         let bounds = mesh.vertex_bounds();
         let rays = workload::random_rays(&bounds, 200, seed ^ 1);
         prop_assert_eq!(check_rays(&brute, &bvh, &all, &rays, Test::Mt), Ok(()));
+        let points = workload::random_points(&bounds, 60, seed ^ 2);
+        prop_assert_eq!(check_points(&brute, &bvh, &all, &points, scale_of(&bounds)), Ok(()));
         for layout in [Layout::Bvh4, Layout::Bvh8] {
             let wide = bvh.clone().with_layout(layout);
             prop_assert_eq!(check_rays(&brute, &wide, &all, &rays, Test::Mt), Ok(()), "{:?}", layout);
+            prop_assert_eq!(check_points(&brute, &wide, &all, &points, scale_of(&bounds)), Ok(()), "{:?}", layout);
         }
-        let points = workload::random_points(&bounds, 60, seed ^ 2);
-        prop_assert_eq!(check_points(&brute, &bvh, &all, &points, scale_of(&bounds)), Ok(()));
 
         // The uniform grid, at the density drawn and at an explicit resolution.
         for params in [GridParams { density, resolution: None }, GridParams { density, resolution: Some(res) }] {

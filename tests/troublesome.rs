@@ -8,7 +8,7 @@ mod scale;
 use glam::Vec3;
 use rayscope_core::accel::Accel;
 use rayscope_core::accel::brute::BruteForce;
-use rayscope_core::accel::bvh::{BuildParams, Builder, BvhAccel};
+use rayscope_core::accel::bvh::{BuildParams, Builder, BvhAccel, Layout};
 use rayscope_core::accel::grid::{Grid, GridParams};
 use rayscope_core::accel::kdtree::{KdParams, KdSplit, KdTree};
 use rayscope_core::accel::octree::{Octree, OctreeParams};
@@ -47,12 +47,15 @@ fn every_builder_survives_every_troublesome_scene() {
         for builder in Builder::ALL {
             for max_leaf_size in [1, 8] {
                 let params = BuildParams { builder, max_leaf_size, ..BuildParams::default() };
-                let bvh = BvhAccel::build(&tris, &ids, &params);
-                let what = format!("{} {} max_leaf={max_leaf_size}", mesh.name, builder.label());
-                assert_eq!(bvh.validate(), Ok(()), "{what}");
-                assert_eq!(check_rays(&brute, &bvh, &all, &rays, Test::Mt), Ok(()), "{what}");
-                if !bounds.is_empty() {
-                    assert_eq!(check_points(&brute, &bvh, &all, &points, scale_of(&bounds)), Ok(()), "{what}");
+                let binary = BvhAccel::build(&tris, &ids, &params);
+                assert_eq!(binary.validate(), Ok(()), "{} {}", mesh.name, builder.label());
+                for layout in Layout::ALL {
+                    let bvh = binary.clone().with_layout(layout);
+                    let what = format!("{} {} max_leaf={max_leaf_size} {}", mesh.name, builder.label(), layout.name());
+                    assert_eq!(check_rays(&brute, &bvh, &all, &rays, Test::Mt), Ok(()), "{what}");
+                    if !bounds.is_empty() {
+                        assert_eq!(check_points(&brute, &bvh, &all, &points, scale_of(&bounds)), Ok(()), "{what}");
+                    }
                 }
             }
         }

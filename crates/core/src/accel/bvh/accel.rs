@@ -3,7 +3,7 @@ use rayon::prelude::*;
 use super::{BuildParams, Bvh, Bvh4, Bvh8, build};
 use crate::Primitive;
 
-/// The memory layout BVH ray queries traverse (closest points always walk the binary tree).
+/// The memory layout BVH queries traverse on the CPU.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Layout {
     /// 32-byte binary nodes, depth first: what the builders make and the GPU flattens.

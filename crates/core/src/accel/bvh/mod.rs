@@ -10,6 +10,7 @@
 mod accel;
 mod buckets;
 pub mod build;
+mod closest_wide;
 pub mod inspect;
 mod node;
 mod refit;

@@ -176,6 +176,11 @@ impl<P: Primitive> Traversal for BvhAccel<P> {
     /// Nearest-first descent by squared distance to the child boxes, pruned by the best
     /// squared distance found so far.
     fn closest_point_with<C: Counter>(&self, p: Vec3, c: &mut C) -> Option<PointHit> {
+        match &self.wide {
+            Wide::Four(wide) => return self.closest_point_wide(wide, p, c),
+            Wide::Eight(wide) => return self.closest_point_wide8(wide, p, c),
+            Wide::None => {}
+        }
         let nodes = &self.bvh.nodes[..];
         if nodes.is_empty() || !p.is_finite() {
             return None;

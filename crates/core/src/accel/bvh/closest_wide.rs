@@ -1,0 +1,147 @@
+//! Closest point on the wide layouts: the squared distances from the point to all child boxes
+//! of a node at once (a loop over the lanes that the compiler vectorises; compiled with AVX2
+//! for eight lanes where the CPU has it), the children nearer than the best so far visited
+//! nearest first, pruned again when popped. Same answers as the binary descent.
+
+use std::mem::MaybeUninit;
+
+use glam::Vec3;
+
+use super::wide::{Bvh8, WideBvh, WideNode};
+use super::{BvhAccel, MAX_DEPTH};
+use crate::Primitive;
+use crate::accel::{Counter, Cull, NodeRef, PointHit, Stop};
+use crate::geometry;
+
+/// Squared distance from `p` to each child box, as [`crate::geometry::Aabb::distance_squared`]
+/// computes it (saturated at `f32::MAX`), and the mask of used slots.
+#[inline(always)]
+fn distances<const N: usize>(n: &WideNode<N>, p: Vec3) -> ([f32; N], u32) {
+    let mut d2 = [0.0f32; N];
+    let axis = |lo: &[f32; N], hi: &[f32; N], p: f32, k: usize| (lo[k] - p).max(p - hi[k]).max(0.0);
+    for k in 0..N {
+        let dx = axis(&n.lo_x, &n.hi_x, p.x, k);
+        let dy = axis(&n.lo_y, &n.hi_y, p.y, k);
+        let dz = axis(&n.lo_z, &n.hi_z, p.z, k);
+        d2[k] = (dx * dx + dy * dy + dz * dz).min(f32::MAX);
+    }
+    let used = (0..N).fold(0, |m, k| m | ((n.lo_x[k] <= n.hi_x[k]) as u32) << k);
+    (d2, used)
+}
+
+/// A child to visit, its squared distance and the slot naming it (`N · node + lane`, or
+/// `u32::MAX` for the root).
+#[derive(Clone, Copy, Default)]
+struct Entry {
+    child: u32,
+    count: u32,
+    d2: f32,
+    slot: u32,
+}
+
+fn slot_ref<const N: usize>(slot: u32) -> NodeRef {
+    if slot == u32::MAX {
+        NodeRef::WideRoot
+    } else {
+        NodeRef::WideSlot { node: slot / N as u32, lane: (slot % N as u32) as u8 }
+    }
+}
+
+impl<P: Primitive> BvhAccel<P> {
+    /// Closest point on the eight-wide layout, compiled with AVX2 where the CPU has it.
+    pub(super) fn closest_point_wide8<C: Counter>(&self, wide: &Bvh8, p: Vec3, c: &mut C) -> Option<PointHit> {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just now.
+            return unsafe { self.closest_point_wide8_avx2(wide, p, c) };
+        }
+        self.closest_point_wide(wide, p, c)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn closest_point_wide8_avx2<C: Counter>(&self, wide: &Bvh8, p: Vec3, c: &mut C) -> Option<PointHit> {
+        self.closest_point_wide(wide, p, c)
+    }
+
+    /// Closest point on an `N`-wide layout.
+    #[inline(always)]
+    pub(super) fn closest_point_wide<C: Counter, const N: usize>(
+        &self,
+        wide: &WideBvh<N>,
+        p: Vec3,
+        c: &mut C,
+    ) -> Option<PointHit> {
+        let (nodes, root) = (&wide.nodes[..], self.bvh.nodes.first());
+        let (Some(root), true) = (root, !nodes.is_empty() && p.is_finite()) else { return None };
+        let mut best_d2 = f32::INFINITY;
+        let mut best: Option<(usize, Vec3)> = None;
+        // Up to N - 1 entries per level, left uninitialised (see `traverse_wide.rs`).
+        let mut stack = [const { MaybeUninit::<Entry>::uninit() }; 7 * MAX_DEPTH + 1];
+        let mut sp = 0usize;
+        let mut current = Entry { child: 0, count: 0, d2: root.bounds().distance_squared(p), slot: u32::MAX };
+        c.box_distance(NodeRef::WideRoot, current.d2);
+        'walk: loop {
+            c.visit(slot_ref::<N>(current.slot), current.d2, f32::NAN);
+            if current.count > 0 {
+                let first = current.child as usize;
+                for (i, prim) in self.prims[first..first + current.count as usize].iter().enumerate() {
+                    let q = prim.closest_point(p);
+                    let d2 = geometry::distance_squared(q, p);
+                    c.prim_distance((first + i) as u32, d2);
+                    if d2 < best_d2 {
+                        best_d2 = d2;
+                        best = Some((first + i, q));
+                    }
+                }
+            } else {
+                let node = &nodes[current.child as usize];
+                let (d2, mut used) = distances(node, p);
+                let mut near = [Entry::default(); N];
+                let mut n = 0;
+                while used != 0 {
+                    let k = used.trailing_zeros() as usize;
+                    used &= used - 1;
+                    let slot = N as u32 * current.child + k as u32;
+                    c.box_distance(slot_ref::<N>(slot), d2[k]);
+                    if d2[k] >= best_d2 {
+                        c.cull(slot_ref::<N>(slot), Cull::Farther { d2: d2[k], best: best_d2 });
+                        continue;
+                    }
+                    // Insertion sort, nearest first.
+                    let e = Entry { child: node.child[k], count: node.count[k], d2: d2[k], slot };
+                    let mut j = n;
+                    while j > 0 && near[j - 1].d2 > e.d2 {
+                        near[j] = near[j - 1];
+                        j -= 1;
+                    }
+                    near[j] = e;
+                    n += 1;
+                }
+                if n > 0 {
+                    for e in near[1..n].iter().rev() {
+                        stack[sp].write(*e);
+                        sp += 1;
+                    }
+                    current = near[0];
+                    continue;
+                }
+            }
+            loop {
+                if sp == 0 {
+                    c.stop(Stop::Exhausted);
+                    break 'walk;
+                }
+                sp -= 1;
+                // SAFETY: entries below `sp` were all written by the push above.
+                let e = unsafe { stack[sp].assume_init() };
+                if e.d2 < best_d2 {
+                    current = e;
+                    continue 'walk;
+                }
+                c.cull(slot_ref::<N>(e.slot), Cull::Farther { d2: e.d2, best: best_d2 });
+            }
+        }
+        best.map(|(i, point)| PointHit { point, distance: geometry::distance(point, p), prim: self.ids[i] })
+    }
+}
