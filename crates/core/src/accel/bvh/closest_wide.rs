@@ -19,11 +19,11 @@ use crate::geometry;
 fn distances<const N: usize>(n: &WideNode<N>, p: Vec3) -> ([f32; N], u32) {
     let mut d2 = [0.0f32; N];
     let axis = |lo: &[f32; N], hi: &[f32; N], p: f32, k: usize| (lo[k] - p).max(p - hi[k]).max(0.0);
-    for k in 0..N {
+    for (k, d2) in d2.iter_mut().enumerate() {
         let dx = axis(&n.lo_x, &n.hi_x, p.x, k);
         let dy = axis(&n.lo_y, &n.hi_y, p.y, k);
         let dz = axis(&n.lo_z, &n.hi_z, p.z, k);
-        d2[k] = (dx * dx + dy * dy + dz * dz).min(f32::MAX);
+        *d2 = (dx * dx + dy * dy + dz * dz).min(f32::MAX);
     }
     let used = (0..N).fold(0, |m, k| m | ((n.lo_x[k] <= n.hi_x[k]) as u32) << k);
     (d2, used)
