@@ -12,6 +12,7 @@ mod buckets;
 pub mod build;
 mod closest_wide;
 pub mod inspect;
+mod inspect_nodes;
 mod node;
 mod refit;
 mod stats;
