@@ -7,6 +7,7 @@ use std::mem::MaybeUninit;
 
 use glam::Vec3;
 
+use super::traverse_wide::{Entry, insert_nearest, slot_ref};
 use super::wide::{Bvh8, WideBvh, WideNode};
 use super::{BvhAccel, MAX_DEPTH};
 use crate::Primitive;
@@ -27,24 +28,6 @@ fn distances<const N: usize>(n: &WideNode<N>, p: Vec3) -> ([f32; N], u32) {
     }
     let used = (0..N).fold(0, |m, k| m | ((n.lo_x[k] <= n.hi_x[k]) as u32) << k);
     (d2, used)
-}
-
-/// A child to visit, its squared distance and the slot naming it (`N · node + lane`, or
-/// `u32::MAX` for the root).
-#[derive(Clone, Copy, Default)]
-struct Entry {
-    child: u32,
-    count: u32,
-    d2: f32,
-    slot: u32,
-}
-
-fn slot_ref<const N: usize>(slot: u32) -> NodeRef {
-    if slot == u32::MAX {
-        NodeRef::WideRoot
-    } else {
-        NodeRef::WideSlot { node: slot / N as u32, lane: (slot % N as u32) as u8 }
-    }
 }
 
 impl<P: Primitive> BvhAccel<P> {
@@ -79,21 +62,12 @@ impl<P: Primitive> BvhAccel<P> {
         // Up to N - 1 entries per level, left uninitialised (see `traverse_wide.rs`).
         let mut stack = [const { MaybeUninit::<Entry>::uninit() }; 7 * MAX_DEPTH + 1];
         let mut sp = 0usize;
-        let mut current = Entry { child: 0, count: 0, d2: root.bounds().distance_squared(p), slot: u32::MAX };
-        c.box_distance(NodeRef::WideRoot, current.d2);
+        let mut current = Entry { child: 0, count: 0, key: root.bounds().distance_squared(p), slot: u32::MAX };
+        c.box_distance(NodeRef::WideRoot, current.key);
         'walk: loop {
-            c.visit(slot_ref::<N>(current.slot), current.d2, f32::NAN);
+            c.visit(slot_ref::<N>(current.slot), current.key, f32::NAN);
             if current.count > 0 {
-                let first = current.child as usize;
-                for (i, prim) in self.prims[first..first + current.count as usize].iter().enumerate() {
-                    let q = prim.closest_point(p);
-                    let d2 = geometry::distance_squared(q, p);
-                    c.prim_distance((first + i) as u32, d2);
-                    if d2 < best_d2 {
-                        best_d2 = d2;
-                        best = Some((first + i, q));
-                    }
-                }
+                self.closest_in_leaf(current.child, current.count, p, &mut best_d2, &mut best, c);
             } else {
                 let node = &nodes[current.child as usize];
                 let (d2, mut used) = distances(node, p);
@@ -108,14 +82,11 @@ impl<P: Primitive> BvhAccel<P> {
                         c.cull(slot_ref::<N>(slot), Cull::Farther { d2: d2[k], best: best_d2 });
                         continue;
                     }
-                    // Insertion sort, nearest first.
-                    let e = Entry { child: node.child[k], count: node.count[k], d2: d2[k], slot };
-                    let mut j = n;
-                    while j > 0 && near[j - 1].d2 > e.d2 {
-                        near[j] = near[j - 1];
-                        j -= 1;
-                    }
-                    near[j] = e;
+                    insert_nearest(
+                        &mut near,
+                        n,
+                        Entry { child: node.child[k], count: node.count[k], key: d2[k], slot },
+                    );
                     n += 1;
                 }
                 if n > 0 {
@@ -135,11 +106,11 @@ impl<P: Primitive> BvhAccel<P> {
                 sp -= 1;
                 // SAFETY: entries below `sp` were all written by the push above.
                 let e = unsafe { stack[sp].assume_init() };
-                if e.d2 < best_d2 {
+                if e.key < best_d2 {
                     current = e;
                     continue 'walk;
                 }
-                c.cull(slot_ref::<N>(e.slot), Cull::Farther { d2: e.d2, best: best_d2 });
+                c.cull(slot_ref::<N>(e.slot), Cull::Farther { d2: e.key, best: best_d2 });
             }
         }
         best.map(|(i, point)| PointHit { point, distance: geometry::distance(point, p), prim: self.ids[i] })

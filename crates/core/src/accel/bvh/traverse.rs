@@ -78,6 +78,30 @@ impl<P: Primitive> BvhAccel<P> {
         false
     }
 
+    /// Test the `count` primitives from `first` (a leaf) for the point nearest `p`, updating
+    /// the best squared distance and point (every layout's closest-point descent).
+    #[inline(always)]
+    pub(super) fn closest_in_leaf<C: Counter>(
+        &self,
+        first: u32,
+        count: u32,
+        p: Vec3,
+        best_d2: &mut f32,
+        best: &mut Option<(usize, Vec3)>,
+        c: &mut C,
+    ) {
+        let first = first as usize;
+        for (i, prim) in self.prims[first..first + count as usize].iter().enumerate() {
+            let q = prim.closest_point(p);
+            let d2 = geometry::distance_squared(q, p);
+            c.prim_distance((first + i) as u32, d2);
+            if d2 < *best_d2 {
+                *best_d2 = d2;
+                *best = Some((first + i, q));
+            }
+        }
+    }
+
     /// Shared loop of closest and any hit; `ANY` returns on the first hit.
     #[inline(always)]
     fn trace<C: Counter, const ANY: bool>(&self, ray: &Ray, c: &mut C) -> Option<Hit> {
@@ -196,16 +220,7 @@ impl<P: Primitive> Traversal for BvhAccel<P> {
             let node = &nodes[current];
             c.visit(NodeRef::Bvh(current as u32), current_d2, f32::NAN);
             if node.is_leaf() {
-                let first = node.index as usize;
-                for (i, prim) in self.prims[first..first + node.count as usize].iter().enumerate() {
-                    let q = prim.closest_point(p);
-                    let d2 = geometry::distance_squared(q, p);
-                    c.prim_distance((first + i) as u32, d2);
-                    if d2 < best_d2 {
-                        best_d2 = d2;
-                        best = Some((first + i, q));
-                    }
-                }
+                self.closest_in_leaf(node.index, node.count, p, &mut best_d2, &mut best, c);
             } else {
                 let (left, right) = (current + 1, node.index as usize);
                 let dl = nodes[left].bounds().distance_squared(p);

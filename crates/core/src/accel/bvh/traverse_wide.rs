@@ -164,18 +164,32 @@ mod avx2 {
     }
 }
 
-/// A child to visit: an inner node (`count == 0`) or a leaf range, with its entry distance
-/// and the slot it came from (`N · node + lane`; `u32::MAX` for the root), which names it.
+/// A child of a wide node to visit: an inner node (`count == 0`) or a leaf range, with its key
+/// (entry distance for rays, squared distance for points) and the slot it came from
+/// (`N · node + lane`; `u32::MAX` for the root), which names it.
 #[derive(Clone, Copy, Default)]
-struct Entry {
-    child: u32,
-    count: u32,
-    t: f32,
-    slot: u32,
+pub(super) struct Entry {
+    pub child: u32,
+    pub count: u32,
+    pub key: f32,
+    pub slot: u32,
 }
 
+/// Insert `e` into the first `n` entries of `sorted`, kept nearest (smallest key) first: at
+/// most `N` children, so an insertion sort.
 #[inline(always)]
-fn slot_ref<const N: usize>(slot: u32) -> NodeRef {
+pub(super) fn insert_nearest<const N: usize>(sorted: &mut [Entry; N], n: usize, e: Entry) {
+    let mut j = n;
+    while j > 0 && sorted[j - 1].key > e.key {
+        sorted[j] = sorted[j - 1];
+        j -= 1;
+    }
+    sorted[j] = e;
+}
+
+/// The node a wide slot names.
+#[inline(always)]
+pub(super) fn slot_ref<const N: usize>(slot: u32) -> NodeRef {
     if slot == u32::MAX {
         NodeRef::WideRoot
     } else {
@@ -234,9 +248,9 @@ impl<P: Primitive> BvhAccel<P> {
         // much as tracing a ray that misses everything.
         let mut stack = [const { MaybeUninit::<Entry>::uninit() }; 7 * MAX_DEPTH + 1];
         let mut sp = 0usize;
-        let mut current = Entry { child: 0, count: 0, t: t_min, slot: u32::MAX };
+        let mut current = Entry { child: 0, count: 0, key: t_min, slot: u32::MAX };
         'walk: loop {
-            c.visit(slot_ref::<N>(current.slot), current.t, f32::NAN);
+            c.visit(slot_ref::<N>(current.slot), current.key, f32::NAN);
             if current.count > 0 {
                 if self.test_leaf::<C, ANY>(current.child, current.count, &data, ray, &mut best_t, &mut best, c) {
                     c.stop(Stop::AnyHit);
@@ -261,13 +275,8 @@ impl<P: Primitive> BvhAccel<P> {
                         let k = mask.trailing_zeros() as usize;
                         mask &= mask - 1;
                         let e =
-                            Entry { child: node.child[k], count: node.count[k], t: enter[k], slot: base + k as u32 };
-                        let mut j = n;
-                        while j > 0 && hits[j - 1].t > e.t {
-                            hits[j] = hits[j - 1];
-                            j -= 1;
-                        }
-                        hits[j] = e;
+                            Entry { child: node.child[k], count: node.count[k], key: enter[k], slot: base + k as u32 };
+                        insert_nearest(&mut hits, n, e);
                         n += 1;
                     }
                     for e in hits[1..n].iter().rev() {
@@ -287,11 +296,11 @@ impl<P: Primitive> BvhAccel<P> {
                 sp -= 1;
                 // SAFETY: entries below `sp` were all written by the push above.
                 let entry = unsafe { stack[sp].assume_init() };
-                if entry.t <= best_t {
+                if entry.key <= best_t {
                     current = entry;
                     continue 'walk;
                 }
-                c.cull(slot_ref::<N>(entry.slot), Cull::Beyond { enter: entry.t, best: best_t });
+                c.cull(slot_ref::<N>(entry.slot), Cull::Beyond { enter: entry.key, best: best_t });
             }
         }
         best.map(|(i, uv)| Hit { t: best_t, prim: self.ids[i], uv })
