@@ -21,4 +21,4 @@ pub mod shape;
 pub mod shape_terms;
 pub mod workload;
 
-pub use primitive::Primitive;
+pub use primitive::{Pack, Primitive, Unpacked};

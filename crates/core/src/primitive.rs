@@ -7,8 +7,8 @@
 use glam::{Vec2, Vec3};
 
 use crate::geometry::{
-    Aabb, Ray, Sphere, Triangle, UnitFrame, WatertightRay, WatertightTriangle, clip_triangle_bounds,
-    triangle_box_overlap,
+    Aabb, Hits4, Ray, Sphere, Triangle, UnitFrame, Watertight4, Watertight4Ray, WatertightRay, WatertightTriangle,
+    clip_triangle_bounds, triangle_box_overlap,
 };
 
 /// A primitive a structure can hold.
@@ -16,6 +16,9 @@ pub trait Primitive: Copy + Send + Sync + 'static {
     /// Per-ray data computed once per query and passed to every [`Self::intersect`] call
     /// (the watertight test's shear, say). `()` when none is needed.
     type RayData: Copy;
+    /// How the wide BVH layouts store leaves of this primitive: four at a time for one SIMD
+    /// test, or [`Unpacked`] (leaves then test one primitive at a time).
+    type Pack: Pack<Self>;
 
     /// Precompute [`Self::RayData`] for a ray.
     fn prepare(ray: &Ray) -> Self::RayData;
@@ -42,8 +45,58 @@ pub trait Primitive: Copy + Send + Sync + 'static {
     }
 }
 
+/// Up to [`crate::geometry::LANES`] primitives of a leaf stored lane by lane and tested at
+/// once, each lane answering exactly as [`Primitive::intersect`] would.
+pub trait Pack<P>: Copy + Send + Sync + std::fmt::Debug + 'static {
+    /// False for [`Unpacked`], which nothing is packed into.
+    const PACKED: bool;
+    /// Per-ray constants of the packed test.
+    type RayData: Copy;
+    /// Pack `prims` (at most four) into lanes `0..prims.len()`.
+    fn new(prims: &[P]) -> Self;
+    /// The per-ray constants for `ray`.
+    fn prepare(ray: &Ray) -> Self::RayData;
+    /// Every lane against the ray, hits kept in `[ray.t_min, t_max]`.
+    fn intersect(&self, data: &Self::RayData, t_max: f32) -> Hits4;
+}
+
+/// The pack of primitives without a packed test: holds nothing, never used to test.
+#[derive(Clone, Copy, Debug)]
+pub struct Unpacked;
+
+impl<P> Pack<P> for Unpacked {
+    const PACKED: bool = false;
+    type RayData = ();
+    fn new(_: &[P]) -> Self {
+        Unpacked
+    }
+    fn prepare(_: &Ray) {}
+    fn intersect(&self, _: &(), _: f32) -> Hits4 {
+        Hits4 { mask: 0, t: [f32::NAN; 4], u: [0.0; 4], v: [0.0; 4] }
+    }
+}
+
+impl Pack<WatertightTriangle> for Watertight4 {
+    const PACKED: bool = true;
+    type RayData = Watertight4Ray;
+    fn new(prims: &[WatertightTriangle]) -> Self {
+        let tris: Vec<Triangle> = prims.iter().map(|t| t.0).collect();
+        Watertight4::new(&tris)
+    }
+    #[inline(always)]
+    fn prepare(ray: &Ray) -> Watertight4Ray {
+        Watertight4Ray::new(ray)
+    }
+    #[inline(always)]
+    fn intersect(&self, data: &Watertight4Ray, t_max: f32) -> Hits4 {
+        Watertight4::intersect(self, data, t_max)
+    }
+}
+
 impl Primitive for Triangle {
     type RayData = ();
+    // The textbook test stays one at a time (the default test is the watertight one).
+    type Pack = Unpacked;
     #[inline(always)]
     fn prepare(_: &Ray) {}
     #[inline]
@@ -70,6 +123,7 @@ impl Primitive for Triangle {
 
 impl Primitive for WatertightTriangle {
     type RayData = WatertightRay;
+    type Pack = Watertight4;
     #[inline(always)]
     fn prepare(ray: &Ray) -> WatertightRay {
         WatertightRay::new(ray)
@@ -97,6 +151,7 @@ impl Primitive for WatertightTriangle {
 
 impl Primitive for Sphere {
     type RayData = ();
+    type Pack = Unpacked;
     fn prepare(_: &Ray) {}
     fn bounds(&self) -> Aabb {
         Sphere::bounds(self)

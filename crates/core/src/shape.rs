@@ -79,6 +79,7 @@ impl Shape {
 
 impl Primitive for Shape {
     type RayData = ();
+    type Pack = crate::primitive::Unpacked;
     fn prepare(_: &Ray) {}
     fn bounds(&self) -> Aabb {
         match self {

@@ -12,6 +12,7 @@ mod plane;
 mod ray;
 mod sphere;
 mod triangle;
+mod watertight4;
 
 pub use aabb::Aabb;
 pub use exact::cross_exact;
@@ -22,6 +23,7 @@ pub use plane::Plane;
 pub use ray::Ray;
 pub use sphere::Sphere;
 pub use triangle::{Triangle, WatertightRay, WatertightTriangle};
+pub use watertight4::{Hits4, LANES, Watertight4, Watertight4Ray};
 
 /// A conservative widening factor for slab-test exit distances: `1 + 2·γ(3)` with
 /// `γ(n) = n·ε / (1 - n·ε)`, as in pbrt-v4 (Pharr, Jakob & Humphreys, *Physically Based

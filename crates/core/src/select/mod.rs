@@ -76,7 +76,7 @@ fn build_unframed<P: Primitive + AsShape>(
 /// A structure kept as its concrete type: what the GPU crate flattens (over triangles) and the
 /// viewer inspects (node boxes, cells, split planes), over any primitive.
 #[derive(Clone, Debug)]
-pub enum StructureOf<P> {
+pub enum StructureOf<P: Primitive> {
     /// One of the BVH builders.
     Bvh(BvhAccel<P>),
     /// A k-d tree.

@@ -1,5 +1,6 @@
 use rayon::prelude::*;
 
+use super::leaf_packs::PackedWide;
 use super::{BuildParams, Bvh, Bvh4, Bvh8, build};
 use crate::Primitive;
 
@@ -29,16 +30,16 @@ impl Layout {
     }
 }
 
-/// A wide layout collapsed from the tree, when the BVH traverses one (CPU only: the GPU
-/// flattens the binary nodes and never pays for these).
+/// A wide layout collapsed from the tree, with its leaf packs, when the BVH traverses one
+/// (CPU only: the GPU flattens the binary nodes and never pays for these).
 #[derive(Clone, Debug)]
-pub(super) enum Wide {
+pub(super) enum Wide<K> {
     /// Rays traverse the binary tree.
     None,
     /// Rays traverse the four-wide collapse.
-    Four(Bvh4),
+    Four(PackedWide<4, K>),
     /// Rays traverse the eight-wide collapse.
-    Eight(Bvh8),
+    Eight(PackedWide<8, K>),
 }
 
 /// A BVH together with its primitives in leaf order: what queries run on.
@@ -46,12 +47,12 @@ pub(super) enum Wide {
 /// The accel owns its copy of the primitives (reordered once at build time, so leaves read
 /// contiguous memory); `ids` maps each back to its index in the mesh as loaded.
 #[derive(Clone, Debug)]
-pub struct BvhAccel<P> {
+pub struct BvhAccel<P: Primitive> {
     pub(super) bvh: Bvh,
     pub(super) prims: Vec<P>,
     pub(super) ids: Vec<u32>,
     /// The wide collapse of `bvh` ray queries traverse instead, if any.
-    pub(super) wide: Wide,
+    pub(super) wide: Wide<P::Pack>,
 }
 
 impl<P: Primitive> BvhAccel<P> {
@@ -73,8 +74,8 @@ impl<P: Primitive> BvhAccel<P> {
     pub fn with_layout(mut self, layout: Layout) -> Self {
         self.wide = match layout {
             Layout::Bvh2 => Wide::None,
-            Layout::Bvh4 => Wide::Four(Bvh4::collapse(&self.bvh)),
-            Layout::Bvh8 => Wide::Eight(Bvh8::collapse(&self.bvh)),
+            Layout::Bvh4 => Wide::Four(PackedWide::new(Bvh4::collapse(&self.bvh), &self.bvh, &self.prims)),
+            Layout::Bvh8 => Wide::Eight(PackedWide::new(Bvh8::collapse(&self.bvh), &self.bvh, &self.prims)),
         };
         self
     }
@@ -88,16 +89,16 @@ impl<P: Primitive> BvhAccel<P> {
         }
     }
 
-    /// The four-wide layout, when rays traverse it.
-    pub fn wide4(&self) -> Option<&Bvh4> {
+    /// The four-wide layout and its leaf packs, when rays traverse it.
+    pub fn wide4(&self) -> Option<&PackedWide<4, P::Pack>> {
         match &self.wide {
             Wide::Four(w) => Some(w),
             _ => None,
         }
     }
 
-    /// The eight-wide layout, when rays traverse it.
-    pub fn wide8(&self) -> Option<&Bvh8> {
+    /// The eight-wide layout and its leaf packs, when rays traverse it.
+    pub fn wide8(&self) -> Option<&PackedWide<8, P::Pack>> {
         match &self.wide {
             Wide::Eight(w) => Some(w),
             _ => None,

@@ -7,8 +7,9 @@ use std::mem::MaybeUninit;
 
 use glam::Vec3;
 
+use super::leaf_packs::PackedWide;
 use super::traverse_wide::{Entry, insert_nearest, slot_ref};
-use super::wide::{Bvh8, WideBvh, WideNode};
+use super::wide::WideNode;
 use super::{BvhAccel, MAX_DEPTH};
 use crate::Primitive;
 use crate::accel::{Counter, Cull, NodeRef, PointHit, Stop};
@@ -32,7 +33,12 @@ fn distances<const N: usize>(n: &WideNode<N>, p: Vec3) -> ([f32; N], u32) {
 
 impl<P: Primitive> BvhAccel<P> {
     /// Closest point on the eight-wide layout, compiled with AVX2 where the CPU has it.
-    pub(super) fn closest_point_wide8<C: Counter>(&self, wide: &Bvh8, p: Vec3, c: &mut C) -> Option<PointHit> {
+    pub(super) fn closest_point_wide8<C: Counter>(
+        &self,
+        wide: &PackedWide<8, P::Pack>,
+        p: Vec3,
+        c: &mut C,
+    ) -> Option<PointHit> {
         #[cfg(target_arch = "x86_64")]
         if std::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has AVX2, checked just now.
@@ -43,7 +49,12 @@ impl<P: Primitive> BvhAccel<P> {
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn closest_point_wide8_avx2<C: Counter>(&self, wide: &Bvh8, p: Vec3, c: &mut C) -> Option<PointHit> {
+    fn closest_point_wide8_avx2<C: Counter>(
+        &self,
+        wide: &PackedWide<8, P::Pack>,
+        p: Vec3,
+        c: &mut C,
+    ) -> Option<PointHit> {
         self.closest_point_wide(wide, p, c)
     }
 
@@ -51,11 +62,11 @@ impl<P: Primitive> BvhAccel<P> {
     #[inline(always)]
     pub(super) fn closest_point_wide<C: Counter, const N: usize>(
         &self,
-        wide: &WideBvh<N>,
+        wide: &PackedWide<N, P::Pack>,
         p: Vec3,
         c: &mut C,
     ) -> Option<PointHit> {
-        let (nodes, root) = (&wide.nodes[..], self.bvh.nodes.first());
+        let (nodes, root) = (&wide.tree.nodes[..], self.bvh.nodes.first());
         let (Some(root), true) = (root, !nodes.is_empty() && p.is_finite()) else { return None };
         let mut best_d2 = f32::INFINITY;
         let mut best: Option<(usize, Vec3)> = None;
@@ -67,7 +78,8 @@ impl<P: Primitive> BvhAccel<P> {
         'walk: loop {
             c.visit(slot_ref::<N>(current.slot), current.key, f32::NAN);
             if current.count > 0 {
-                self.closest_in_leaf(current.child, current.count, p, &mut best_d2, &mut best, c);
+                let first = wide.leaf_first(current.child);
+                self.closest_in_leaf(first, current.count, p, &mut best_d2, &mut best, c);
             } else {
                 let node = &nodes[current.child as usize];
                 let (d2, mut used) = distances(node, p);

@@ -3,7 +3,7 @@
 
 use glam::Vec3;
 
-use super::{BvhAccel, WideBvh};
+use super::{BvhAccel, PackedWide};
 use crate::Primitive;
 use crate::accel::inspect::{levels_of, slot};
 use crate::accel::{AsShape, Inspect, NodeKind, NodeRef};
@@ -31,16 +31,17 @@ trait WideView {
     }
 }
 
-impl<const N: usize> WideView for WideBvh<N> {
+impl<const N: usize, K> WideView for PackedWide<N, K> {
     fn width(&self) -> usize {
         N
     }
     fn slot(&self, node: u32, k: usize) -> Option<WideSlotView> {
-        let n = self.nodes.get(node as usize)?;
+        let n = self.tree.nodes.get(node as usize)?;
         (k < N).then(|| WideSlotView {
             bounds: Aabb::new(Vec3::new(n.lo_x[k], n.lo_y[k], n.lo_z[k]), Vec3::new(n.hi_x[k], n.hi_y[k], n.hi_z[k])),
             used: n.used(k),
-            child: n.child[k],
+            // A leaf's first primitive, not its first pack.
+            child: if n.count[k] > 0 && n.used(k) { self.leaf_first(n.child[k]) } else { n.child[k] },
             count: n.count[k],
         })
     }

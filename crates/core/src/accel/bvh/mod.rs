@@ -13,6 +13,7 @@ pub mod build;
 mod closest_wide;
 pub mod inspect;
 mod inspect_nodes;
+pub mod leaf_packs;
 mod node;
 mod refit;
 mod stats;
@@ -23,6 +24,7 @@ pub mod wide;
 
 pub use accel::{BvhAccel, Layout};
 pub use build::{BuildParams, Builder, MAX_BINS};
+pub use leaf_packs::{LeafPack, PackedWide};
 pub use node::BvhNode;
 pub use wide::{Bvh4, Bvh4Node, Bvh8, Bvh8Node, WideBvh, WideNode};
 

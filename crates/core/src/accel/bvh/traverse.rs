@@ -262,8 +262,8 @@ impl<P: Primitive> Traversal for BvhAccel<P> {
         s.layout = self.layout().name().into();
         s.memory_bytes += match &self.wide {
             Wide::None => 0,
-            Wide::Four(w) => w.nodes.len() * size_of::<super::Bvh4Node>(),
-            Wide::Eight(w) => w.nodes.len() * size_of::<super::Bvh8Node>(),
+            Wide::Four(w) => w.memory_bytes(),
+            Wide::Eight(w) => w.memory_bytes(),
         };
         s
     }

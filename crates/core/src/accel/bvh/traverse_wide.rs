@@ -8,11 +8,12 @@ use std::mem::MaybeUninit;
 
 use glam::{Vec2, Vec4};
 
-use super::wide::{Bvh8, WideBvh, WideNode};
+use super::leaf_packs::PackedWide;
+use super::wide::WideNode;
 use super::{BvhAccel, MAX_DEPTH};
-use crate::Primitive;
 use crate::accel::{Counter, Cull, Hit, NodeRef, Stop};
 use crate::geometry::{Ray, SLAB_EXIT_WIDEN};
+use crate::{Pack, Primitive};
 
 /// A ray's slab test against the `N` child boxes of a wide node: the mask of boxes entered and
 /// the entry and exit distance of each, clipped to `[t_min, t_max]`. As in the scalar test, NaN
@@ -199,7 +200,12 @@ pub(super) fn slot_ref<const N: usize>(slot: u32) -> NodeRef {
 
 impl<P: Primitive> BvhAccel<P> {
     /// Closest or any hit on the eight-wide layout, with AVX2 where the CPU has it.
-    pub(super) fn trace_wide8<C: Counter, const ANY: bool>(&self, wide: &Bvh8, ray: &Ray, c: &mut C) -> Option<Hit> {
+    pub(super) fn trace_wide8<C: Counter, const ANY: bool>(
+        &self,
+        wide: &PackedWide<8, P::Pack>,
+        ray: &Ray,
+        c: &mut C,
+    ) -> Option<Hit> {
         #[cfg(target_arch = "x86_64")]
         if std::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has AVX2, checked just now.
@@ -211,7 +217,12 @@ impl<P: Primitive> BvhAccel<P> {
     /// The eight-wide loop compiled with AVX2 (the leaf tests inline into it too).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn trace_wide8_avx2<C: Counter, const ANY: bool>(&self, wide: &Bvh8, ray: &Ray, c: &mut C) -> Option<Hit> {
+    fn trace_wide8_avx2<C: Counter, const ANY: bool>(
+        &self,
+        wide: &PackedWide<8, P::Pack>,
+        ray: &Ray,
+        c: &mut C,
+    ) -> Option<Hit> {
         self.trace_wide_with::<C, ANY, 8, _>(wide, ray, avx2::Slab8Avx2::new(ray), c)
     }
 
@@ -219,7 +230,7 @@ impl<P: Primitive> BvhAccel<P> {
     #[inline(always)]
     pub(super) fn trace_wide4<C: Counter, const ANY: bool>(
         &self,
-        wide: &WideBvh<4>,
+        wide: &PackedWide<4, P::Pack>,
         ray: &Ray,
         c: &mut C,
     ) -> Option<Hit> {
@@ -231,16 +242,18 @@ impl<P: Primitive> BvhAccel<P> {
     #[inline(always)]
     fn trace_wide_with<C: Counter, const ANY: bool, const N: usize, S: WideSlab<N>>(
         &self,
-        wide: &WideBvh<N>,
+        wide: &PackedWide<N, P::Pack>,
         ray: &Ray,
         slab: S,
         c: &mut C,
     ) -> Option<Hit> {
-        let nodes = &wide.nodes[..];
+        let nodes = &wide.tree.nodes[..];
         if nodes.is_empty() || !ray.is_valid() {
             return None;
         }
+        let packed = <P::Pack as Pack<P>>::PACKED;
         let data = P::prepare(ray);
+        let pack_data = <P::Pack as Pack<P>>::prepare(ray);
         let t_min = ray.t_min;
         let mut best_t = ray.t_max;
         let mut best: Option<(usize, Vec2)> = None;
@@ -252,7 +265,13 @@ impl<P: Primitive> BvhAccel<P> {
         'walk: loop {
             c.visit(slot_ref::<N>(current.slot), current.key, f32::NAN);
             if current.count > 0 {
-                if self.test_leaf::<C, ANY>(current.child, current.count, &data, ray, &mut best_t, &mut best, c) {
+                let (first, count) = (current.child, current.count);
+                let hit = if packed {
+                    self.test_packs::<C, ANY>(&wide.packs, first, count, &pack_data, &mut best_t, &mut best, c)
+                } else {
+                    self.test_leaf::<C, ANY>(first, count, &data, ray, &mut best_t, &mut best, c)
+                };
+                if hit {
                     c.stop(Stop::AnyHit);
                     break 'walk;
                 }
@@ -314,6 +333,7 @@ mod tests {
     use super::*;
     use crate::accel::QueryStats;
     use crate::accel::bvh::{BuildParams, Layout};
+    use crate::geometry::WatertightTriangle;
     use crate::mesh::scenes;
     use crate::workload;
 
@@ -334,46 +354,56 @@ mod tests {
     }
 
     /// The AVX2 slab test and the portable loop agree bit for bit, node by node and ray by
-    /// ray (answers and counters), so the machine never changes an answer.
+    /// ray (answers and counters), so the machine never changes an answer: with packed leaves
+    /// (watertight) and one triangle at a time (Möller–Trumbore).
     #[test]
     fn avx2_and_portable_eight_wide_traversals_agree() {
         #[cfg(target_arch = "x86_64")]
         if std::is_x86_feature_detected!("avx2") {
             let (tris, ids) = scenes::soup(3000, 0.3, 4).triangles();
-            let bvh = BvhAccel::build(&tris, &ids, &BuildParams::default()).with_layout(Layout::Bvh8);
-            let wide = bvh.wide8().unwrap();
-            let bounds = bvh.bvh().nodes[0].bounds();
-            for ray in rays(&bounds) {
-                // SAFETY: AVX2 checked above.
-                let fast = unsafe { avx2::Slab8Avx2::new(&ray) };
-                let slow = Slab8::new(&ray);
-                for node in &wide.nodes {
-                    let (a, b) = (fast.test(node, ray.t_min, 7.5), slow.test(node, ray.t_min, 7.5));
-                    assert_eq!(a.0, b.0, "{ray:?}");
-                    assert_eq!(a.1.map(f32::to_bits), b.1.map(f32::to_bits), "{ray:?}");
-                    assert_eq!(a.2.map(f32::to_bits), b.2.map(f32::to_bits), "{ray:?}");
-                }
-                for any in [false, true] {
-                    let (mut c1, mut c2) = (QueryStats::default(), QueryStats::default());
-                    // SAFETY: AVX2 checked above.
-                    let h1 = unsafe {
-                        if any {
-                            bvh.trace_wide8_avx2::<_, true>(wide, &ray, &mut c1)
-                        } else {
-                            bvh.trace_wide8_avx2::<_, false>(wide, &ray, &mut c1)
-                        }
-                    };
-                    let h2 = if any {
-                        bvh.trace_wide_with::<_, true, 8, _>(wide, &ray, Slab8::new(&ray), &mut c2)
-                    } else {
-                        bvh.trace_wide_with::<_, false, 8, _>(wide, &ray, Slab8::new(&ray), &mut c2)
-                    };
-                    assert_eq!(h1, h2, "{ray:?}");
-                    assert_eq!(c1, c2, "{ray:?}");
-                }
-            }
+            let watertight: Vec<_> = tris.iter().map(|&t| WatertightTriangle(t)).collect();
+            assert!(avx2_agrees_with_portable(&watertight, &ids), "watertight leaves are packed");
+            assert!(!avx2_agrees_with_portable(&tris, &ids), "Möller–Trumbore leaves are not");
             return;
         }
         eprintln!("no AVX2 on this CPU: only the portable eight-wide traversal runs here");
+    }
+
+    /// Check the AVX2 and portable eight-wide traversals on `prims`; true when leaves are packed.
+    #[cfg(target_arch = "x86_64")]
+    fn avx2_agrees_with_portable<P: Primitive>(prims: &[P], ids: &[u32]) -> bool {
+        let bvh = BvhAccel::build(prims, ids, &BuildParams::default()).with_layout(Layout::Bvh8);
+        let wide = bvh.wide8().unwrap();
+        let bounds = bvh.bvh().nodes[0].bounds();
+        for ray in rays(&bounds) {
+            // SAFETY: the caller checked AVX2.
+            let fast = unsafe { avx2::Slab8Avx2::new(&ray) };
+            let slow = Slab8::new(&ray);
+            for node in &wide.tree.nodes {
+                let (a, b) = (fast.test(node, ray.t_min, 7.5), slow.test(node, ray.t_min, 7.5));
+                assert_eq!(a.0, b.0, "{ray:?}");
+                assert_eq!(a.1.map(f32::to_bits), b.1.map(f32::to_bits), "{ray:?}");
+                assert_eq!(a.2.map(f32::to_bits), b.2.map(f32::to_bits), "{ray:?}");
+            }
+            for any in [false, true] {
+                let (mut c1, mut c2) = (QueryStats::default(), QueryStats::default());
+                // SAFETY: the caller checked AVX2.
+                let h1 = unsafe {
+                    if any {
+                        bvh.trace_wide8_avx2::<_, true>(wide, &ray, &mut c1)
+                    } else {
+                        bvh.trace_wide8_avx2::<_, false>(wide, &ray, &mut c1)
+                    }
+                };
+                let h2 = if any {
+                    bvh.trace_wide_with::<_, true, 8, _>(wide, &ray, Slab8::new(&ray), &mut c2)
+                } else {
+                    bvh.trace_wide_with::<_, false, 8, _>(wide, &ray, Slab8::new(&ray), &mut c2)
+                };
+                assert_eq!(h1, h2, "{ray:?}");
+                assert_eq!(c1, c2, "{ray:?}");
+            }
+        }
+        !wide.packs.is_empty()
     }
 }

@@ -1,0 +1,234 @@
+//! The watertight test (Woop, Benthin & Wald, JCGT 2013) on four triangles at once: the
+//! vertices stored lane by lane, every step of [`Triangle::intersect_watertight`] done on four
+//! lanes with the same operations in the same order, so each lane's answer is that of the
+//! scalar test bit for bit. Edge functions that round to zero (rare) are recomputed lane by
+//! lane with [`cross_exact`], as the scalar test does. The wide BVH layouts test their leaves
+//! this way (one test per four triangles instead of four).
+//!
+//! glam's `Vec4` is SSE2 on x86-64 and NEON on AArch64 (scalar elsewhere), all IEEE-exact, so
+//! no run-time dispatch is needed.
+
+use glam::{BVec4A, Vec4};
+
+use super::{Ray, Triangle, cross_exact};
+
+/// How many triangles one [`Watertight4`] holds.
+pub const LANES: usize = 4;
+
+/// Up to four triangles, coordinate by coordinate: `v[vertex][axis][lane]`. Unused lanes hold
+/// NaN vertices, which no ray hits.
+#[repr(C, align(16))]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Watertight4 {
+    v: [[[f32; LANES]; 3]; 3],
+}
+
+/// Per-ray constants of the four-lane test: the axis permutation, and the permuted origin and
+/// the shear splatted across lanes.
+#[derive(Clone, Copy, Debug)]
+pub struct Watertight4Ray {
+    axes: [usize; 3],
+    origin: [Vec4; 3],
+    shear: [Vec4; 3],
+    t_min: Vec4,
+}
+
+impl Watertight4Ray {
+    /// The constants for `ray` (the same permutation and shear as [`super::WatertightRay`]).
+    pub fn new(ray: &Ray) -> Self {
+        let d = ray.direction;
+        let kz = d.abs().max_position();
+        let mut kx = (kz + 1) % 3;
+        let mut ky = (kx + 1) % 3;
+        if d[kz] < 0.0 {
+            std::mem::swap(&mut kx, &mut ky);
+        }
+        let shear = [d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]].map(Vec4::splat);
+        let axes = [kx, ky, kz];
+        Self { axes, origin: axes.map(|k| Vec4::splat(ray.origin[k])), shear, t_min: Vec4::splat(ray.t_min) }
+    }
+}
+
+/// What a four-lane test found: the lanes hit (bit `k` for lane `k`) and each lane's `t` and
+/// barycentric `(u, v)` (meaningful where hit).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hits4 {
+    /// Lanes hit within the ray's range.
+    pub mask: u32,
+    /// Distance along the ray, per lane.
+    pub t: [f32; LANES],
+    /// Barycentric weight of the second vertex, per lane.
+    pub u: [f32; LANES],
+    /// Barycentric weight of the third vertex, per lane.
+    pub v: [f32; LANES],
+}
+
+impl Hits4 {
+    /// The lane of `mask` (non-empty) that a scalar loop over the lanes in order would keep as
+    /// nearest: the smallest `t`, and of equal ones the last, since each later lane at the
+    /// best `t` replaces the one before.
+    #[inline(always)]
+    pub fn nearest(&self, mask: u32) -> usize {
+        let mut pick = mask.trailing_zeros() as usize;
+        for lane in pick + 1..LANES {
+            if mask & (1 << lane) != 0 && self.t[lane] <= self.t[pick] {
+                pick = lane;
+            }
+        }
+        pick
+    }
+}
+
+impl Watertight4 {
+    /// Pack up to four triangles (lane `k` is `tris[k]`).
+    pub fn new(tris: &[Triangle]) -> Self {
+        assert!(tris.len() <= LANES, "at most four triangles per pack");
+        let mut v = [[[f32::NAN; LANES]; 3]; 3];
+        for (lane, t) in tris.iter().enumerate() {
+            for (vertex, p) in [t.v0, t.v1, t.v2].into_iter().enumerate() {
+                for axis in 0..3 {
+                    v[vertex][axis][lane] = p[axis];
+                }
+            }
+        }
+        Self { v }
+    }
+
+    /// Vertex `vertex` of every lane, relative to the ray origin, in the ray's permuted axes.
+    #[inline(always)]
+    fn relative(&self, r: &Watertight4Ray, vertex: usize) -> [Vec4; 3] {
+        let p = &self.v[vertex];
+        [0, 1, 2].map(|k| Vec4::from_array(p[r.axes[k]]) - r.origin[k])
+    }
+
+    /// The four lanes against the ray `r` was made for, hits kept in `[ray.t_min, t_max]`.
+    #[inline(always)]
+    pub fn intersect(&self, r: &Watertight4Ray, t_max: f32) -> Hits4 {
+        let [a, b, c] = [0, 1, 2].map(|vertex| self.relative(r, vertex));
+        // Shear so that the ray becomes +z (x and y only; z is scaled below).
+        let ax = a[0] - r.shear[0] * a[2];
+        let ay = a[1] - r.shear[1] * a[2];
+        let bx = b[0] - r.shear[0] * b[2];
+        let by = b[1] - r.shear[1] * b[2];
+        let cx = c[0] - r.shear[0] * c[2];
+        let cy = c[1] - r.shear[1] * c[2];
+        let mut u = cx * by - cy * bx;
+        let mut v = ax * cy - ay * cx;
+        let mut w = bx * ay - by * ax;
+        let zero = Vec4::ZERO;
+        let rounded_to_zero = (u.cmpeq(zero) | v.cmpeq(zero) | w.cmpeq(zero)).bitmask();
+        if rounded_to_zero != 0 {
+            (u, v, w) = exact_lanes(rounded_to_zero, [ax, ay, bx, by, cx, cy], [u, v, w]);
+        }
+        let negative = u.cmplt(zero) | v.cmplt(zero) | w.cmplt(zero);
+        let positive = u.cmpgt(zero) | v.cmpgt(zero) | w.cmpgt(zero);
+        let det = u + v + w;
+        let az = r.shear[2] * a[2];
+        let bz = r.shear[2] * b[2];
+        let cz = r.shear[2] * c[2];
+        let t_scaled = u * az + v * bz + w * cz;
+        let inv_det = Vec4::ONE / det;
+        let t = t_scaled * inv_det;
+        let inside = !(negative & positive) & det.cmpne(zero);
+        let in_range: BVec4A =
+            t.cmpge(r.t_min) & t.cmple(Vec4::splat(t_max)) & t.abs().cmplt(Vec4::splat(f32::INFINITY));
+        Hits4 {
+            mask: (inside & in_range).bitmask(),
+            t: t.to_array(),
+            u: (v * inv_det).to_array(),
+            v: (w * inv_det).to_array(),
+        }
+    }
+}
+
+/// The edge functions of the lanes in `lanes` recomputed with an exact sign (the scalar test's
+/// fallback, lane by lane).
+#[cold]
+#[inline(never)]
+fn exact_lanes(lanes: u32, [ax, ay, bx, by, cx, cy]: [Vec4; 6], uvw: [Vec4; 3]) -> (Vec4, Vec4, Vec4) {
+    let [mut u, mut v, mut w] = uvw.map(|x| x.to_array());
+    let [ax, ay, bx, by, cx, cy] = [ax, ay, bx, by, cx, cy].map(|x| x.to_array());
+    for k in (0..LANES).filter(|k| lanes & (1 << k) != 0) {
+        u[k] = cross_exact(cx[k], cy[k], bx[k], by[k]);
+        v[k] = cross_exact(ax[k], ay[k], cx[k], cy[k]);
+        w[k] = cross_exact(bx[k], by[k], ax[k], ay[k]);
+    }
+    (Vec4::from_array(u), Vec4::from_array(v), Vec4::from_array(w))
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::Vec3;
+
+    use super::*;
+    use crate::geometry::WatertightRay;
+
+    /// A small deterministic generator (xorshift), so the test needs no seed crate.
+    struct Rng(u64);
+    impl Rng {
+        fn f(&mut self) -> f32 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0
+        }
+        fn v(&mut self) -> Vec3 {
+            Vec3::new(self.f(), self.f(), self.f())
+        }
+    }
+
+    /// Every lane answers as the scalar test does, bit for bit: random triangles and rays,
+    /// triangles sharing edges and vertices hit through them (the exact fallback), rays along
+    /// the axes with ±0.0 components, degenerate and NaN lanes.
+    #[test]
+    fn each_lane_is_the_scalar_test() {
+        let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+        let mut tris: Vec<Triangle> = (0..4000).map(|_| Triangle::new(rng.v(), rng.v(), rng.v())).collect();
+        // A fan around the origin (shared edges and a shared vertex on the z axis), a line and
+        // a point (zero area), and a triangle with a NaN corner.
+        let ring = |k: f32| Vec3::new((k * 0.9).cos(), (k * 0.9).sin(), 0.3);
+        for k in 0..7 {
+            tris.push(Triangle::new(Vec3::new(0.0, 0.0, 0.3), ring(k as f32), ring(k as f32 + 1.0)));
+        }
+        tris.push(Triangle::new(Vec3::ZERO, Vec3::X, Vec3::X * 2.0));
+        tris.push(Triangle::new(Vec3::ONE, Vec3::ONE, Vec3::ONE));
+        tris.push(Triangle::new(Vec3::NAN, Vec3::X, Vec3::Y));
+        let mut rays: Vec<Ray> = (0..300).map(|_| Ray::new(rng.v() * 2.0, rng.v())).collect();
+        for axis in 0..3 {
+            for (sign, zero) in [(1.0, 0.0), (-1.0, -0.0)] {
+                let mut d = Vec3::splat(zero);
+                d[axis] = sign;
+                rays.push(Ray::new(Vec3::new(0.0, 0.0, 0.3) - d, d));
+                rays.push(Ray::new(ring(1.0) - d, d));
+            }
+        }
+        rays.push(Ray::new(Vec3::new(0.0, 0.0, -1.0), Vec3::Z));
+        let mut hits = 0;
+        for ray in &rays {
+            let (scalar, packed) = (WatertightRay::new(ray), Watertight4Ray::new(ray));
+            for (i, group) in tris.chunks(LANES).enumerate() {
+                let t_max = if i % 3 == 0 { 0.5 } else { f32::INFINITY };
+                let got = Watertight4::new(group).intersect(&packed, t_max);
+                for (lane, tri) in group.iter().enumerate() {
+                    let want = tri.intersect_watertight(&scalar, ray, t_max);
+                    assert_eq!(got.mask & (1 << lane) != 0, want.is_some(), "{tri:?} {ray:?}");
+                    if let Some((t, uv)) = want {
+                        hits += 1;
+                        assert_eq!(got.t[lane].to_bits(), t.to_bits(), "{tri:?} {ray:?}");
+                        assert_eq!([got.u[lane], got.v[lane]].map(f32::to_bits), uv.to_array().map(f32::to_bits));
+                    }
+                }
+                assert_eq!(got.mask >> group.len(), 0, "unused lanes never hit");
+            }
+        }
+        assert!(hits > 1000, "the rays hit something ({hits})");
+    }
+
+    #[test]
+    fn nearest_keeps_the_last_of_equal_distances() {
+        let h = Hits4 { mask: 0b1111, t: [5.0, 3.0, 3.0, 4.0], u: [0.0; 4], v: [0.0; 4] };
+        assert_eq!(h.nearest(0b1111), 2);
+        assert_eq!(h.nearest(0b1001), 3);
+        assert_eq!(h.nearest(0b0001), 0);
+    }
+}
