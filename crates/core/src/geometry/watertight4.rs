@@ -94,17 +94,23 @@ impl Watertight4 {
         Self { v }
     }
 
-    /// Vertex `vertex` of every lane, relative to the ray origin, in the ray's permuted axes.
+    /// Vertex `vertex` of every lane, relative to the ray origin, in the ray's permuted axes
+    /// (written out: `array::map` here was left as a call in the hot loop).
     #[inline(always)]
     fn relative(&self, r: &Watertight4Ray, vertex: usize) -> [Vec4; 3] {
         let p = &self.v[vertex];
-        [0, 1, 2].map(|k| Vec4::from_array(p[r.axes[k]]) - r.origin[k])
+        let [kx, ky, kz] = r.axes;
+        [
+            Vec4::from_array(p[kx]) - r.origin[0],
+            Vec4::from_array(p[ky]) - r.origin[1],
+            Vec4::from_array(p[kz]) - r.origin[2],
+        ]
     }
 
     /// The four lanes against the ray `r` was made for, hits kept in `[ray.t_min, t_max]`.
     #[inline(always)]
     pub fn intersect(&self, r: &Watertight4Ray, t_max: f32) -> Hits4 {
-        let [a, b, c] = [0, 1, 2].map(|vertex| self.relative(r, vertex));
+        let (a, b, c) = (self.relative(r, 0), self.relative(r, 1), self.relative(r, 2));
         // Shear so that the ray becomes +z (x and y only; z is scaled below).
         let ax = a[0] - r.shear[0] * a[2];
         let ay = a[1] - r.shear[1] * a[2];

@@ -251,9 +251,10 @@ impl<P: Primitive> BvhAccel<P> {
         if nodes.is_empty() || !ray.is_valid() {
             return None;
         }
+        // Per-ray constants of the leaf test in use (packed or one primitive at a time).
         let packed = <P::Pack as Pack<P>>::PACKED;
-        let data = P::prepare(ray);
-        let pack_data = <P::Pack as Pack<P>>::prepare(ray);
+        let data = (!packed).then(|| P::prepare(ray));
+        let pack_data = packed.then(|| <P::Pack as Pack<P>>::prepare(ray));
         let t_min = ray.t_min;
         let mut best_t = ray.t_max;
         let mut best: Option<(usize, Vec2)> = None;
@@ -266,10 +267,10 @@ impl<P: Primitive> BvhAccel<P> {
             c.visit(slot_ref::<N>(current.slot), current.key, f32::NAN);
             if current.count > 0 {
                 let (first, count) = (current.child, current.count);
-                let hit = if packed {
-                    self.test_packs::<C, ANY>(&wide.packs, first, count, &pack_data, &mut best_t, &mut best, c)
-                } else {
-                    self.test_leaf::<C, ANY>(first, count, &data, ray, &mut best_t, &mut best, c)
+                let hit = match (&pack_data, &data) {
+                    (Some(d), _) => self.test_packs::<C, ANY>(&wide.packs, first, count, d, &mut best_t, &mut best, c),
+                    (_, Some(d)) => self.test_leaf::<C, ANY>(first, count, d, ray, &mut best_t, &mut best, c),
+                    (None, None) => unreachable!("one of the two is prepared"),
                 };
                 if hit {
                     c.stop(Stop::AnyHit);
@@ -286,23 +287,38 @@ impl<P: Primitive> BvhAccel<P> {
                         c.cull(node, Cull::of_slab(enter[lane], best_t));
                     }
                 }
+                let entry = |k: usize| Entry {
+                    child: node.child[k],
+                    count: node.count[k],
+                    key: enter[k],
+                    slot: base + k as u32,
+                };
+                if mask != 0 && mask & (mask - 1) == 0 {
+                    // One child entered: descend without touching the stack.
+                    current = entry(mask.trailing_zeros() as usize);
+                    continue;
+                }
                 if mask != 0 {
-                    // Order the hit children nearest first (at most N: insertion sort).
-                    let mut hits = [Entry::default(); N];
-                    let mut n = 0;
+                    // Several: insert them into the top of the stack, farthest deepest (at
+                    // most N: insertion sort; of equal keys the lower lane ends on top), and
+                    // descend into the nearest.
+                    let bottom = sp;
                     while mask != 0 {
                         let k = mask.trailing_zeros() as usize;
                         mask &= mask - 1;
-                        let e =
-                            Entry { child: node.child[k], count: node.count[k], key: enter[k], slot: base + k as u32 };
-                        insert_nearest(&mut hits, n, e);
-                        n += 1;
-                    }
-                    for e in hits[1..n].iter().rev() {
-                        stack[sp].write(*e);
+                        let e = entry(k);
+                        let mut j = sp;
+                        // SAFETY: entries in `bottom..sp` were written by this loop.
+                        while j > bottom && unsafe { stack[j - 1].assume_init_ref() }.key <= e.key {
+                            stack[j] = stack[j - 1];
+                            j -= 1;
+                        }
+                        stack[j].write(e);
                         sp += 1;
                     }
-                    current = hits[0];
+                    sp -= 1;
+                    // SAFETY: written just now.
+                    current = unsafe { stack[sp].assume_init() };
                     continue;
                 }
             }
