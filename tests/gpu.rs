@@ -13,7 +13,7 @@ use rayscope_core::render::{Frame, PixelCamera};
 use rayscope_core::select::{BuildOptions, Kind, Structure, TriangleTest};
 use rayscope_core::workload::{self, Camera};
 use rayscope_gpu::{Backend, GpuAccel, GpuContext, layout, shaders};
-use rayscope_tests::{Test, bundled, compare_hits, troublesome_rays};
+use rayscope_tests::{Test, bundled, compare_hits, gpu_twin_options, troublesome_rays};
 
 fn context() -> GpuContext {
     GpuContext::new(Backend::Auto).unwrap_or_else(|e| panic!("GPU tests need an adapter: {e}"))
@@ -108,7 +108,7 @@ fn compare(what: &str, cpu: &dyn Accel, gpu: &GpuAccel, ctx: &GpuContext, all: &
 }
 
 fn options(test: TriangleTest) -> BuildOptions {
-    BuildOptions { triangle_test: test, ..BuildOptions::default() }
+    BuildOptions { triangle_test: test, ..gpu_twin_options() }
 }
 
 /// One structure of each kernel family on the full standard workloads; the other builders
@@ -178,7 +178,7 @@ fn kernels_compile_once_per_device_and_kind() {
     let ctx = context();
     let mesh = bundled("teapot.ply");
     let build = |name: Kind, leaf: usize| {
-        let mut options = BuildOptions::default();
+        let mut options = gpu_twin_options();
         options.bvh.max_leaf_size = leaf;
         Structure::build(&mesh, name, &options).unwrap()
     };
@@ -214,7 +214,7 @@ fn gpu_camera_frames_equal_cpu_frames() {
     let camera = PixelCamera::new(&Camera::standard(&mesh.vertex_bounds()), 320, 200);
     let rays = camera.rays();
     for name in FULL {
-        let cpu = Structure::build(&mesh, name, &BuildOptions::default()).unwrap();
+        let cpu = Structure::build(&mesh, name, &gpu_twin_options()).unwrap();
         let gpu = GpuAccel::new(&ctx, &cpu).unwrap();
         let (frame, _) = gpu.trace_camera(&ctx, &camera).unwrap();
         let expected = Frame::trace_cpu(cpu.accel(), camera);
@@ -239,7 +239,7 @@ fn gpu_closest_points_equal_cpu() {
         let mesh = bundled(file);
         let all = mesh.all_triangles();
         let points = workload::random_points(&mesh.vertex_bounds(), 1_000_000, workload::POINTS_SEED);
-        let cpu = Structure::build(&mesh, Kind::BvhSah, &BuildOptions::default()).unwrap();
+        let cpu = Structure::build(&mesh, Kind::BvhSah, &gpu_twin_options()).unwrap();
         let gpu = GpuAccel::new(&ctx, &cpu).unwrap();
         let got = gpu.closest_points(&ctx, &points).unwrap();
         let expected = cpu.accel().closest_points_counted(&points);
@@ -258,7 +258,7 @@ fn gpu_closest_points_equal_cpu() {
     }
     // Other structures say plainly that they have no GPU closest-point kernel.
     let mesh = scenes::cornell_box();
-    let grid = GpuAccel::new(&ctx, &Structure::build(&mesh, Kind::Grid, &BuildOptions::default()).unwrap()).unwrap();
+    let grid = GpuAccel::new(&ctx, &Structure::build(&mesh, Kind::Grid, &gpu_twin_options()).unwrap()).unwrap();
     let err = grid.closest_points(&ctx, &[glam::Vec3::ZERO]).unwrap_err();
     assert!(err.to_string().contains("BVH"), "{err}");
 }
@@ -270,7 +270,7 @@ fn buffers_over_the_device_limit_are_refused_plainly() {
     let mut ctx = context();
     ctx.limits.max_storage_buffer_binding_size = 64 * 1024;
     let mesh = bundled("bunny.ply");
-    let cpu = Structure::build(&mesh, Kind::BvhSah, &BuildOptions::default()).unwrap();
+    let cpu = Structure::build(&mesh, Kind::BvhSah, &gpu_twin_options()).unwrap();
     let err = GpuAccel::new(&ctx, &cpu).err().expect("the bunny's BVH exceeds 64 KiB").to_string();
     for part in ["3674 triangles", "bvh-sah", "65536", "CPU path"] {
         assert!(err.contains(part), "{err}");
@@ -278,7 +278,7 @@ fn buffers_over_the_device_limit_are_refused_plainly() {
     // Ray batches are split to the limit instead: 10,000 rays of 32 bytes need five parts.
     ctx.limits.max_storage_buffer_binding_size = 1 << 20;
     let small = scenes::cornell_box();
-    let cpu = Structure::build(&small, Kind::BvhSah, &BuildOptions::default()).unwrap();
+    let cpu = Structure::build(&small, Kind::BvhSah, &gpu_twin_options()).unwrap();
     let gpu = GpuAccel::new(&ctx, &cpu).unwrap();
     ctx.limits.max_storage_buffer_binding_size = 64 * 1024;
     let rays = workload::random_rays(&small.vertex_bounds(), 10_000, 5);
@@ -297,10 +297,10 @@ fn gpu_answers_do_not_depend_on_the_unit() {
         let mesh = rayscope_tests::scaled(&bunny, 2f64.powi(k));
         let bounds = mesh.vertex_bounds();
         let all = mesh.all_triangles();
-        let (structure, frame) = Structure::build_in_frame(&mesh, Kind::BvhSah, &BuildOptions::default()).unwrap();
+        let (structure, frame) = Structure::build_in_frame(&mesh, Kind::BvhSah, &gpu_twin_options()).unwrap();
         assert!(frame.exponent.abs() > 90, "2^{k}: {frame:?}");
         let gpu = GpuAccel::new_in(&ctx, &structure, frame).unwrap();
-        let cpu = rayscope_core::select::build(&mesh, Kind::BvhSah, &BuildOptions::default()).unwrap();
+        let cpu = rayscope_core::select::build(&mesh, Kind::BvhSah, &gpu_twin_options()).unwrap();
         let mut rays = workload::primary_rays(&bounds, 64, 48);
         rays.extend(workload::random_rays(&bounds, 2000, 8));
         compare(&format!("2^{k}"), cpu.as_ref(), &gpu, &ctx, &all, &rays);
@@ -322,7 +322,7 @@ fn gpu_answers_do_not_depend_on_the_unit() {
         }
     }
     // Points too far away to square in f32 still find a triangle, as on the CPU.
-    let structure = Structure::build(&bunny, Kind::BvhSah, &BuildOptions::default()).unwrap();
+    let structure = Structure::build(&bunny, Kind::BvhSah, &gpu_twin_options()).unwrap();
     let gpu = GpuAccel::new(&ctx, &structure).unwrap();
     let far = [glam::Vec3::new(2e19, 0.0, 0.0), glam::Vec3::new(0.0, -1e30, 0.0)];
     let got = gpu.closest_points(&ctx, &far).unwrap().hits;

@@ -296,6 +296,12 @@ pub fn scaled(mesh: &Mesh, s: f64) -> Mesh {
     Mesh::new(format!("{} x{s:e}", mesh.name), positions, mesh.faces.clone())
 }
 
+/// Build options for a GPU kernel's CPU twin: the binary layout the kernels traverse (the
+/// default CPU layout is eight-wide), so that counters compare node for node.
+pub fn gpu_twin_options() -> rayscope_core::select::BuildOptions {
+    rayscope_core::select::BuildOptions::default().with_layout(rayscope_core::accel::bvh::Layout::Bvh2)
+}
+
 /// The closed, jittered, tessellated sphere of the watertightness tests.
 pub fn closed_sphere() -> Mesh {
     rayscope_core::mesh::scenes::sphere(48, 64, 1.0, 0.2, 11)

@@ -8,11 +8,11 @@ use rayscope_core::accel::QueryStats;
 use rayscope_core::mesh::Mesh;
 use rayscope_core::render::legend::{BAR_MARGIN, BAR_ROWS, LEGEND_BACKGROUND, LEGEND_TEXT};
 use rayscope_core::render::{Frame, HeatOptions, LEGEND_HEIGHT, Mode, Picture, PixelCamera, shade};
-use rayscope_core::select::{BuildOptions, Kind, Structure};
+use rayscope_core::select::{Kind, Structure};
 use rayscope_core::workload::Camera;
 use rayscope_gpu::render::{load_png, render, save_png};
 use rayscope_gpu::{Backend, GpuAccel, GpuContext};
-use rayscope_tests::{Test, compare_hits};
+use rayscope_tests::{Test, compare_hits, gpu_twin_options};
 
 fn context() -> GpuContext {
     GpuContext::new(Backend::Auto).unwrap_or_else(|e| panic!("GPU tests need an adapter: {e}"))
@@ -48,7 +48,7 @@ fn gpu_and_cpu_renders_agree_for_every_structure() {
     let rays = camera.rays();
     let heat = HeatOptions::default();
     for name in Kind::STRUCTURES {
-        let cpu = Structure::build(&mesh, name, &BuildOptions::default()).unwrap();
+        let cpu = Structure::build(&mesh, name, &gpu_twin_options()).unwrap();
         let gpu = GpuAccel::new(&ctx, &cpu).unwrap();
         let (gpu_pic, gpu_frame, _) = render(&ctx, &gpu, &all, scale(&mesh), &camera, Mode::Shaded, &heat).unwrap();
         let cpu_frame = Frame::trace_cpu_shadowed(cpu.accel(), camera, &all, scale(&mesh), true);
@@ -86,7 +86,7 @@ fn renders_match_the_golden_images() {
     cases.extend(Kind::STRUCTURES.iter().skip(1).map(|&n| (n, Mode::HeatNodes)));
     let mut failures = Vec::new();
     for (name, mode) in cases {
-        let cpu = Structure::build(&mesh, name, &BuildOptions::default()).unwrap();
+        let cpu = Structure::build(&mesh, name, &gpu_twin_options()).unwrap();
         let gpu = GpuAccel::new(&ctx, &cpu).unwrap();
         let (pic, _, _) = render(&ctx, &gpu, &all, scale(&mesh), &camera, mode, &HeatOptions::default()).unwrap();
         let path = dir.join(format!("bunny-{name}-{mode:?}.png").to_lowercase());
@@ -113,7 +113,7 @@ fn heatmap_png_carries_its_legend() {
     let mesh = bunny();
     let all = mesh.all_triangles();
     let camera = PixelCamera::new(&Camera::standard(&mesh.vertex_bounds()), 256, 160);
-    let cpu = Structure::build(&mesh, Kind::BvhSah, &BuildOptions::default()).unwrap();
+    let cpu = Structure::build(&mesh, Kind::BvhSah, &gpu_twin_options()).unwrap();
     let gpu = GpuAccel::new(&ctx, &cpu).unwrap();
     let heat = HeatOptions::default();
     let (pic, _, _) = render(&ctx, &gpu, &all, scale(&mesh), &camera, Mode::HeatNodes, &heat).unwrap();
@@ -145,7 +145,7 @@ fn frames_traced_in_bands_equal_whole_frames() {
     let s = scale(&mesh);
     let camera = PixelCamera::new(&Camera::standard(&mesh.vertex_bounds()), 97, 61);
     for name in [Kind::BvhSah, Kind::Grid, Kind::KdSah] {
-        let cpu = Structure::build(&mesh, name, &BuildOptions::default()).unwrap();
+        let cpu = Structure::build(&mesh, name, &gpu_twin_options()).unwrap();
         let whole = Frame::trace_cpu_shadowed(cpu.accel(), camera, &all, s, true);
         let mut banded = Frame::untraced(camera);
         let (mut y, mut rays) = (0, 0);

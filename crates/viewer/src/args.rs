@@ -45,9 +45,9 @@ pub struct AccelArgs {
     /// Binned SAH: bin only the axis of largest centre extent (faster build, slightly worse tree).
     #[arg(long)]
     pub longest_axis_only: bool,
-    /// SAH cost of an interior node visit.
-    #[arg(long, default_value_t = 1.0)]
-    pub c_trav: f32,
+    /// SAH cost of an interior node visit (default 2 for bvh4/bvh8 with the watertight test, whose leaves are tested four at a time; else 1).
+    #[arg(long)]
+    pub c_trav: Option<f32>,
     /// SAH cost of a primitive test.
     #[arg(long, default_value_t = 1.0)]
     pub c_isect: f32,
@@ -78,8 +78,8 @@ pub struct AccelArgs {
     /// Octree: deepest level (default 8 + 1.3·log2 N, at most 16).
     #[arg(long, value_parser = clap::value_parser!(u8).range(0..=16))]
     pub octree_depth: Option<u8>,
-    /// Memory layout BVH rays traverse on the CPU: the binary tree, or its four- or eight-wide collapse.
-    #[arg(long, value_enum, default_value = "bvh2")]
+    /// Memory layout BVH rays traverse on the CPU: the binary tree, or its four- or eight-wide collapse (the default; leaves tested four triangles at a time with the watertight test).
+    #[arg(long, value_enum, default_value = "bvh8")]
     pub layout: Layout,
     /// Worker threads (default: all cores).
     #[arg(long)]
@@ -120,17 +120,22 @@ impl AccelArgs {
 
     /// The build options these arguments describe, checked by core's ranges.
     pub fn options(&self) -> Result<BuildOptions, String> {
-        let bvh = BuildParams {
-            bins: self.bins,
-            c_trav: self.c_trav,
-            c_isect: self.c_isect,
-            max_leaf_size: self.max_leaf,
-            all_axes: !self.longest_axis_only,
-            ..BuildParams::default()
+        let layout = match self.layout {
+            Layout::Bvh2 => BvhLayout::Bvh2,
+            Layout::Bvh4 => BvhLayout::Bvh4,
+            Layout::Bvh8 => BvhLayout::Bvh8,
         };
         let triangle_test = match self.triangle {
             TriangleArg::Mt => TriangleTest::MollerTrumbore,
             TriangleArg::Watertight => TriangleTest::Watertight,
+        };
+        let bvh = BuildParams {
+            bins: self.bins,
+            c_trav: self.c_trav.unwrap_or(BuildOptions::default_c_trav(layout, triangle_test)),
+            c_isect: self.c_isect,
+            max_leaf_size: self.max_leaf,
+            all_axes: !self.longest_axis_only,
+            ..BuildParams::default()
         };
         let grid = GridParams { density: self.grid_density, resolution: self.grid_res };
         let octree = OctreeParams { leaf_size: self.octree_leaf, max_depth: self.octree_depth.map(usize::from) };
@@ -139,11 +144,6 @@ impl AccelArgs {
             c_isect: self.kd_c_isect,
             max_depth: self.kd_depth.map(usize::from),
             ..KdParams::default()
-        };
-        let layout = match self.layout {
-            Layout::Bvh2 => BvhLayout::Bvh2,
-            Layout::Bvh4 => BvhLayout::Bvh4,
-            Layout::Bvh8 => BvhLayout::Bvh8,
         };
         let options = BuildOptions { bvh, triangle_test, grid, octree, kd, layout };
         options.validate().map_err(|e| format!("--{}: {e}", e.option()))?;

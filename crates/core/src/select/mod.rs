@@ -6,14 +6,14 @@ mod options;
 pub use kind::{Family, Kind};
 pub use options::{BuildOptions, MAX_GRID_DENSITY, OptionError, TriangleTest};
 
-use crate::Primitive;
-use crate::accel::bvh::{BuildParams, Bvh, BvhAccel};
+use crate::accel::bvh::{BuildParams, Bvh, BvhAccel, Layout};
 use crate::accel::grid::Grid;
 use crate::accel::kdtree::{KdParams, KdTree};
 use crate::accel::octree::Octree;
 use crate::accel::{Accel, AsShape, Framed, Inspect, brute::BruteForce};
-use crate::geometry::{Aabb, Triangle, UnitFrame, WatertightTriangle};
+use crate::geometry::{Aabb, LANES, Triangle, UnitFrame, WatertightTriangle};
 use crate::mesh::Mesh;
+use crate::{Pack, Primitive};
 
 /// Why a structure was not built.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -175,7 +175,10 @@ impl<P: Primitive + AsShape> StructureOf<P> {
     /// The one table from kind to builder; `None` for brute force.
     fn make(prims: &[P], ids: &[u32], kind: Kind, options: &BuildOptions) -> Option<Self> {
         if let Some(builder) = kind.builder() {
-            let bvh = BvhAccel::build(prims, ids, &BuildParams { builder, ..options.bvh });
+            // Leaves the wide layouts pack are costed per four-lane test.
+            let packed = options.layout != Layout::Bvh2 && <P::Pack as Pack<P>>::PACKED;
+            let leaf_lanes = if packed { LANES } else { 1 };
+            let bvh = BvhAccel::build(prims, ids, &BuildParams { builder, leaf_lanes, ..options.bvh });
             return Some(StructureOf::Bvh(bvh.with_layout(options.layout)));
         }
         if let Some(split) = kind.kd_split() {

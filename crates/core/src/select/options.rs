@@ -1,4 +1,4 @@
-use crate::accel::bvh::{BuildParams, Layout, MAX_BINS};
+use crate::accel::bvh::{BuildParams, Layout, MAX_BINS, PACKED_C_TRAV};
 use crate::accel::grid::GridParams;
 use crate::accel::kdtree::KdParams;
 use crate::accel::octree::OctreeParams;
@@ -38,7 +38,7 @@ impl TriangleTest {
 
 /// Options for [`super::build`] beyond the structure's kind; [`BuildOptions::validate`] says
 /// whether the builders take them (the CLI and the viewer both ask it).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BuildOptions {
     /// BVH settings (the builder field is overridden by the kind).
     pub bvh: BuildParams,
@@ -52,6 +52,35 @@ pub struct BuildOptions {
     pub kd: KdParams,
     /// The layout BVH rays traverse on the CPU (binary, four- or eight-wide).
     pub layout: Layout,
+}
+
+impl Default for BuildOptions {
+    /// The eight-wide layout with the watertight test, and the SAH constants tuned for it.
+    fn default() -> Self {
+        let (layout, triangle_test) = (Layout::default(), TriangleTest::default());
+        Self {
+            bvh: BuildParams { c_trav: Self::default_c_trav(layout, triangle_test), ..BuildParams::default() },
+            triangle_test,
+            grid: GridParams::default(),
+            octree: OctreeParams::default(),
+            kd: KdParams::default(),
+            layout,
+        }
+    }
+}
+
+impl BuildOptions {
+    /// These options on `layout`, with that layout's default SAH cost of a node visit.
+    pub fn with_layout(self, layout: Layout) -> Self {
+        let c_trav = Self::default_c_trav(layout, self.triangle_test);
+        Self { layout, bvh: BuildParams { c_trav, ..self.bvh }, ..self }
+    }
+
+    /// The BVH's default SAH cost of a node visit: [`PACKED_C_TRAV`] where the wide layouts
+    /// test leaves four triangles at a time (the watertight test), else 1.
+    pub fn default_c_trav(layout: Layout, test: TriangleTest) -> f32 {
+        if layout != Layout::Bvh2 && test == TriangleTest::Watertight { PACKED_C_TRAV } else { 1.0 }
+    }
 }
 
 use crate::accel::kdtree::MAX_DEPTH as KD_MAX_DEPTH;

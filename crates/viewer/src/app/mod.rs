@@ -106,7 +106,9 @@ impl Default for Settings {
     fn default() -> Self {
         Self {
             accel: Kind::BvhSah,
-            options: BuildOptions::default(),
+            // The binary tree, as taught: its nodes are what the boxes, the inspector and the
+            // heatmaps show (the layout menu offers the faster wide layouts).
+            options: BuildOptions::default().with_layout(Layout::Bvh2),
             mode: Mode::Shaded,
             heat: HeatOptions::default(),
             show_boxes: false,

@@ -8,11 +8,12 @@ use crate::Primitive;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Layout {
     /// 32-byte binary nodes, depth first: what the builders make and the GPU flattens.
-    #[default]
     Bvh2,
     /// The four-wide collapse ([`Bvh4`], 128-byte nodes).
     Bvh4,
-    /// The eight-wide collapse ([`Bvh8`], 256-byte nodes, AVX2 where the CPU has it).
+    /// The eight-wide collapse ([`Bvh8`], 256-byte nodes, AVX2 where the CPU has it): the
+    /// fastest on the CPU, so the default.
+    #[default]
     Bvh8,
 }
 

@@ -114,11 +114,22 @@ impl<P: Primitive> BvhAccel<P> {
             left -= lanes;
             let hits = lp.pack.intersect(data, *best_t);
             let mask = hits.mask & ((1 << lanes) - 1);
-            for lane in 0..lanes {
-                c.prim(lp.first + lane as u32, (mask & (1 << lane) != 0).then(|| hits.t[lane]));
+            // Report lane by lane what the scalar loop would: a hit only where it improves
+            // on the lanes before, and with `ANY` nothing after the first hit.
+            let lane = match mask {
+                0 => lanes,
+                _ if ANY => mask.trailing_zeros() as usize,
+                _ => hits.nearest(mask),
+            };
+            let mut running = *best_t;
+            for k in 0..if ANY { (lane + 1).min(lanes) } else { lanes } {
+                let improves = mask & (1 << k) != 0 && hits.t[k] <= running;
+                if improves {
+                    running = hits.t[k];
+                }
+                c.prim(lp.first + k as u32, improves.then_some(hits.t[k]));
             }
             if mask != 0 {
-                let lane = if ANY { mask.trailing_zeros() as usize } else { hits.nearest(mask) };
                 *best_t = hits.t[lane];
                 *best = Some((lp.first as usize + lane, Vec2::new(hits.u[lane], hits.v[lane])));
                 if ANY {

@@ -23,7 +23,7 @@ mod validate;
 pub mod wide;
 
 pub use accel::{BvhAccel, Layout};
-pub use build::{BuildParams, Builder, MAX_BINS};
+pub use build::{BuildParams, Builder, MAX_BINS, PACKED_C_TRAV};
 pub use leaf_packs::{LeafPack, PackedWide};
 pub use node::BvhNode;
 pub use wide::{Bvh4, Bvh4Node, Bvh8, Bvh8Node, WideBvh, WideNode};

@@ -31,13 +31,14 @@ impl Bvh {
 
     /// SAH cost of the whole tree (MacDonald & Booth 1990; Goldsmith & Salmon 1987):
     /// `Σ_interior C_trav·A(n)/A(root) + Σ_leaves C_isect·N(l)·A(l)/A(root)`, the expected cost of
-    /// a random ray that hits the root box. Zero for an empty tree.
+    /// a random ray that hits the root box, with `N(l)` counted in leaf tests (see
+    /// [`super::BuildParams::leaf_lanes`]). Zero for an empty tree.
     pub fn sah_cost(&self) -> f64 {
         let Some(root) = self.nodes.first() else {
             return 0.0;
         };
         if root.bounds().surface_area() <= 0.0 {
-            return self.params.c_isect as f64 * self.prim_order.len() as f64;
+            return self.params.c_isect as f64 * self.params.leaf_tests(self.prim_order.len()) as f64;
         }
         self.sah_terms().iter().sum()
     }
@@ -57,7 +58,8 @@ impl Bvh {
                     return 0.0;
                 }
                 let area = n.bounds().surface_area() as f64 / root_area;
-                if n.is_leaf() { c_isect * n.count as f64 * area } else { c_trav * area }
+                let tests = self.params.leaf_tests(n.count as usize) as f64;
+                if n.is_leaf() { c_isect * tests * area } else { c_trav * area }
             })
             .collect()
     }

@@ -188,6 +188,18 @@ pub(super) fn insert_nearest<const N: usize>(sorted: &mut [Entry; N], n: usize, 
     sorted[j] = e;
 }
 
+/// Ask for the cache lines of `*p` ahead of use (a hint: never faults, whatever the address).
+#[inline(always)]
+fn prefetch<T>(p: *const T) {
+    #[cfg(target_arch = "x86_64")]
+    for line in (0..size_of::<T>()).step_by(64) {
+        // SAFETY: a prefetch is a hint and never faults; SSE is part of x86-64.
+        unsafe {
+            std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(p.cast::<i8>().wrapping_add(line))
+        };
+    }
+}
+
 /// The node a wide slot names.
 #[inline(always)]
 pub(super) fn slot_ref<const N: usize>(slot: u32) -> NodeRef {
@@ -307,6 +319,11 @@ impl<P: Primitive> BvhAccel<P> {
                         let k = mask.trailing_zeros() as usize;
                         mask &= mask - 1;
                         let e = entry(k);
+                        if e.count == 0 {
+                            prefetch(nodes.as_ptr().wrapping_add(e.child as usize));
+                        } else if !wide.packs.is_empty() {
+                            prefetch(wide.packs.as_ptr().wrapping_add(e.child as usize));
+                        }
                         let mut j = sp;
                         // SAFETY: entries in `bottom..sp` were written by this loop.
                         while j > bottom && unsafe { stack[j - 1].assume_init_ref() }.key <= e.key {

@@ -76,6 +76,11 @@ pub struct BuildParams {
     pub all_axes: bool,
     /// Largest leaf: bigger nodes are split even when the SAH says a leaf is cheaper.
     pub max_leaf_size: usize,
+    /// Primitives one leaf test takes at once: 1, or 4 for the packed leaves of the wide
+    /// layouts (see [`super::leaf_packs`]), where a leaf of 1 to 4 costs one test. The SAH
+    /// then counts a leaf's cost in tests, not primitives, as Embree's builders do for their
+    /// four-triangle leaves (Wald et al., "Embree", SIGGRAPH 2014), so leaves fill their packs.
+    pub leaf_lanes: usize,
     /// Build subtrees in parallel on rayon's pool. The tree is identical either way.
     pub parallel: bool,
 }
@@ -89,12 +94,24 @@ impl Default for BuildParams {
             c_isect: 1.0,
             all_axes: true,
             max_leaf_size: 8,
+            leaf_lanes: 1,
             parallel: true,
         }
     }
 }
 
+/// SAH cost of a node visit for the wide layouts' packed leaves (with `c_isect` 1 per
+/// four-lane test): one thread on `dragon_202k.ply`, same rays, bvh8, 1.0 gave 11.5 / 2.5 /
+/// 3.7 Mrays/s (primary / diffuse / random) and 2.0 gave 14.4 / 3.0 / 4.9; 3 and 4 were
+/// within noise of 2.
+pub const PACKED_C_TRAV: f32 = 2.0;
+
 impl BuildParams {
+    /// Leaf tests a leaf of `n` primitives costs ([`Self::leaf_lanes`] at a time).
+    pub fn leaf_tests(&self, n: usize) -> usize {
+        n.div_ceil(self.leaf_lanes.max(1))
+    }
+
     /// Defaults with this builder.
     pub fn with_builder(builder: Builder) -> Self {
         Self { builder, ..Self::default() }

@@ -169,11 +169,12 @@ fn decide(job: &Job, refs: &mut [PrimRef], bounds: &NodeBounds, scratch: &mut bi
 
     // Compare the split's SAH cost with the leaf's.
     let mid = split.mid;
-    let leaf_cost = params.c_isect * n as f32;
+    let blocks = |k: usize| params.leaf_tests(k) as f32;
+    let leaf_cost = params.c_isect * blocks(n);
     let area = bounds.boxes.area();
     let split_cost = if area > 0.0 {
         params.c_trav
-            + params.c_isect * (split.left.boxes.area() * mid as f32 + split.right.boxes.area() * (n - mid) as f32)
+            + params.c_isect * (split.left.boxes.area() * blocks(mid) + split.right.boxes.area() * blocks(n - mid))
                 / area
     } else {
         params.c_trav + leaf_cost // points only: splitting never pays
