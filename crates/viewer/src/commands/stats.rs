@@ -1,7 +1,9 @@
 //! `rayscope stats`: build structures and print what they look like.
 
+use rayscope_core::accel::bvh::Layout;
 use rayscope_core::accel::{Accel, WorkTotals};
 use rayscope_core::mesh::Mesh;
+use rayscope_core::select::{BuildOptions, TriangleTest};
 use rayscope_core::workload;
 use serde_json::{Value, json};
 
@@ -26,7 +28,7 @@ pub fn run(args: &StatsArgs) -> Result<(), String> {
             if rows.len() == 1 && args.accel.accel != AccelChoice::All { rows[0].clone() } else { Value::Array(rows) };
         println!("{}", serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?);
     } else {
-        print_table(&mesh, &rows)?;
+        print_table(&mesh, &rows, &args.accel.options()?)?;
     }
     Ok(())
 }
@@ -91,7 +93,7 @@ fn probe_counters(accel: &dyn Accel, rays: &[rayscope_core::geometry::Ray]) -> W
     WorkTotals::of(accel.closest_hits_counted(rays).iter().map(|(_, s)| s))
 }
 
-fn print_table(mesh: &Mesh, rows: &[Value]) -> Result<(), String> {
+fn print_table(mesh: &Mesh, rows: &[Value], options: &BuildOptions) -> Result<(), String> {
     let mut s = String::new();
     let skipped = match mesh.skipped_elements {
         0 => String::new(),
@@ -145,11 +147,19 @@ fn print_table(mesh: &Mesh, rows: &[Value]) -> Result<(), String> {
             f(&p["duplicates_skipped_per_ray"]),
         );
     }
+    let (b, kd) = (&options.bvh, &options.kd);
+    let packed = options.layout != Layout::Bvh2 && options.triangle_test == TriangleTest::Watertight;
+    let per = if packed { " per four-triangle leaf test" } else { "" };
     let _ = writeln!(
         s,
         "\nPer ray: closest hit on the standard view at {PROBE_SIZE}x{PROBE_SIZE}; dups = repeated primitive tests saved by mailboxing.
 A grid's nodes and leaves are its cells and non-empty cells. SAH costs use each structure's own constants
-(BVH: C_trav 1, C_isect 1; k-d tree: K_T 1, K_I 1.5), so compare them within a family."
+(BVH, {} layout: C_trav {}, C_isect {}{per}; k-d tree: K_T {}, K_I {}), so compare them within a family.",
+        options.layout.name(),
+        b.c_trav,
+        b.c_isect,
+        kd.c_trav,
+        kd.c_isect
     );
     emit(&s)
 }
