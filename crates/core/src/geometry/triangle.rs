@@ -209,15 +209,8 @@ pub struct WatertightRay {
 impl WatertightRay {
     /// Precompute the permutation and shear for `ray`.
     pub fn new(ray: &Ray) -> Self {
-        let d = ray.direction;
-        let kz = d.abs().max_position();
-        let mut kx = (kz + 1) % 3;
-        let mut ky = (kx + 1) % 3;
-        if d[kz] < 0.0 {
-            std::mem::swap(&mut kx, &mut ky);
-        }
-        let shear = Vec3::new(d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]);
-        Self { axes: [kx, ky, kz], shear }
+        let (axes, shear) = watertight_frame(ray.direction);
+        Self { axes, shear }
     }
 
     /// `(v[kx], v[ky], v[kz])`. The permutation is one of six, the same for every triangle
@@ -235,6 +228,19 @@ impl WatertightRay {
             [kx, ky, kz] => Vec3::new(v[kx], v[ky], v[kz]),
         }
     }
+}
+
+/// The watertight test's axes `[kx, ky, kz]` for direction `d` (kz its largest component,
+/// kx and ky swapped when that is negative, to keep the winding) and the shear
+/// `(d[kx] / d[kz], d[ky] / d[kz], 1 / d[kz])` that maps the ray onto +z.
+pub(super) fn watertight_frame(d: Vec3) -> ([usize; 3], Vec3) {
+    let kz = d.abs().max_position();
+    let mut kx = (kz + 1) % 3;
+    let mut ky = (kx + 1) % 3;
+    if d[kz] < 0.0 {
+        std::mem::swap(&mut kx, &mut ky);
+    }
+    ([kx, ky, kz], Vec3::new(d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]))
 }
 
 /// A triangle tested with the watertight algorithm. A separate type so that the structures pick

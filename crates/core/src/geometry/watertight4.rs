@@ -36,15 +36,8 @@ pub struct Watertight4Ray {
 impl Watertight4Ray {
     /// The constants for `ray` (the same permutation and shear as [`super::WatertightRay`]).
     pub fn new(ray: &Ray) -> Self {
-        let d = ray.direction;
-        let kz = d.abs().max_position();
-        let mut kx = (kz + 1) % 3;
-        let mut ky = (kx + 1) % 3;
-        if d[kz] < 0.0 {
-            std::mem::swap(&mut kx, &mut ky);
-        }
-        let shear = [d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]].map(Vec4::splat);
-        let axes = [kx, ky, kz];
+        let (axes, shear) = super::triangle::watertight_frame(ray.direction);
+        let shear = shear.to_array().map(Vec4::splat);
         Self { axes, origin: axes.map(|k| Vec4::splat(ray.origin[k])), shear, t_min: Vec4::splat(ray.t_min) }
     }
 }
