@@ -5,7 +5,7 @@
 use egui::{ComboBox, DragValue, Slider, Ui};
 use rayscope_core::accel::bvh::Layout;
 use rayscope_core::render::{Colormap, HeatScale, Mode};
-use rayscope_core::select::{Family, Kind, TriangleTest};
+use rayscope_core::select::{BuildOptions, Family, Kind, TriangleTest};
 
 use super::overlay::BoxColor;
 use super::render::{Rendered, Tracer, TracerChoice};
@@ -254,6 +254,7 @@ fn structure_section(app: &mut ViewerApp, ui: &mut Ui) {
                 .labelled_by(l.id)
                 .on_hover_text("SAH cost of one triangle test: higher splits further");
         });
+        let before = o.layout;
         ComboBox::from_label("layout (CPU traversal)")
             .selected_text(layout_label(o.layout))
             .show_ui(ui, |ui| {
@@ -263,8 +264,13 @@ fn structure_section(app: &mut ViewerApp, ui: &mut Ui) {
             })
             .response
             .on_hover_text(
-                "the same tree collapsed to four or eight children per node, all tested with one SIMD slab test",
+                "the same tree collapsed to four or eight children per node, all tested with one SIMD slab test; \
+                 watertight leaves four triangles per test",
             );
+        // A C_trav left at the old layout's default follows the new layout's default.
+        if o.layout != before && o.bvh.c_trav == BuildOptions::default_c_trav(before, o.triangle_test) {
+            o.bvh.c_trav = BuildOptions::default_c_trav(o.layout, o.triangle_test);
+        }
     } else if s.accel.family() == Family::KdTree {
         ui.horizontal(|ui| {
             let l = ui.label("K_T");
