@@ -80,8 +80,7 @@ impl Pack<WatertightTriangle> for Watertight4 {
     const PACKED: bool = true;
     type RayData = Watertight4Ray;
     fn new(prims: &[WatertightTriangle]) -> Self {
-        let tris: Vec<Triangle> = prims.iter().map(|t| t.0).collect();
-        Watertight4::new(&tris)
+        Watertight4::from_triangles(prims.iter().map(|t| t.0))
     }
     #[inline(always)]
     fn prepare(ray: &Ray) -> Watertight4Ray {

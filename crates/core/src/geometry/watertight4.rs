@@ -75,9 +75,14 @@ impl Hits4 {
 impl Watertight4 {
     /// Pack up to four triangles (lane `k` is `tris[k]`).
     pub fn new(tris: &[Triangle]) -> Self {
+        Self::from_triangles(tris.iter().copied())
+    }
+
+    /// Pack up to four triangles, lane `k` the `k`-th.
+    pub fn from_triangles(tris: impl ExactSizeIterator<Item = Triangle>) -> Self {
         assert!(tris.len() <= LANES, "at most four triangles per pack");
         let mut v = [[[f32::NAN; LANES]; 3]; 3];
-        for (lane, t) in tris.iter().enumerate() {
+        for (lane, t) in tris.enumerate() {
             for (vertex, p) in [t.v0, t.v1, t.v2].into_iter().enumerate() {
                 for axis in 0..3 {
                     v[vertex][axis][lane] = p[axis];

@@ -8,7 +8,7 @@ use std::mem::MaybeUninit;
 use glam::Vec3;
 
 use super::leaf_packs::PackedWide;
-use super::traverse_wide::{Entry, insert_nearest, slot_ref};
+use super::traverse_wide::{Entry, insert_nearest, pop_until, slot_ref};
 use super::wide::WideNode;
 use super::{BvhAccel, MAX_DEPTH};
 use crate::Primitive;
@@ -110,19 +110,18 @@ impl<P: Primitive> BvhAccel<P> {
                     continue;
                 }
             }
-            loop {
-                if sp == 0 {
+            let next = pop_until(
+                &stack,
+                &mut sp,
+                |key| key < best_d2,
+                |e| c.cull(slot_ref::<N>(e.slot), Cull::Farther { d2: e.key, best: best_d2 }),
+            );
+            match next {
+                Some(e) => current = e,
+                None => {
                     c.stop(Stop::Exhausted);
                     break 'walk;
                 }
-                sp -= 1;
-                // SAFETY: entries below `sp` were all written by the push above.
-                let e = unsafe { stack[sp].assume_init() };
-                if e.key < best_d2 {
-                    current = e;
-                    continue 'walk;
-                }
-                c.cull(slot_ref::<N>(e.slot), Cull::Farther { d2: e.key, best: best_d2 });
             }
         }
         best.map(|(i, point)| PointHit { point, distance: geometry::distance(point, p), prim: self.ids[i] })

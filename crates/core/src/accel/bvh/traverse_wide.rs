@@ -200,6 +200,27 @@ fn prefetch<T>(p: *const T) {
     }
 }
 
+/// Pop entries off `stack[..*sp]` until one whose key passes `keep` (returned), reporting
+/// each skipped one to `skip`; `None` once the stack is empty.
+#[inline(always)]
+pub(super) fn pop_until(
+    stack: &[MaybeUninit<Entry>],
+    sp: &mut usize,
+    keep: impl Fn(f32) -> bool,
+    mut skip: impl FnMut(&Entry),
+) -> Option<Entry> {
+    while *sp > 0 {
+        *sp -= 1;
+        // SAFETY: the traversals write every entry below `sp` before raising it.
+        let e = unsafe { stack[*sp].assume_init() };
+        if keep(e.key) {
+            return Some(e);
+        }
+        skip(&e);
+    }
+    None
+}
+
 /// The node a wide slot names.
 #[inline(always)]
 pub(super) fn slot_ref<const N: usize>(slot: u32) -> NodeRef {
@@ -340,19 +361,18 @@ impl<P: Primitive> BvhAccel<P> {
                 }
             }
             // Pop the next child whose box starts before the best hit.
-            loop {
-                if sp == 0 {
+            let next = pop_until(
+                &stack,
+                &mut sp,
+                |key| key <= best_t,
+                |e| c.cull(slot_ref::<N>(e.slot), Cull::Beyond { enter: e.key, best: best_t }),
+            );
+            match next {
+                Some(e) => current = e,
+                None => {
                     c.stop(Stop::Exhausted);
                     break 'walk;
                 }
-                sp -= 1;
-                // SAFETY: entries below `sp` were all written by the push above.
-                let entry = unsafe { stack[sp].assume_init() };
-                if entry.key <= best_t {
-                    current = entry;
-                    continue 'walk;
-                }
-                c.cull(slot_ref::<N>(entry.slot), Cull::Beyond { enter: entry.key, best: best_t });
             }
         }
         best.map(|(i, uv)| Hit { t: best_t, prim: self.ids[i], uv })
