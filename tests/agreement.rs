@@ -79,6 +79,12 @@ proptest! {
         let bvh_wt = BvhAccel::build(&wt, &ids, &params);
         let brute_wt = BruteForce::new(wt, ids);
         prop_assert_eq!(check_rays(&brute_wt, &bvh_wt, &all, &rays, Test::Watertight), Ok(()));
+        // The wide layouts' packed leaves (four triangles per test, rays and points).
+        for layout in [Layout::Bvh4, Layout::Bvh8] {
+            let wide = bvh_wt.clone().with_layout(layout);
+            prop_assert_eq!(check_rays(&brute_wt, &wide, &all, &rays, Test::Watertight), Ok(()), "{:?}", layout);
+            prop_assert_eq!(check_points(&brute_wt, &wide, &all, &points, scale_of(&bounds)), Ok(()), "{:?}", layout);
+        }
     }
 }
 

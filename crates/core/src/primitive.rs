@@ -7,8 +7,8 @@
 use glam::{Vec2, Vec3};
 
 use crate::geometry::{
-    Aabb, Hits4, Ray, Sphere, Triangle, UnitFrame, Watertight4, Watertight4Ray, WatertightRay, WatertightTriangle,
-    clip_triangle_bounds, triangle_box_overlap,
+    Aabb, Closest4, Hits4, Ray, Sphere, Triangle, UnitFrame, Watertight4, Watertight4Ray, WatertightRay,
+    WatertightTriangle, clip_triangle_bounds, triangle_box_overlap,
 };
 
 /// A primitive a structure can hold.
@@ -58,6 +58,8 @@ pub trait Pack<P>: Copy + Send + Sync + std::fmt::Debug + 'static {
     fn prepare(ray: &Ray) -> Self::RayData;
     /// Every lane against the ray, hits kept in `[ray.t_min, t_max]`.
     fn intersect(&self, data: &Self::RayData, t_max: f32) -> Hits4;
+    /// Every lane's closest point to `p`, each as [`Primitive::closest_point`] gives it.
+    fn closest_points(&self, p: Vec3) -> Closest4;
 }
 
 /// The pack of primitives without a packed test: holds nothing, never used to test.
@@ -74,6 +76,9 @@ impl<P> Pack<P> for Unpacked {
     fn intersect(&self, _: &(), _: f32) -> Hits4 {
         Hits4 { mask: 0, t: [f32::NAN; 4], u: [0.0; 4], v: [0.0; 4] }
     }
+    fn closest_points(&self, _: Vec3) -> Closest4 {
+        Closest4 { d2: [f32::NAN; 4], point: [[f32::NAN; 4]; 3] }
+    }
 }
 
 impl Pack<WatertightTriangle> for Watertight4 {
@@ -89,6 +94,10 @@ impl Pack<WatertightTriangle> for Watertight4 {
     #[inline(always)]
     fn intersect(&self, data: &Watertight4Ray, t_max: f32) -> Hits4 {
         Watertight4::intersect(self, data, t_max)
+    }
+    #[inline(always)]
+    fn closest_points(&self, p: Vec3) -> Closest4 {
+        Watertight4::closest_points(self, p)
     }
 }
 

@@ -4,6 +4,7 @@
 //! lying in a box face), so the tests in each file pin those cases by name.
 
 mod aabb;
+mod closest4;
 mod exact;
 mod frame;
 mod mt_terms;
@@ -15,6 +16,7 @@ mod triangle;
 mod watertight4;
 
 pub use aabb::Aabb;
+pub use closest4::Closest4;
 pub use exact::cross_exact;
 pub use frame::{UnitFrame, distance, distance_squared};
 pub use mt_terms::{MtTerms, MtVerdict};

@@ -20,7 +20,7 @@ pub const LANES: usize = 4;
 #[repr(C, align(16))]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Watertight4 {
-    v: [[[f32; LANES]; 3]; 3],
+    pub(super) v: [[[f32; LANES]; 3]; 3],
 }
 
 /// Per-ray constants of the four-lane test: the axis permutation, and the permuted origin and

@@ -78,8 +78,11 @@ impl<P: Primitive> BvhAccel<P> {
         'walk: loop {
             c.visit(slot_ref::<N>(current.slot), current.key, f32::NAN);
             if current.count > 0 {
-                let first = wide.leaf_first(current.child);
-                self.closest_in_leaf(first, current.count, p, &mut best_d2, &mut best, c);
+                if wide.packs.is_empty() {
+                    self.closest_in_leaf(current.child, current.count, p, &mut best_d2, &mut best, c);
+                } else {
+                    self.closest_in_packs(&wide.packs, current.child, current.count, p, &mut best_d2, &mut best, c);
+                }
             } else {
                 let node = &nodes[current.child as usize];
                 let (d2, mut used) = distances(node, p);

@@ -8,7 +8,7 @@
 //! the scalar leaves. Primitives without a packed test ([`crate::Unpacked`]) keep their
 //! leaves as primitive ranges.
 
-use glam::Vec2;
+use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
 use super::{Bvh, BvhAccel, WideBvh};
@@ -138,6 +138,36 @@ impl<P: Primitive> BvhAccel<P> {
             }
         }
         false
+    }
+
+    /// Closest points on a packed leaf of `count` primitives whose packs start at `pack`,
+    /// updating the best; the lane kept is the one a scalar loop keeps (the first of equal
+    /// distances), and every lane is counted.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub(super) fn closest_in_packs<C: Counter>(
+        &self,
+        packs: &[LeafPack<P::Pack>],
+        pack: u32,
+        count: u32,
+        p: Vec3,
+        best_d2: &mut f32,
+        best: &mut Option<(usize, Vec3)>,
+        c: &mut C,
+    ) {
+        let mut left = count as usize;
+        for lp in &packs[pack as usize..pack as usize + left.div_ceil(LANES)] {
+            let lanes = left.min(LANES);
+            left -= lanes;
+            let found = lp.pack.closest_points(p);
+            for k in 0..lanes {
+                c.prim_distance(lp.first + k as u32, found.d2[k]);
+                if found.d2[k] < *best_d2 {
+                    *best_d2 = found.d2[k];
+                    *best = Some((lp.first as usize + k, found.point(k)));
+                }
+            }
+        }
     }
 }
 
