@@ -18,7 +18,9 @@ mod node;
 mod refit;
 mod stats;
 mod traverse;
+mod traverse_two_box;
 mod traverse_wide;
+pub mod two_box;
 mod validate;
 pub mod wide;
 
@@ -26,6 +28,8 @@ pub use accel::{BvhAccel, Layout};
 pub use build::{BuildParams, Builder, MAX_BINS, PACKED_C_TRAV};
 pub use leaf_packs::{LeafPack, PackedWide};
 pub use node::BvhNode;
+pub use traverse_two_box::GpuWork;
+pub use two_box::{TWO_BOX_LEAF, TwoBoxBvh, TwoBoxChild, TwoBoxNode, TwoBoxTooLarge};
 pub use wide::{Bvh4, Bvh4Node, Bvh8, Bvh8Node, WideBvh, WideNode};
 
 use std::time::Duration;

@@ -17,7 +17,7 @@ use crate::geometry::{self, Ray, SLAB_EXIT_WIDEN};
 /// [`crate::geometry::Aabb::slab`], three axes at once. Lanes that come out NaN (an origin in a
 /// face with a zero direction component) are dropped by `max`/`min`, which return their second
 /// operand for NaN, exactly as the scalar test keeps its bound.
-struct SlabRay {
+pub(super) struct SlabRay {
     origin: Vec3A,
     inv: Vec3A,
     inv_far: Vec3A,
@@ -25,7 +25,7 @@ struct SlabRay {
 }
 
 impl SlabRay {
-    fn new(ray: &Ray) -> Self {
+    pub(super) fn new(ray: &Ray) -> Self {
         let inv = Vec3A::from(ray.inv_direction);
         let negative = BVec3A::new(inv.x.is_sign_negative(), inv.y.is_sign_negative(), inv.z.is_sign_negative());
         Self { origin: ray.origin.into(), inv, inv_far: inv * SLAB_EXIT_WIDEN, negative }
@@ -34,7 +34,7 @@ impl SlabRay {
     /// Entry and exit distance of the ray in the node's box, clipped to `[t_min, t_max]`;
     /// the box is missed when entry > exit.
     #[inline(always)]
-    fn test(&self, node: &BvhNode, t_min: f32, t_max: f32) -> (f32, f32) {
+    pub(super) fn test(&self, node: &BvhNode, t_min: f32, t_max: f32) -> (f32, f32) {
         let lo = Vec3A::from(node.min);
         let hi = Vec3A::from(node.max);
         let near = Vec3A::select(self.negative, hi, lo);
