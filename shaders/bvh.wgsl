@@ -19,10 +19,15 @@ fn trace_ray(ray: Ray, any_hit: bool) -> Hit {
     var sp = 0u;
     var current = 0u;
     let root = slab(nodes[0].min, nodes[0].max, o, d, inv, ray.t_min, best_t);
+    node_bytes = 32u;
+    steps = 1u;
     var walking = root.x <= root.y;
     while (walking) {
         let node = nodes[current];
         visited += 1u;
+        // The node, then its children's boxes (inner) or its triangles (leaf).
+        node_bytes += 32u;
+        steps += 2u;
         var descend = false;
         if (node.count > 0u) {
             for (var k = 0u; k < node.count; k++) {
@@ -43,6 +48,7 @@ fn trace_ray(ray: Ray, any_hit: bool) -> Hit {
         } else {
             let left = current + 1u;
             let right = node.index;
+            node_bytes += 64u;
             let l = slab(nodes[left].min, nodes[left].max, o, d, inv, ray.t_min, best_t);
             let r = slab(nodes[right].min, nodes[right].max, o, d, inv, ray.t_min, best_t);
             let hit_l = l.x <= l.y;

@@ -7,6 +7,8 @@
 fn closest_point(p: vec3<f32>) -> PointResult {
     visited = 0u;
     tested = 0u;
+    node_bytes = 0u;
+    steps = 0u;
     var best_d2 = F32_MAX;
     var best = MISS;
     var best_point = vec3<f32>(0.0);
@@ -20,6 +22,9 @@ fn closest_point(p: vec3<f32>) -> PointResult {
     while (walking) {
         let node = nodes[current];
         visited += 1u;
+        // The node, then its children's boxes (inner) or its triangles (leaf).
+        node_bytes += 32u;
+        steps += 2u;
         var descend = false;
         if (node.count > 0u) {
             for (var k = 0u; k < node.count; k++) {
@@ -36,6 +41,7 @@ fn closest_point(p: vec3<f32>) -> PointResult {
         } else {
             let left = current + 1u;
             let right = node.index;
+            node_bytes += 64u;
             let dl = box_distance_squared(nodes[left].min, nodes[left].max, p);
             let dr = box_distance_squared(nodes[right].min, nodes[right].max, p);
             let left_first = dl <= dr;

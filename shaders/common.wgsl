@@ -35,6 +35,19 @@ struct BvhNode {
     count: u32,
 }
 
+// Two children's boxes and references (crates/core/src/accel/bvh/two_box.rs): a reference is an
+// inner node's index, or TWO_BOX_LEAF | first << info.count_bits | count for a leaf.
+struct TwoBoxNode {
+    a_lo: vec3<f32>,
+    a_ref: u32,
+    a_hi: vec3<f32>,
+    b_ref: u32,
+    b_lo: vec3<f32>,
+    pad0: u32,
+    b_hi: vec3<f32>,
+    pad1: u32,
+}
+
 struct KdNode {
     data: u32,
     flags: u32,
@@ -54,9 +67,9 @@ struct StructureInfo {
     hi: vec3<f32>,
     zero: u32,
     res: vec3<u32>,
-    pad1: u32,
+    root: u32,
     cell_size: vec3<f32>,
-    pad2: u32,
+    count_bits: u32,
     inv_cell_size: vec3<f32>,
     pad3: u32,
 }
@@ -83,6 +96,16 @@ struct Camera {
     sy_bias: f32,
 }
 
+// The work of one query: nodes (or cells) visited and primitives tested, as the CPU counts
+// them, and (BVH kernels; 0 elsewhere) the bytes of nodes read and the fetches that wait on the
+// one before.
+struct Counters {
+    visited: u32,
+    tested: u32,
+    node_bytes: u32,
+    steps: u32,
+}
+
 // A closest point: the point and the mesh id of its triangle (MISS for an empty mesh).
 struct PointResult {
     point: vec3<f32>,
@@ -100,6 +123,8 @@ var<private> best_slot: u32;
 var<private> best_uv: vec2<f32>;
 var<private> visited: u32;
 var<private> tested: u32;
+var<private> node_bytes: u32;
+var<private> steps: u32;
 
 fn begin_query(t_max: f32) {
     best_t = t_max;
@@ -107,6 +132,12 @@ fn begin_query(t_max: f32) {
     best_uv = vec2<f32>(0.0);
     visited = 0u;
     tested = 0u;
+    node_bytes = 0u;
+    steps = 0u;
+}
+
+fn counters_now() -> Counters {
+    return Counters(visited, tested, node_bytes, steps);
 }
 
 // The answer, with the triangle reported by its mesh id.

@@ -4,7 +4,7 @@
 
 @group(1) @binding(0) var<uniform> camera: Camera;
 @group(1) @binding(1) var<storage, read_write> hits: array<Hit>;
-@group(1) @binding(2) var<storage, read_write> counters: array<vec2<u32>>;
+@group(1) @binding(2) var<storage, read_write> counters: array<Counters>;
 @group(1) @binding(3) var<uniform> query: Query;
 
 // The ray through the centre of pixel (x, y): see Camera in common.wgsl.
@@ -22,5 +22,5 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let i = gid.y * query.width + gid.x;
     hits[i] = trace_ray(camera_ray(gid.x, gid.y), query.any_hit != 0u);
-    counters[i] = vec2<u32>(visited, tested);
+    counters[i] = counters_now();
 }

@@ -3,7 +3,7 @@
 
 @group(1) @binding(0) var<storage, read> rays: array<Ray>;
 @group(1) @binding(1) var<storage, read_write> hits: array<Hit>;
-@group(1) @binding(2) var<storage, read_write> counters: array<vec2<u32>>;
+@group(1) @binding(2) var<storage, read_write> counters: array<Counters>;
 @group(1) @binding(3) var<uniform> query: Query;
 
 @compute @workgroup_size(64)
@@ -13,5 +13,5 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     hits[i] = trace_ray(rays[i], query.any_hit != 0u);
-    counters[i] = vec2<u32>(visited, tested);
+    counters[i] = counters_now();
 }

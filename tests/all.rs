@@ -4,6 +4,7 @@
 mod agreement;
 mod bvh;
 mod gpu;
+mod gpu_layouts;
 mod loaders;
 mod render;
 mod troublesome;

@@ -12,19 +12,19 @@ use rayscope_core::mesh::scenes;
 use rayscope_core::render::{Frame, PixelCamera};
 use rayscope_core::select::{BuildOptions, Kind, Structure, TriangleTest};
 use rayscope_core::workload::{self, Camera};
-use rayscope_gpu::{Backend, GpuAccel, GpuContext, layout, shaders};
+use rayscope_gpu::{Backend, GpuAccel, GpuContext, GpuLayout, layout, shaders};
 use rayscope_tests::{Test, bundled, compare_hits, gpu_twin_options, troublesome_rays};
 
-fn context() -> GpuContext {
+pub(super) fn context() -> GpuContext {
     GpuContext::new(Backend::Auto).unwrap_or_else(|e| panic!("GPU tests need an adapter: {e}"))
 }
 
 #[test]
 fn every_kernel_validates() {
     let kernels = shaders::kernels();
-    // Four structures answer rays and camera rays with either triangle test; the BVH also
-    // closest points (one kernel: they test no ray).
-    assert_eq!(kernels.len(), 17);
+    // Four structures (the BVH in two layouts) answer rays and camera rays with either triangle
+    // test; the binary BVH also closest points (one kernel: they test no ray).
+    assert_eq!(kernels.len(), 21);
     for (name, source) in kernels {
         shaders::validate(&name, &source).unwrap_or_else(|e| panic!("{e}"));
     }
@@ -39,7 +39,8 @@ fn every_kernel_validates() {
 #[test]
 fn shared_structs_match_their_wgsl_twins() {
     let (name, source) =
-        shaders::kernel(shaders::Family::Bvh, shaders::Entry::Camera, TriangleTest::Watertight).unwrap();
+        shaders::kernel(shaders::Family::Bvh, GpuLayout::Bvh2, shaders::Entry::Camera, TriangleTest::Watertight)
+            .unwrap();
     let module = shaders::validate(&name, &source).unwrap();
     for (name, size, fields) in layout::rust_layouts() {
         let ty = module.types.iter().find(|(_, t)| t.name.as_deref() == Some(name)).map(|(_, t)| t);
@@ -98,16 +99,16 @@ fn shared_constants_and_bindings_match_their_wgsl_twins() {
     }
 }
 
-fn compare(what: &str, cpu: &dyn Accel, gpu: &GpuAccel, ctx: &GpuContext, all: &[Triangle], rays: &[Ray]) {
+pub(super) fn compare(what: &str, cpu: &dyn Accel, gpu: &GpuAccel, ctx: &GpuContext, all: &[Triangle], rays: &[Ray]) {
     for any_hit in [false, true] {
         let got = gpu.trace(ctx, rays, any_hit).unwrap();
-        let got: Vec<_> = got.hits.into_iter().zip(got.counters).collect();
+        let got: Vec<_> = got.hits.into_iter().zip(got.counters.iter().map(|c| [c.visited, c.tested])).collect();
         let expected = if any_hit { cpu.any_hits_counted(rays) } else { cpu.closest_hits_counted(rays) };
         compare_hits(what, any_hit, gpu.test().into(), all, rays, &expected, &got);
     }
 }
 
-fn options(test: TriangleTest) -> BuildOptions {
+pub(super) fn options(test: TriangleTest) -> BuildOptions {
     BuildOptions { triangle_test: test, ..gpu_twin_options() }
 }
 
@@ -252,7 +253,7 @@ fn gpu_closest_points_equal_cpu() {
                 let d = all[g.prim as usize].closest_point(points[i]).distance(points[i]);
                 assert!((d - e.distance).abs() <= 1e-5 * e.distance.max(1e-6), "{}", what());
             }
-            counter_mismatches += (c[0] != stats.nodes_visited || c[1] != stats.prims_tested) as usize;
+            counter_mismatches += (c.visited != stats.nodes_visited || c.tested != stats.prims_tested) as usize;
         }
         assert!(counter_mismatches * 200 <= points.len(), "{file}: counters differ on {counter_mismatches} points");
     }

@@ -8,7 +8,7 @@ use rayscope_core::select::{Structure, TriangleTest};
 
 use crate::context::{GpuContext, GpuError};
 use crate::kernels::Kernel;
-use crate::shaders::{ENTRIES, Entry, Family};
+use crate::shaders::{ENTRIES, Entry, Family, GpuLayout};
 use crate::structure::GpuStructure;
 
 /// A structure uploaded to the device, with the kernel of each entry point it supports (compiled
@@ -33,8 +33,13 @@ impl GpuAccel {
     /// scaled into the frame before the kernels see them and the answers scaled back, so that
     /// a mesh modelled near 1e30 or 1e-30 traces like one near 1.
     pub fn new_in(ctx: &GpuContext, s: &Structure, frame: UnitFrame) -> Result<Self, GpuError> {
+        Self::with_layout(ctx, s, frame, GpuLayout::default())
+    }
+
+    /// [`Self::new_in`] with a BVH's nodes in `layout` (ignored by the other structures).
+    pub fn with_layout(ctx: &GpuContext, s: &Structure, frame: UnitFrame, layout: GpuLayout) -> Result<Self, GpuError> {
         let triangles = s.accel().stats().primitives;
-        let structure = GpuStructure::upload(ctx, s).map_err(|e| match e {
+        let structure = GpuStructure::upload(ctx, s, layout).map_err(|e| match e {
             GpuError::Limit(why) => {
                 GpuError::Limit(format!("a mesh of {triangles} triangles in {}: {why}", s.accel().name()))
             }
@@ -51,7 +56,7 @@ impl GpuAccel {
         });
         let mut pipelines = HashMap::new();
         for e in ENTRIES {
-            if let Some(kernel) = ctx.kernels.get(device, structure.kind, e, s.test())? {
+            if let Some(kernel) = ctx.kernels.get(device, structure.kind, structure.layout, e, s.test())? {
                 pipelines.insert(e, kernel);
             }
         }
@@ -61,6 +66,11 @@ impl GpuAccel {
     /// Which kernel family traverses it.
     pub fn kind(&self) -> Family {
         self.structure.kind
+    }
+
+    /// How its nodes lie in device memory.
+    pub fn layout(&self) -> GpuLayout {
+        self.structure.layout
     }
 
     /// The triangle test its ray kernels run.

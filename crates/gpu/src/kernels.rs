@@ -7,7 +7,7 @@ use std::collections::HashMap;
 use std::sync::{Arc, Mutex, OnceLock};
 
 use crate::context::GpuError;
-use crate::shaders::{self, Entry, Family, TriangleTest};
+use crate::shaders::{self, Entry, Family, GpuLayout, TriangleTest};
 
 /// One entry point's pipeline and the layout of its group 1 (inputs and outputs).
 pub(crate) struct Kernel {
@@ -15,9 +15,9 @@ pub(crate) struct Kernel {
     pub group1: wgpu::BindGroupLayout,
 }
 
-/// Compiled kernels by structure kind, entry point and triangle test; `None`: the kind has no
-/// such entry.
-type Kernels = HashMap<(Family, Entry, TriangleTest), Option<Arc<Kernel>>>;
+/// Compiled kernels by structure kind, device layout, entry point and triangle test; `None`:
+/// the kind has no such entry.
+type Kernels = HashMap<(Family, GpuLayout, Entry, TriangleTest), Option<Arc<Kernel>>>;
 
 /// The kernels compiled on one device, and the group-0 layout every structure binds.
 #[derive(Default)]
@@ -70,23 +70,25 @@ impl KernelCache {
         self.compiled.load(std::sync::atomic::Ordering::Relaxed)
     }
 
-    /// The kernel for `kind`, `e` and `test`, compiled on first use; `None` when the kind has
-    /// no such entry point. Shader errors (which validation in the tests rules out) come back
+    /// The kernel for `kind` in `layout`, `e` and `test`, compiled on first use; `None` when
+    /// the kind has no such entry point. Shader errors (which validation in the tests rules out) come back
     /// as [`GpuError::Shader`], not panics.
     pub fn get(
         &self,
         device: &wgpu::Device,
         kind: Family,
+        layout: GpuLayout,
         e: Entry,
         test: TriangleTest,
     ) -> Result<Option<Arc<Kernel>>, GpuError> {
-        // Closest points test no ray: one kernel for both tests.
-        let key = (kind, e, if e == Entry::Points { TriangleTest::default() } else { test });
+        // Closest points test no ray: one kernel for both tests; only the BVH has layouts.
+        let test = if e == Entry::Points { TriangleTest::default() } else { test };
+        let key = (kind, if kind == Family::Bvh { layout } else { GpuLayout::Bvh2 }, e, test);
         let mut kernels = self.kernels.lock().map_err(|_| GpuError::Device("kernel cache poisoned".into()))?;
         if let Some(k) = kernels.get(&key) {
             return Ok(k.clone());
         }
-        let kernel = match shaders::kernel(key.0, key.1, key.2) {
+        let kernel = match shaders::kernel(key.0, key.1, key.2, key.3) {
             Some((name, source)) => Some(Arc::new(self.compile(device, &name, source, e)?)),
             None => None,
         };

@@ -4,7 +4,7 @@
 use bytemuck::{Pod, Zeroable};
 use rayscope_core::geometry::{Ray, Triangle};
 
-pub use rayscope_core::accel::bvh::BvhNode;
+pub use rayscope_core::accel::bvh::{BvhNode, TwoBoxNode};
 pub use rayscope_core::accel::kdtree::KdNode;
 pub use rayscope_core::accel::octree::OctNode;
 
@@ -86,16 +86,33 @@ pub struct StructureInfo {
     pub zero: u32,
     /// Grid cells per axis.
     pub res: [u32; 3],
-    /// Padding.
-    pub pad1: u32,
+    /// Two-box BVH: the root's child reference (the root is a leaf when the tree is one).
+    pub root: u32,
     /// Grid cell width per axis.
     pub cell_size: [f32; 3],
-    /// Padding.
-    pub pad2: u32,
+    /// Two-box BVH: the low bits of a leaf reference that hold its count.
+    pub count_bits: u32,
     /// `1 / cell_size`, 0 on a flat axis.
     pub inv_cell_size: [f32; 3],
     /// Padding.
     pub pad3: u32,
+}
+
+/// The work of one query, as the kernels count it: nodes (or grid cells) visited and
+/// primitives tested as the CPU counts them, and, in the BVH kernels (0 in the others), the
+/// bytes of nodes loaded and the loads that wait on the one before (a node's address is known
+/// only once its parent is read; a leaf's triangles count as one).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Pod, Zeroable)]
+pub struct GpuCounters {
+    /// Nodes (or cells) visited.
+    pub visited: u32,
+    /// Primitives tested.
+    pub tested: u32,
+    /// Bytes of nodes loaded.
+    pub node_bytes: u32,
+    /// Dependent loads.
+    pub steps: u32,
 }
 
 /// One batch (a uniform): its size, its kind, and the image size for camera rays.
@@ -147,6 +164,7 @@ pub struct GpuPointResult {
 
 const _: () = assert!(size_of::<GpuRay>() == 32 && size_of::<GpuHit>() == 16 && size_of::<GpuTriangle>() == 48);
 const _: () = assert!(size_of::<BvhNode>() == 32 && size_of::<KdNode>() == 8 && size_of::<OctNode>() == 32);
+const _: () = assert!(size_of::<TwoBoxNode>() == 64 && size_of::<GpuCounters>() == 16);
 const _: () = assert!(size_of::<StructureInfo>() == 80 && size_of::<Query>() == 16 && size_of::<GpuCamera>() == 64);
 
 /// A shared struct as Rust lays it out: WGSL name, size, and (field, offset) pairs.
@@ -195,6 +213,28 @@ pub fn rust_layouts() -> Vec<StructLayout> {
                 ("count", offset_of!(BvhNode, count)),
             ],
         ),
+        (
+            "TwoBoxNode",
+            size_of::<TwoBoxNode>(),
+            vec![
+                ("a_lo", offset_of!(TwoBoxNode, a_lo)),
+                ("a_ref", offset_of!(TwoBoxNode, a_ref)),
+                ("a_hi", offset_of!(TwoBoxNode, a_hi)),
+                ("b_ref", offset_of!(TwoBoxNode, b_ref)),
+                ("b_lo", offset_of!(TwoBoxNode, b_lo)),
+                ("b_hi", offset_of!(TwoBoxNode, b_hi)),
+            ],
+        ),
+        (
+            "Counters",
+            size_of::<GpuCounters>(),
+            vec![
+                ("visited", offset_of!(GpuCounters, visited)),
+                ("tested", offset_of!(GpuCounters, tested)),
+                ("node_bytes", offset_of!(GpuCounters, node_bytes)),
+                ("steps", offset_of!(GpuCounters, steps)),
+            ],
+        ),
         ("KdNode", size_of::<KdNode>(), vec![("data", offset_of!(KdNode, data)), ("flags", offset_of!(KdNode, flags))]),
         (
             "OctNode",
@@ -214,7 +254,9 @@ pub fn rust_layouts() -> Vec<StructLayout> {
                 ("node_count", offset_of!(StructureInfo, node_count)),
                 ("hi", offset_of!(StructureInfo, hi)),
                 ("res", offset_of!(StructureInfo, res)),
+                ("root", offset_of!(StructureInfo, root)),
                 ("cell_size", offset_of!(StructureInfo, cell_size)),
+                ("count_bits", offset_of!(StructureInfo, count_bits)),
                 ("inv_cell_size", offset_of!(StructureInfo, inv_cell_size)),
             ],
         ),
@@ -271,6 +313,7 @@ pub fn rust_constants() -> Vec<(&'static str, ConstValue)> {
         ("KD_LEAF", U32(kdtree::KdNode::LEAF)),
         ("OCT_STACK", U32(octree::TRAVERSAL_STACK as u32)),
         ("INNER", U32(OctNode::INNER)),
+        ("TWO_BOX_LEAF", U32(bvh::TWO_BOX_LEAF)),
         ("MISS", U32(u32::MAX)),
         ("F32_MAX", F32(f32::MAX)),
         ("NEVER", F32(f32::MAX)),
@@ -284,7 +327,7 @@ pub fn rust_constants() -> Vec<(&'static str, ConstValue)> {
 pub const GROUP0: [(u32, &[&str], bool); 5] = [
     (0, &["triangles"], false),
     (1, &["ids"], false),
-    (2, &["nodes", "kd_nodes", "cell_start", "oct_nodes"], false),
+    (2, &["nodes", "two_box_nodes", "kd_nodes", "cell_start", "oct_nodes"], false),
     (3, &["refs"], false),
     (4, &["info"], true),
 ];

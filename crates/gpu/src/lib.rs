@@ -26,4 +26,6 @@ pub mod structure;
 
 pub use accel::GpuAccel;
 pub use context::{Backend, GpuContext, GpuError};
+pub use layout::GpuCounters;
 pub use query::{GpuPoints, GpuTrace, Timing};
+pub use shaders::GpuLayout;

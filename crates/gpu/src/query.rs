@@ -10,7 +10,7 @@ use rayscope_core::render::{Frame, PixelCamera, Sample};
 use crate::accel::GpuAccel;
 use crate::buffers::{Output, read, storage, uniform};
 use crate::context::{GpuContext, GpuError};
-use crate::layout::{GpuCamera, GpuHit, GpuPointResult, GpuRay, Query};
+use crate::layout::{GpuCamera, GpuCounters, GpuHit, GpuPointResult, GpuRay, Query};
 use crate::shaders::Entry;
 
 /// How long the device worked on a batch.
@@ -42,8 +42,8 @@ impl Timing {
 pub struct GpuTrace {
     /// One answer per ray.
     pub hits: Vec<Option<Hit>>,
-    /// Per ray: nodes (or grid cells) visited and primitives tested, as the CPU counts them.
-    pub counters: Vec<[u32; 2]>,
+    /// Per ray: the work its kernel counted ([`GpuCounters`]).
+    pub counters: Vec<GpuCounters>,
     /// Time taken.
     pub timing: Timing,
 }
@@ -53,14 +53,14 @@ pub struct GpuTrace {
 pub struct GpuPoints {
     /// One answer per point.
     pub hits: Vec<Option<PointHit>>,
-    /// Per point: nodes visited and primitives measured.
-    pub counters: Vec<[u32; 2]>,
+    /// Per point: nodes visited, primitives measured and memory work ([`GpuCounters`]).
+    pub counters: Vec<GpuCounters>,
     /// Time taken.
     pub timing: Timing,
 }
 
 /// What one dispatch returns: results, counters, kernel seconds if timed.
-type Dispatched<T> = (Vec<T>, Vec<[u32; 2]>, Option<f64>);
+type Dispatched<T> = (Vec<T>, Vec<GpuCounters>, Option<f64>);
 
 const WORKGROUP: usize = 64;
 
@@ -113,7 +113,7 @@ impl GpuAccel {
         // The camera's directions are not rescaled: t leaves the frame as a length does.
         let to_t = -self.frame.exponent;
         let samples = (hits.iter().zip(&counters))
-            .map(|(hit, c)| Sample { hit: to_hit(hit).map(|h| t_out(h, to_t)), nodes: c[0], prims: c[1] })
+            .map(|(hit, c)| Sample { hit: to_hit(hit).map(|h| t_out(h, to_t)), nodes: c.visited, prims: c.tested })
             .collect();
         let timing = Timing { wall_s: start.elapsed().as_secs_f64(), kernel_s: k };
         Ok((Frame { camera: *camera, samples, shadowed: Vec::new() }, timing))
@@ -121,6 +121,12 @@ impl GpuAccel {
 
     /// Closest points on the mesh (BVH structures; others say so).
     pub fn closest_points(&self, ctx: &GpuContext, points: &[Vec3]) -> Result<GpuPoints, GpuError> {
+        if !self.has_points() && self.kind() == crate::shaders::Family::Bvh {
+            return Err(GpuError::Unsupported(format!(
+                "closest points have no GPU kernel on the {} layout yet; use --gpu-layout bvh2, or drop --gpu to answer them on the CPU",
+                self.layout().name()
+            )));
+        }
         if !self.has_points() {
             return Err(GpuError::Unsupported(format!(
                 "closest points have a GPU kernel for the BVH structures only, not the {}; drop --gpu to answer them on the CPU",
@@ -170,7 +176,7 @@ impl GpuAccel {
         let kernel = &self.pipelines[&entry];
         let (pipeline, layout) = (&kernel.pipeline, &kernel.group1);
         let results = Output::new(ctx, "results", (n * size_of::<T>()) as u64)?;
-        let counters = Output::new(ctx, "counters", (n * 8) as u64)?;
+        let counters = Output::new(ctx, "counters", (n * size_of::<GpuCounters>()) as u64)?;
         let query_buf = uniform(ctx, "query", &query);
         let buffers = [input, &results.storage, &counters.storage, &query_buf];
         let entries: Vec<wgpu::BindGroupEntry> = (buffers.iter().enumerate())
@@ -198,7 +204,7 @@ impl GpuAccel {
         }
         ctx.queue.submit([encoder.finish()]);
         let values = results.read::<T>(ctx, n)?;
-        let counts = counters.read::<[u32; 2]>(ctx, n)?;
+        let counts = counters.read::<GpuCounters>(ctx, n)?;
         ctx.check()?;
         let kernel = match &timer {
             Some(t) => Some(t.seconds(ctx)?),

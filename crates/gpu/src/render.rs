@@ -62,7 +62,7 @@ pub fn trace_rows(
     let traced = accel.trace(ctx, &rays, false)?;
     let first = (rows.start * frame.camera.width) as usize;
     for (slot, (hit, c)) in frame.samples[first..].iter_mut().zip(traced.hits.iter().zip(&traced.counters)) {
-        *slot = Sample { hit: *hit, nodes: c[0], prims: c[1] };
+        *slot = Sample { hit: *hit, nodes: c.visited, prims: c.tested };
     }
     let shadow = if shadows { trace_shadows(ctx, accel, triangles, scale, frame, rows)? } else { 0 };
     Ok(rays.len() + shadow)

@@ -17,6 +17,30 @@ pub enum Entry {
     Points,
 }
 
+/// How a BVH lies in device memory (the kernels differ, the answers do not).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum GpuLayout {
+    /// The binary tree's 32-byte nodes as built: a node, then its children's nodes.
+    #[default]
+    Bvh2,
+    /// Two-box nodes (`rayscope_core::accel::bvh::TwoBoxBvh`, 64 bytes): both children's boxes
+    /// in one fetch. Rays only: closest points stay on `Bvh2`.
+    Bvh2x,
+}
+
+impl GpuLayout {
+    /// Every layout.
+    pub const ALL: [GpuLayout; 2] = [GpuLayout::Bvh2, GpuLayout::Bvh2x];
+
+    /// The name the CLI and the reports use.
+    pub fn name(self) -> &'static str {
+        match self {
+            GpuLayout::Bvh2 => "bvh2",
+            GpuLayout::Bvh2x => "bvh2x",
+        }
+    }
+}
+
 /// Every structure family with kernels (one kernel per family and entry: the builders of a
 /// family share its layout).
 pub const STRUCTURES: [Family; 4] = [Family::Bvh, Family::KdTree, Family::Grid, Family::Octree];
@@ -28,6 +52,7 @@ const TRIANGLE_MT: &str = include_str!("../../../shaders/triangle_mt.wgsl");
 const TRIANGLE_WATERTIGHT: &str = include_str!("../../../shaders/triangle_watertight.wgsl");
 const CANDIDATES: &str = include_str!("../../../shaders/candidates.wgsl");
 const BVH: &str = include_str!("../../../shaders/bvh.wgsl");
+const BVH2X: &str = include_str!("../../../shaders/bvh2x.wgsl");
 const BVH_POINTS: &str = include_str!("../../../shaders/bvh_points.wgsl");
 const KDTREE: &str = include_str!("../../../shaders/kdtree.wgsl");
 const GRID: &str = include_str!("../../../shaders/grid.wgsl");
@@ -37,12 +62,13 @@ const ENTRY_CAMERA: &str = include_str!("../../../shaders/entry_camera.wgsl");
 const ENTRY_POINTS: &str = include_str!("../../../shaders/entry_points.wgsl");
 
 /// Every `.wgsl` file, by name, as written (for validation and reports).
-pub const FILES: [(&str, &str); 12] = [
+pub const FILES: [(&str, &str); 13] = [
     ("common.wgsl", COMMON),
     ("triangle_mt.wgsl", TRIANGLE_MT),
     ("triangle_watertight.wgsl", TRIANGLE_WATERTIGHT),
     ("candidates.wgsl", CANDIDATES),
     ("bvh.wgsl", BVH),
+    ("bvh2x.wgsl", BVH2X),
     ("bvh_points.wgsl", BVH_POINTS),
     ("kdtree.wgsl", KDTREE),
     ("grid.wgsl", GRID),
@@ -52,20 +78,23 @@ pub const FILES: [(&str, &str); 12] = [
     ("entry_points.wgsl", ENTRY_POINTS),
 ];
 
-/// The kernel for a structure, an entry point and a triangle test, or `None` where that
-/// combination does not exist (closest points are a BVH kernel only, and test no ray).
-pub fn kernel(kind: Family, entry: Entry, test: TriangleTest) -> Option<(String, String)> {
-    let (structure, parts): (&str, &[&str]) = match kind {
-        Family::Bvh => ("bvh", &[BVH]),
-        Family::KdTree => ("kdtree", &[CANDIDATES, KDTREE]),
-        Family::Grid => ("grid", &[CANDIDATES, GRID]),
-        Family::Octree => ("octree", &[CANDIDATES, OCTREE]),
-        Family::Brute => return None,
+/// The kernel for a structure, its device layout (BVH only: ignored for the others), an entry
+/// point and a triangle test, or `None` where that combination does not exist (closest points
+/// are a kernel of the binary BVH layout only, and test no ray).
+pub fn kernel(kind: Family, layout: GpuLayout, entry: Entry, test: TriangleTest) -> Option<(String, String)> {
+    let layout = if kind == Family::Bvh { layout } else { GpuLayout::Bvh2 };
+    let (structure, parts): (&str, &[&str]) = match (kind, layout) {
+        (Family::Bvh, GpuLayout::Bvh2) => ("bvh", &[BVH]),
+        (Family::Bvh, GpuLayout::Bvh2x) => ("bvh2x", &[BVH2X]),
+        (Family::KdTree, _) => ("kdtree", &[CANDIDATES, KDTREE]),
+        (Family::Grid, _) => ("grid", &[CANDIDATES, GRID]),
+        (Family::Octree, _) => ("octree", &[CANDIDATES, OCTREE]),
+        (Family::Brute, _) => return None,
     };
     let (name, tail): (&str, &[&str]) = match entry {
         Entry::Rays => ("rays", &[ENTRY_RAYS]),
         Entry::Camera => ("camera", &[ENTRY_CAMERA]),
-        Entry::Points if kind == Family::Bvh => ("points", &[BVH_POINTS, ENTRY_POINTS]),
+        Entry::Points if structure == "bvh" => ("points", &[BVH_POINTS, ENTRY_POINTS]),
         Entry::Points => return None,
     };
     // Closest points test no ray: one kernel serves both tests.
@@ -80,11 +109,13 @@ pub fn kernel(kind: Family, entry: Entry, test: TriangleTest) -> Option<(String,
 
 /// Every distinct kernel, by name (`structure+entry+test`), as compiled.
 pub fn kernels() -> Vec<(String, String)> {
-    let combos =
-        STRUCTURES.iter().flat_map(|&k| ENTRIES.iter().flat_map(move |&e| TriangleTest::ALL.map(|t| (k, e, t))));
-    let mut all: Vec<(String, String)> = combos.filter_map(|(k, e, t)| kernel(k, e, t)).collect();
-    all.dedup_by(|a, b| a.0 == b.0);
-    all
+    let mut seen = std::collections::HashSet::new();
+    let combos = STRUCTURES.iter().flat_map(|&k| {
+        GpuLayout::ALL
+            .into_iter()
+            .flat_map(move |l| ENTRIES.iter().flat_map(move |&e| TriangleTest::ALL.map(|t| (k, l, e, t))))
+    });
+    combos.filter_map(|(k, l, e, t)| kernel(k, l, e, t)).filter(|(name, _)| seen.insert(name.clone())).collect()
 }
 
 /// Parse and validate WGSL with naga, returning the module or an annotated error.

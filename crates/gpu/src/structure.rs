@@ -1,20 +1,24 @@
 //! Each CPU structure flattened into the five group-0 bindings every kernel shares:
 //! triangles (in the order the structure indexes them), their mesh ids, nodes (or grid cell
-//! offsets), leaf references, and a [`StructureInfo`] uniform.
+//! offsets), leaf references, and a [`StructureInfo`] uniform. A BVH's nodes go up in the
+//! device layout asked for ([`GpuLayout`]).
 
 use rayscope_core::Primitive;
+use rayscope_core::accel::bvh::TwoBoxBvh;
 use rayscope_core::geometry::{Aabb, Triangle};
 use rayscope_core::select::{Structure, StructureOf};
 
 use crate::buffers::{storage, uniform};
 use crate::context::{GpuContext, GpuError};
 use crate::layout::{BvhNode, GpuTriangle, KdNode, OctNode, StructureInfo};
-use crate::shaders::Family;
+use crate::shaders::{Family, GpuLayout};
 
 /// A structure's buffers on the device.
 pub struct GpuStructure {
     /// Which traversal kernel reads it.
     pub kind: Family,
+    /// How its nodes lie in device memory (always [`GpuLayout::Bvh2`] but for a BVH).
+    pub layout: GpuLayout,
     /// Bindings 0–4 of group 0, in order.
     pub buffers: [wgpu::Buffer; 5],
     /// Bytes uploaded.
@@ -29,23 +33,38 @@ fn info(bounds: Aabb, node_count: usize) -> StructureInfo {
 impl GpuStructure {
     /// Flatten and upload `s`. Buffers over the device's per-buffer limit are refused with a
     /// message naming the buffer, its size and the limit.
-    pub fn upload(ctx: &GpuContext, s: &Structure) -> Result<Self, GpuError> {
+    /// A BVH goes up in `layout`; the other structures have one layout.
+    pub fn upload(ctx: &GpuContext, s: &Structure, layout: GpuLayout) -> Result<Self, GpuError> {
         match s {
-            Structure::MollerTrumbore(s) => Self::upload_of(ctx, s),
-            Structure::Watertight(s) => Self::upload_of(ctx, s),
+            Structure::MollerTrumbore(s) => Self::upload_of(ctx, s, layout),
+            Structure::Watertight(s) => Self::upload_of(ctx, s, layout),
         }
     }
 
     /// The buffers are the same for either triangle test: the kernel decides.
-    fn upload_of<P: Primitive + Into<Triangle>>(ctx: &GpuContext, s: &StructureOf<P>) -> Result<Self, GpuError> {
+    fn upload_of<P: Primitive + Into<Triangle>>(
+        ctx: &GpuContext,
+        s: &StructureOf<P>,
+        layout: GpuLayout,
+    ) -> Result<Self, GpuError> {
+        let mut used = GpuLayout::Bvh2;
         let tris = |prims: &[P]| prims.iter().map(|&p| GpuTriangle::from(&p.into())).collect::<Vec<_>>();
         let none: &[u32] = &[];
         let (kind, triangles, ids, nodes, refs, info) = match s {
             StructureOf::Bvh(b) => {
-                let nodes = &b.bvh().nodes;
-                let bounds = nodes.first().map_or(Aabb::EMPTY, |n| n.bounds());
-                let nodes = storage(ctx, "BVH nodes", nodes, BvhNode::default())?;
-                (Family::Bvh, tris(b.primitives()), b.ids(), nodes, none, info(bounds, b.bvh().nodes.len()))
+                let binary = &b.bvh().nodes;
+                let bounds = binary.first().map_or(Aabb::EMPTY, |n| n.bounds());
+                let mut i = info(bounds, binary.len());
+                let nodes = match layout {
+                    GpuLayout::Bvh2 => storage(ctx, "BVH nodes", binary, BvhNode::default())?,
+                    GpuLayout::Bvh2x => {
+                        let tree = TwoBoxBvh::new(b.bvh()).map_err(|e| GpuError::Limit(e.to_string()))?;
+                        (i.root, i.count_bits) = (tree.root, tree.count_bits);
+                        storage(ctx, "two-box BVH nodes", &tree.nodes, Default::default())?
+                    }
+                };
+                used = layout;
+                (Family::Bvh, tris(b.primitives()), b.ids(), nodes, none, i)
             }
             StructureOf::KdTree(k) => {
                 let nodes = storage(ctx, "k-d tree nodes", k.nodes(), KdNode::default())?;
@@ -73,6 +92,6 @@ impl GpuStructure {
             uniform(ctx, "structure info", &info),
         ];
         let bytes = buffers.iter().map(|b| b.size()).sum();
-        Ok(Self { kind, buffers, bytes })
+        Ok(Self { kind, layout: used, buffers, bytes })
     }
 }

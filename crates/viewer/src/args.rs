@@ -251,9 +251,29 @@ pub struct GpuArgs {
     /// Graphics API for --gpu: vulkan (default; lavapipe without a GPU) or gl.
     #[arg(long, value_enum, default_value = "vulkan", requires = "gpu")]
     pub backend: GpuBackend,
+    /// How a BVH lies in device memory for --gpu: bvh2 (32-byte binary nodes, the default) or
+    /// bvh2x (64-byte nodes holding both children's boxes: one fetch per step; rays only).
+    #[arg(long, value_enum, default_value = "bvh2", requires = "gpu")]
+    pub gpu_layout: GpuLayoutArg,
     /// Print the adapter chosen.
     #[arg(short, long)]
     pub verbose: bool,
+}
+
+/// `--gpu-layout` values.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GpuLayoutArg {
+    Bvh2,
+    Bvh2x,
+}
+
+impl From<GpuLayoutArg> for rayscope_gpu::GpuLayout {
+    fn from(l: GpuLayoutArg) -> Self {
+        match l {
+            GpuLayoutArg::Bvh2 => Self::Bvh2,
+            GpuLayoutArg::Bvh2x => Self::Bvh2x,
+        }
+    }
 }
 
 /// `--backend` values.
@@ -408,6 +428,10 @@ pub struct RenderGpuArgs {
     /// Graphics API: vulkan (default; lavapipe without a GPU) or gl.
     #[arg(long, value_enum, default_value = "vulkan")]
     pub backend: GpuBackend,
+    /// How a BVH lies in device memory: bvh2 (the default) or bvh2x (both children's boxes in
+    /// one 64-byte node).
+    #[arg(long, value_enum, default_value = "bvh2")]
+    pub gpu_layout: GpuLayoutArg,
     /// Print the adapter chosen.
     #[arg(short, long)]
     pub verbose: bool,

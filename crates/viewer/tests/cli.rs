@@ -278,6 +278,41 @@ fn trace_on_the_gpu_matches_the_cpu() {
     assert!(!err.contains("limit"), "not a limit: {err}");
 }
 
+/// `--gpu-layout bvh2x` traces the same hits as the binary layout, and `bench` reports the
+/// kernel's memory work: fewer node bytes and dependent loads per ray on the same rays.
+#[test]
+fn the_two_box_gpu_layout_traces_the_same_hits_with_less_memory_work() {
+    let mesh = model("teapot.ply");
+    let mesh_arg = mesh.to_str().unwrap();
+    let dir = scratch().join("gpu-layout");
+    ok(&["bench", mesh_arg, "--workload", "random", "--count", "20000", "--write-workloads", dir.to_str().unwrap()]);
+    let rays = dir.join("random.rays");
+    let mut hits = Vec::new();
+    let mut work = Vec::new();
+    for layout in ["bvh2", "bvh2x"] {
+        let out = dir.join(format!("{layout}.hits"));
+        let base = ["trace", mesh_arg, "--rays", rays.to_str().unwrap(), "--gpu", "--gpu-layout", layout];
+        ok(&[&base[..], &["--out", out.to_str().unwrap()]].concat());
+        hits.push(read_hits(&out));
+        let bench = ["bench", mesh_arg, "--gpu", "--gpu-layout", layout, "--workload", "random", "--count", "20000"];
+        let json: serde_json::Value =
+            serde_json::from_str(&ok(&[&bench[..], &["--runs", "1", "--json"]].concat())).unwrap();
+        assert_eq!(json["layout"], layout);
+        let row = &json["workloads"]["random"];
+        work.push([row["node_bytes_per_ray"].as_f64().unwrap(), row["dependent_steps_per_ray"].as_f64().unwrap()]);
+        assert!(row["triangle_bytes_per_ray"].as_f64().unwrap() > 0.0);
+    }
+    assert_eq!(hits[0], hits[1], "the layouts trace the same hits");
+    assert!(work[1][0] < work[0][0] && work[1][1] < work[0][1], "bvh2x reads less: {work:?}");
+    // Closest points have no kernel on it yet, and say what to do.
+    let points = dir.join("p.points");
+    std::fs::write(&points, [0u8; 12]).unwrap();
+    let closest = ["closest", mesh_arg, "--gpu", "--gpu-layout", "bvh2x", "--points", points.to_str().unwrap()];
+    let out = rayscope(&[&closest[..], &["--out", "/dev/null"]].concat());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("--gpu-layout bvh2"), "{err}");
+}
+
 /// Read a PNG's size and pixels.
 fn png(path: &std::path::Path) -> (u32, u32, Vec<[u8; 4]>) {
     let p = rayscope_gpu::render::load_png(path).unwrap();

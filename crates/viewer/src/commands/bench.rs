@@ -12,7 +12,7 @@ use rayscope_core::render::PixelCamera;
 use rayscope_core::select::Kind;
 use rayscope_core::workload;
 use rayscope_core::workload::Camera;
-use rayscope_gpu::Timing;
+use rayscope_gpu::{GpuCounters, Timing};
 use serde_json::{Map, Value, json};
 
 use std::fmt::Write;
@@ -55,20 +55,23 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
             let ms = start.elapsed().as_secs_f64() * 1e3;
             return super::emit(&format!("{}: wrote {} in {ms:.0} ms\n", dir.display(), files.join(", ")));
         }
-        let (device, timing, workloads) = if args.gpu.gpu {
-            let ctx = super::gpu::context(&args.gpu).map_err(|e| e.to_string())?;
-            let scene = super::gpu::upload(ctx, &mesh, &args.accel, kind, &pool)?;
-            let (workloads, clock) = measure_gpu(&scene, &inputs, args)?;
-            (scene.ctx.describe(), clock, workloads)
-        } else {
-            ("cpu".to_string(), "wall-clock", pool.install(|| measure(accel.as_ref(), &inputs, args)))
-        };
         let s = accel.stats();
+        let (device, timing, workloads, layout) = if args.gpu.gpu {
+            let ctx = super::gpu::context(&args.gpu).map_err(|e| e.to_string())?;
+            let scene = super::gpu::upload(ctx, &mesh, &args.accel, &args.gpu, kind, &pool)?;
+            let (workloads, clock) = measure_gpu(&scene, &inputs, args)?;
+            // The layout the device traverses (a BVH's own; the others have one).
+            let layout = if kind.is_bvh() { scene.accel.layout().name().to_string() } else { s.layout.clone() };
+            (scene.ctx.describe(), clock, workloads, layout)
+        } else {
+            let workloads = pool.install(|| measure(accel.as_ref(), &inputs, args));
+            ("cpu".to_string(), "wall-clock", workloads, s.layout.clone())
+        };
         results.push(json!({
             "mesh": mesh.name,
             "triangles": mesh.faces.len(),
             "accel": kind.name(),
-            "layout": s.layout,
+            "layout": layout,
             "triangle_test": args.accel.options()?.triangle_test.name(),
             "threads": pool.current_num_threads(),
             "device": device,
@@ -262,13 +265,20 @@ fn measure_gpu(
         let seconds = timed(&mut || Ok(gpu.trace(ctx, rays, false).map_err(err)?.timing))?;
         let any_seconds = timed(&mut || Ok(gpu.trace(ctx, rays, true).map_err(err)?.timing))?;
         let hits = counted.hits.iter().filter(|h| h.is_some()).count();
-        out.insert(name.into(), ray_row(rays, seconds, any_seconds, &totals(&counted.counters, gpu.kind()), hits));
+        let counters = &counted.counters;
+        let mut row = ray_row(rays, seconds, any_seconds, &totals(counters, gpu.kind()), hits);
+        if gpu.kind() == rayscope_gpu::shaders::Family::Bvh {
+            memory_work(&mut row, counters);
+        }
+        out.insert(name.into(), row);
     }
     if !inputs.primary.is_empty() {
         let camera = PixelCamera::new(&Camera::standard(&inputs.bounds), args.size.0, args.size.1);
         let (frame, _) = gpu.trace_camera(ctx, &camera).map_err(err)?;
         let seconds = timed(&mut || Ok(gpu.trace_camera(ctx, &camera).map_err(err)?.1))?;
-        let counters: Vec<[u32; 2]> = frame.samples.iter().map(|s| [s.nodes, s.prims]).collect();
+        let counters: Vec<GpuCounters> = (frame.samples.iter())
+            .map(|s| GpuCounters { visited: s.nodes, tested: s.prims, ..Default::default() })
+            .collect();
         let hits = frame.samples.iter().filter(|s| s.hit.is_some()).count();
         // The device makes the camera's rays itself: the CPU's twins of them stand for them here.
         let mut row = ray_row(&camera.rays(), seconds, f64::NAN, &totals(&counters, gpu.kind()), hits);
@@ -284,20 +294,30 @@ fn measure_gpu(
     Ok((out, clock))
 }
 
-/// Work totals of GPU counters (nodes or cells, primitives).
-/// The kernels' two counters as the CPU names them: the first is cells walked for the grid,
-/// nodes visited for the others.
-fn totals(counters: &[[u32; 2]], kind: rayscope_gpu::shaders::Family) -> WorkTotals {
+/// Work totals of GPU counters as the CPU names them: what the kernel visits is cells walked
+/// for the grid, nodes visited for the others.
+fn totals(counters: &[GpuCounters], kind: rayscope_gpu::shaders::Family) -> WorkTotals {
     let grid = kind == rayscope_gpu::shaders::Family::Grid;
     let per: Vec<QueryStats> = (counters.iter())
-        .map(|&[first, prims]| QueryStats {
-            nodes_visited: if grid { 0 } else { first },
-            cells_walked: if grid { first } else { 0 },
-            prims_tested: prims,
+        .map(|c| QueryStats {
+            nodes_visited: if grid { 0 } else { c.visited },
+            cells_walked: if grid { c.visited } else { 0 },
+            prims_tested: c.tested,
             ..Default::default()
         })
         .collect();
     WorkTotals::of(&per)
+}
+
+/// The BVH kernels' memory work per ray, as they count it (docs/workloads.md): node bytes,
+/// triangle bytes (one 48-byte triangle per test) and dependent loads.
+fn memory_work(row: &mut Value, counters: &[GpuCounters]) {
+    let n = counters.len().max(1) as f64;
+    let mean = |f: fn(&GpuCounters) -> u32| counters.iter().map(|c| f(c) as f64).sum::<f64>() / n;
+    let triangle = size_of::<rayscope_gpu::layout::GpuTriangle>() as f64;
+    row["node_bytes_per_ray"] = json!(mean(|c| c.node_bytes));
+    row["triangle_bytes_per_ray"] = json!(mean(|c| c.tested) * triangle);
+    row["dependent_steps_per_ray"] = json!(mean(|c| c.steps));
 }
 
 fn print_table(results: &[Value]) -> Result<(), String> {
@@ -350,6 +370,22 @@ fn print_table(results: &[Value]) -> Result<(), String> {
                     "  {name:<14} {n:>9} {rate:>12.2} {any:>12} {nodes:>10.2} {cells:>10.2} {prims:>10.2} {hits:>9}"
                 )
             };
+        }
+        let memory: Vec<String> = (RAY_SETS.iter())
+            .filter_map(|&n| w.get(n).filter(|v| v["node_bytes_per_ray"].is_number()).map(|v| (n, v)))
+            .map(|(n, v)| {
+                let f = |key: &str| v[key].as_f64().unwrap_or(0.0);
+                format!(
+                    "{n} {:.0} B nodes + {:.0} B triangles in {:.1} dependent loads",
+                    f("node_bytes_per_ray"),
+                    f("triangle_bytes_per_ray"),
+                    f("dependent_steps_per_ray")
+                )
+            })
+            .collect();
+        if !memory.is_empty() {
+            let layout = r["layout"].as_str().unwrap_or("?");
+            let _ = writeln!(s, "  memory per ray ({layout} kernel's count): {}", memory.join("; "));
         }
         let _ = writeln!(
             s,

@@ -26,11 +26,12 @@ pub fn context(args: &GpuArgs) -> Result<GpuContext, GpuError> {
     Ok(ctx)
 }
 
-/// Build the structure named by `--accel` and upload it to `ctx`.
+/// Build the structure named by `--accel` and upload it to `ctx` in the `--gpu-layout`.
 pub fn upload(
     ctx: GpuContext,
     mesh: &Mesh,
     accel: &AccelArgs,
+    device: &GpuArgs,
     kind: Kind,
     pool: &rayon::ThreadPool,
 ) -> Result<GpuScene, String> {
@@ -38,7 +39,7 @@ pub fn upload(
     // Built in the mesh's unit frame, so that its unit changes nothing (see `UnitFrame`).
     let (structure, frame) =
         pool.install(|| Structure::build_in_frame(mesh, kind, &options)).map_err(|e| e.to_string())?;
-    let gpu = GpuAccel::new_in(&ctx, &structure, frame).map_err(|e| e.to_string())?;
+    let gpu = GpuAccel::with_layout(&ctx, &structure, frame, device.gpu_layout.into()).map_err(|e| e.to_string())?;
     Ok(GpuScene { ctx, accel: gpu })
 }
 
@@ -51,5 +52,5 @@ pub fn open(mesh: &Mesh, accel: &AccelArgs, args: &GpuArgs, pool: &rayon::Thread
     let triangles = mesh.kept.len() as u64;
     ctx.check_buffer(&format!("a mesh of {triangles} triangles (its triangle array alone)"), 36 * triangles)
         .map_err(|e| e.to_string())?;
-    upload(ctx, mesh, accel, kind, pool)
+    upload(ctx, mesh, accel, args, kind, pool)
 }

@@ -170,9 +170,10 @@ fn render_gpu(
     heat: &HeatOptions,
     pool: &rayon::ThreadPool,
 ) -> Result<Rendered, String> {
-    let device = GpuArgs { gpu: true, backend: args.gpu.backend, verbose: args.gpu.verbose };
+    let device =
+        GpuArgs { gpu: true, backend: args.gpu.backend, gpu_layout: args.gpu.gpu_layout, verbose: args.gpu.verbose };
     let ctx = super::gpu::context(&device).map_err(|e| e.to_string())?;
-    let scene = super::gpu::upload(ctx, mesh, &args.accel, args.accel.kind()?, pool)?;
+    let scene = super::gpu::upload(ctx, mesh, &args.accel, &device, args.accel.kind()?, pool)?;
     let (picture, frame, _) = rayscope_gpu::render::render(&scene.ctx, &scene.accel, all, scale, camera, mode, heat)
         .map_err(|e| e.to_string())?;
     Ok((picture, frame, scene.ctx.describe()))
