@@ -387,9 +387,10 @@ fn print_table(results: &[Value]) -> Result<(), String> {
             let layout = r["layout"].as_str().unwrap_or("?");
             let _ = writeln!(s, "  memory per ray ({layout} kernel's count): {}", memory.join("; "));
         }
+        let points = if w.contains_key("points") { "Mq/s for points: closest-point queries per second; " } else { "" };
         let _ = writeln!(
             s,
-            "  (Mq/s for points: closest-point queries per second; median of {} runs after a warm-up; {})",
+            "  ({points}median of {} runs after a warm-up; {})",
             r["runs"],
             r["timing"].as_str().unwrap_or("?")
         );
