@@ -1,13 +1,15 @@
-//! Property tests: on random soups, rays and points, every builder's BVH (both layouts, both
-//! triangle tests), both k-d trees, the uniform grid and the octree answer what brute force answers.
+//! Property tests: on random soups, rays and points, every builder's BVH (every layout, both
+//! triangle tests, and the GPU's compressed nodes walked on the CPU), both k-d trees, the
+//! uniform grid and the octree answer what brute force answers.
 
 use proptest::prelude::*;
+use rayscope_core::Primitive;
 use rayscope_core::accel::brute::BruteForce;
-use rayscope_core::accel::bvh::{BuildParams, Builder, BvhAccel, Layout};
+use rayscope_core::accel::bvh::{BuildParams, Builder, Bvh8, BvhAccel, CwBvh, Layout};
 use rayscope_core::accel::grid::{Grid, GridParams};
 use rayscope_core::accel::kdtree::{KdParams, KdSplit, KdTree};
 use rayscope_core::accel::octree::{Octree, OctreeParams};
-use rayscope_core::accel::{Cull, NodeRef, QueryStats, Recorder, Step, Stop};
+use rayscope_core::accel::{Accel, Cull, NodeRef, QueryStats, Recorder, Step, Stop};
 use rayscope_core::geometry::WatertightTriangle;
 use rayscope_core::mesh::scenes;
 use rayscope_core::workload;
@@ -84,6 +86,15 @@ proptest! {
             let wide = bvh_wt.clone().with_layout(layout);
             prop_assert_eq!(check_rays(&brute_wt, &wide, &all, &rays, Test::Watertight), Ok(()), "{:?}", layout);
             prop_assert_eq!(check_points(&brute_wt, &wide, &all, &points, scale_of(&bounds)), Ok(()), "{:?}", layout);
+        }
+        // The GPU's compressed eight-wide nodes, walked on the CPU: the same nearest t as the
+        // binary tree (itself equal to brute force above), and a hit for any hit exactly then.
+        let prim_bounds: Vec<_> = bvh_wt.primitives().iter().map(Primitive::bounds).collect();
+        let cw = CwBvh::new(&Bvh8::collapse(bvh_wt.bvh()), &prim_bounds).unwrap();
+        for ray in &rays {
+            let want = bvh_wt.closest_hit(ray).map(|h| h.t);
+            prop_assert_eq!(bvh_wt.trace_cwbvh(&cw, ray, false).0.map(|h| h.t), want, "cwbvh {:?}", ray);
+            prop_assert_eq!(bvh_wt.trace_cwbvh(&cw, ray, true).0.is_some(), want.is_some(), "cwbvh any {:?}", ray);
         }
     }
 }
