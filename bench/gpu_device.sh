@@ -2,7 +2,7 @@
 # One prepared run on a machine with a real GPU (the `device` tool of some sessions): Mrays/s of
 # the GPU kernels for primary and diffuse rays at 1920x1080 on the Stanford dragon (202,520
 # triangles, copied into .devbin; else the bundled 48k dragon) and on a procedural sphere of
-# about a million triangles, every BVH device layout (bvh2, bvh2x) and the other structures,
+# about a million triangles, every BVH device layout (bvh2, bvh2x, cwbvh) and the other structures,
 # with the CPU path of the same binary as the baseline in the same run. Results (JSON) go to
 # $OUT (or bench/out).
 #
@@ -30,7 +30,7 @@ dragon=.devbin/dragon_202k.ply
 [ -f "$dragon" ] || dragon=assets/models/dragon_48k.ply
 for mesh in "$dragon" sphere:1000000; do
     tag=$(basename "$mesh" .ply | tr ':' '-')
-    for accel in bvh-sah/bvh2 bvh-sah/bvh2x grid kd-sah octree; do
+    for accel in bvh-sah/bvh2 bvh-sah/bvh2x bvh-sah/cwbvh grid kd-sah octree; do
         layout=${accel#*/}
         [ "$layout" = "$accel" ] && layout=bvh2
         name=$(echo "$accel" | tr '/' '-')

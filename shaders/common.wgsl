@@ -48,6 +48,20 @@ struct TwoBoxNode {
     pad1: u32,
 }
 
+// A compressed eight-wide node (crates/core/src/accel/bvh/cwbvh.rs): the grid corner's f32
+// bits, the three step exponents and the inner-slot mask (one byte each, e_x lowest), where
+// the inner children and the leaves' triangles start, a meta byte per slot (Rust's `meta`),
+// and 8-bit boxes: words 0-5 of q hold the minima (x slots 0-3, x 4-7, y 0-3, ...), words
+// 6-11 the maxima.
+struct CwNode {
+    p: vec3<u32>,
+    e_imask: u32,
+    child_base: u32,
+    tri_base: u32,
+    slot_meta: vec2<u32>,
+    q: array<vec4<u32>, 3>,
+}
+
 struct KdNode {
     data: u32,
     flags: u32,

@@ -5,7 +5,7 @@
 use proptest::prelude::*;
 use rayscope_core::Primitive;
 use rayscope_core::accel::brute::BruteForce;
-use rayscope_core::accel::bvh::{BuildParams, Builder, Bvh8, BvhAccel, CwBvh, Layout};
+use rayscope_core::accel::bvh::{BuildParams, Builder, BvhAccel, CwBvh, Layout};
 use rayscope_core::accel::grid::{Grid, GridParams};
 use rayscope_core::accel::kdtree::{KdParams, KdSplit, KdTree};
 use rayscope_core::accel::octree::{Octree, OctreeParams};
@@ -90,7 +90,7 @@ proptest! {
         // The GPU's compressed eight-wide nodes, walked on the CPU: the same nearest t as the
         // binary tree (itself equal to brute force above), and a hit for any hit exactly then.
         let prim_bounds: Vec<_> = bvh_wt.primitives().iter().map(Primitive::bounds).collect();
-        let cw = CwBvh::new(&Bvh8::collapse(bvh_wt.bvh()), &prim_bounds).unwrap();
+        let cw = CwBvh::new(bvh_wt.bvh(), &prim_bounds).unwrap();
         for ray in &rays {
             let want = bvh_wt.closest_hit(ray).map(|h| h.t);
             prop_assert_eq!(bvh_wt.trace_cwbvh(&cw, ray, false).0.map(|h| h.t), want, "cwbvh {:?}", ray);

@@ -4,7 +4,7 @@
 use bytemuck::{Pod, Zeroable};
 use rayscope_core::geometry::{Ray, Triangle};
 
-pub use rayscope_core::accel::bvh::{BvhNode, TwoBoxNode};
+pub use rayscope_core::accel::bvh::{BvhNode, CwNode, TwoBoxNode};
 pub use rayscope_core::accel::kdtree::KdNode;
 pub use rayscope_core::accel::octree::OctNode;
 
@@ -164,7 +164,10 @@ pub struct GpuPointResult {
 
 const _: () = assert!(size_of::<GpuRay>() == 32 && size_of::<GpuHit>() == 16 && size_of::<GpuTriangle>() == 48);
 const _: () = assert!(size_of::<BvhNode>() == 32 && size_of::<KdNode>() == 8 && size_of::<OctNode>() == 32);
-const _: () = assert!(size_of::<TwoBoxNode>() == 64 && size_of::<GpuCounters>() == 16);
+const _: () = assert!(size_of::<TwoBoxNode>() == 64 && size_of::<CwNode>() == 80 && size_of::<GpuCounters>() == 16);
+// The WGSL twin reads the exponents and the mask as one word, and both box arrays as `q`.
+const _: () = assert!(std::mem::offset_of!(CwNode, imask) == std::mem::offset_of!(CwNode, e) + 3);
+const _: () = assert!(std::mem::offset_of!(CwNode, qhi) == std::mem::offset_of!(CwNode, qlo) + 24);
 const _: () = assert!(size_of::<StructureInfo>() == 80 && size_of::<Query>() == 16 && size_of::<GpuCamera>() == 64);
 
 /// A shared struct as Rust lays it out: WGSL name, size, and (field, offset) pairs.
@@ -223,6 +226,18 @@ pub fn rust_layouts() -> Vec<StructLayout> {
                 ("b_ref", offset_of!(TwoBoxNode, b_ref)),
                 ("b_lo", offset_of!(TwoBoxNode, b_lo)),
                 ("b_hi", offset_of!(TwoBoxNode, b_hi)),
+            ],
+        ),
+        (
+            "CwNode",
+            size_of::<CwNode>(),
+            vec![
+                ("p", offset_of!(CwNode, p)),
+                ("e_imask", offset_of!(CwNode, e)),
+                ("child_base", offset_of!(CwNode, child_base)),
+                ("tri_base", offset_of!(CwNode, tri_base)),
+                ("slot_meta", offset_of!(CwNode, meta)),
+                ("q", offset_of!(CwNode, qlo)),
             ],
         ),
         (
@@ -314,6 +329,7 @@ pub fn rust_constants() -> Vec<(&'static str, ConstValue)> {
         ("OCT_STACK", U32(octree::TRAVERSAL_STACK as u32)),
         ("INNER", U32(OctNode::INNER)),
         ("TWO_BOX_LEAF", U32(bvh::TWO_BOX_LEAF)),
+        ("CW_STACK", U32(bvh::CW_STACK as u32)),
         ("MISS", U32(u32::MAX)),
         ("F32_MAX", F32(f32::MAX)),
         ("NEVER", F32(f32::MAX)),
@@ -327,7 +343,7 @@ pub fn rust_constants() -> Vec<(&'static str, ConstValue)> {
 pub const GROUP0: [(u32, &[&str], bool); 5] = [
     (0, &["triangles"], false),
     (1, &["ids"], false),
-    (2, &["nodes", "two_box_nodes", "kd_nodes", "cell_start", "oct_nodes"], false),
+    (2, &["nodes", "two_box_nodes", "cw_nodes", "kd_nodes", "cell_start", "oct_nodes"], false),
     (3, &["refs"], false),
     (4, &["info"], true),
 ];

@@ -26,17 +26,21 @@ pub enum GpuLayout {
     /// Two-box nodes (`rayscope_core::accel::bvh::TwoBoxBvh`, 64 bytes): both children's boxes
     /// in one fetch. Rays only: closest points stay on `Bvh2`.
     Bvh2x,
+    /// Compressed eight-wide nodes (`rayscope_core::accel::bvh::CwBvh`, 80 bytes): eight
+    /// quantized child boxes in one fetch. Rays only.
+    Cwbvh,
 }
 
 impl GpuLayout {
     /// Every layout.
-    pub const ALL: [GpuLayout; 2] = [GpuLayout::Bvh2, GpuLayout::Bvh2x];
+    pub const ALL: [GpuLayout; 3] = [GpuLayout::Bvh2, GpuLayout::Bvh2x, GpuLayout::Cwbvh];
 
     /// The name the CLI and the reports use.
     pub fn name(self) -> &'static str {
         match self {
             GpuLayout::Bvh2 => "bvh2",
             GpuLayout::Bvh2x => "bvh2x",
+            GpuLayout::Cwbvh => "cwbvh",
         }
     }
 }
@@ -53,6 +57,7 @@ const TRIANGLE_WATERTIGHT: &str = include_str!("../../../shaders/triangle_watert
 const CANDIDATES: &str = include_str!("../../../shaders/candidates.wgsl");
 const BVH: &str = include_str!("../../../shaders/bvh.wgsl");
 const BVH2X: &str = include_str!("../../../shaders/bvh2x.wgsl");
+const CWBVH: &str = include_str!("../../../shaders/cwbvh.wgsl");
 const BVH_POINTS: &str = include_str!("../../../shaders/bvh_points.wgsl");
 const KDTREE: &str = include_str!("../../../shaders/kdtree.wgsl");
 const GRID: &str = include_str!("../../../shaders/grid.wgsl");
@@ -62,13 +67,14 @@ const ENTRY_CAMERA: &str = include_str!("../../../shaders/entry_camera.wgsl");
 const ENTRY_POINTS: &str = include_str!("../../../shaders/entry_points.wgsl");
 
 /// Every `.wgsl` file, by name, as written (for validation and reports).
-pub const FILES: [(&str, &str); 13] = [
+pub const FILES: [(&str, &str); 14] = [
     ("common.wgsl", COMMON),
     ("triangle_mt.wgsl", TRIANGLE_MT),
     ("triangle_watertight.wgsl", TRIANGLE_WATERTIGHT),
     ("candidates.wgsl", CANDIDATES),
     ("bvh.wgsl", BVH),
     ("bvh2x.wgsl", BVH2X),
+    ("cwbvh.wgsl", CWBVH),
     ("bvh_points.wgsl", BVH_POINTS),
     ("kdtree.wgsl", KDTREE),
     ("grid.wgsl", GRID),
@@ -86,6 +92,7 @@ pub fn kernel(kind: Family, layout: GpuLayout, entry: Entry, test: TriangleTest)
     let (structure, parts): (&str, &[&str]) = match (kind, layout) {
         (Family::Bvh, GpuLayout::Bvh2) => ("bvh", &[BVH]),
         (Family::Bvh, GpuLayout::Bvh2x) => ("bvh2x", &[BVH2X]),
+        (Family::Bvh, GpuLayout::Cwbvh) => ("cwbvh", &[CWBVH]),
         (Family::KdTree, _) => ("kdtree", &[CANDIDATES, KDTREE]),
         (Family::Grid, _) => ("grid", &[CANDIDATES, GRID]),
         (Family::Octree, _) => ("octree", &[CANDIDATES, OCTREE]),

@@ -4,7 +4,9 @@
 //! device layout asked for ([`GpuLayout`]).
 
 use rayscope_core::Primitive;
-use rayscope_core::accel::bvh::TwoBoxBvh;
+use std::borrow::Cow;
+
+use rayscope_core::accel::bvh::{CwBvh, TwoBoxBvh};
 use rayscope_core::geometry::{Aabb, Triangle};
 use rayscope_core::select::{Structure, StructureOf};
 
@@ -50,13 +52,26 @@ impl GpuStructure {
         let mut used = GpuLayout::Bvh2;
         let tris = |prims: &[P]| prims.iter().map(|&p| GpuTriangle::from(&p.into())).collect::<Vec<_>>();
         let none: &[u32] = &[];
+        let mut triangles = None;
         let (kind, triangles, ids, nodes, refs, info) = match s {
             StructureOf::Bvh(b) => {
                 let binary = &b.bvh().nodes;
                 let bounds = binary.first().map_or(Aabb::EMPTY, |n| n.bounds());
                 let mut i = info(bounds, binary.len());
+                let mut ids = Cow::Borrowed(b.ids());
                 let nodes = match layout {
                     GpuLayout::Bvh2 => storage(ctx, "BVH nodes", binary, BvhNode::default())?,
+                    GpuLayout::Cwbvh => {
+                        let bounds: Vec<_> = b.primitives().iter().map(Primitive::bounds).collect();
+                        let tree = CwBvh::new(b.bvh(), &bounds).map_err(|e| GpuError::Limit(e.to_string()))?;
+                        // Triangles in the order the leaves index them.
+                        let prims = b.primitives();
+                        triangles =
+                            Some(tree.order.iter().map(|&k| GpuTriangle::from(&prims[k as usize].into())).collect());
+                        ids = Cow::Owned(tree.order.iter().map(|&k| b.ids()[k as usize]).collect());
+                        i = info(tree.bounds, tree.nodes.len());
+                        storage(ctx, "compressed BVH nodes", &tree.nodes, Default::default())?
+                    }
                     GpuLayout::Bvh2x => {
                         let tree = TwoBoxBvh::new(b.bvh()).map_err(|e| GpuError::Limit(e.to_string()))?;
                         (i.root, i.count_bits) = (tree.root, tree.count_bits);
@@ -64,11 +79,18 @@ impl GpuStructure {
                     }
                 };
                 used = layout;
-                (Family::Bvh, tris(b.primitives()), b.ids(), nodes, none, i)
+                (Family::Bvh, triangles.take().unwrap_or_else(|| tris(b.primitives())), ids, nodes, none, i)
             }
             StructureOf::KdTree(k) => {
                 let nodes = storage(ctx, "k-d tree nodes", k.nodes(), KdNode::default())?;
-                (Family::KdTree, tris(k.primitives()), k.ids(), nodes, k.refs(), info(k.bounds(), k.nodes().len()))
+                (
+                    Family::KdTree,
+                    tris(k.primitives()),
+                    k.ids().into(),
+                    nodes,
+                    k.refs(),
+                    info(k.bounds(), k.nodes().len()),
+                )
             }
             StructureOf::Grid(g) => {
                 let nodes = storage(ctx, "grid cell offsets", g.cell_start(), 0u32)?;
@@ -76,17 +98,17 @@ impl GpuStructure {
                 i.res = g.resolution().to_array();
                 i.cell_size = g.cell_size().to_array();
                 i.inv_cell_size = g.inv_cell_size().to_array();
-                (Family::Grid, tris(g.primitives()), g.ids(), nodes, g.cell_refs(), i)
+                (Family::Grid, tris(g.primitives()), g.ids().into(), nodes, g.cell_refs(), i)
             }
             StructureOf::Octree(o) => {
                 let bounds = o.nodes().first().map_or(Aabb::EMPTY, |n| n.bounds());
                 let nodes = storage(ctx, "octree nodes", o.nodes(), OctNode::default())?;
-                (Family::Octree, tris(o.primitives()), o.ids(), nodes, o.refs(), info(bounds, o.nodes().len()))
+                (Family::Octree, tris(o.primitives()), o.ids().into(), nodes, o.refs(), info(bounds, o.nodes().len()))
             }
         };
         let buffers = [
             storage(ctx, "triangles", &triangles, GpuTriangle::default())?,
-            storage(ctx, "primitive ids", ids, 0u32)?,
+            storage(ctx, "primitive ids", &ids, 0u32)?,
             nodes,
             storage(ctx, "leaf references", refs, 0u32)?,
             uniform(ctx, "structure info", &info),

@@ -251,8 +251,9 @@ pub struct GpuArgs {
     /// Graphics API for --gpu: vulkan (default; lavapipe without a GPU) or gl.
     #[arg(long, value_enum, default_value = "vulkan", requires = "gpu")]
     pub backend: GpuBackend,
-    /// How a BVH lies in device memory for --gpu: bvh2 (32-byte binary nodes, the default) or
-    /// bvh2x (64-byte nodes holding both children's boxes: one fetch per step; rays only).
+    /// How a BVH lies in device memory for --gpu: bvh2 (32-byte binary nodes, the default),
+    /// bvh2x (64-byte nodes holding both children's boxes: one fetch per step) or cwbvh
+    /// (80-byte eight-wide nodes with 8-bit child boxes); bvh2x and cwbvh trace rays only.
     #[arg(long, value_enum, default_value = "bvh2", requires = "gpu")]
     pub gpu_layout: GpuLayoutArg,
     /// Print the adapter chosen.
@@ -265,6 +266,7 @@ pub struct GpuArgs {
 pub enum GpuLayoutArg {
     Bvh2,
     Bvh2x,
+    Cwbvh,
 }
 
 impl From<GpuLayoutArg> for rayscope_gpu::GpuLayout {
@@ -272,6 +274,7 @@ impl From<GpuLayoutArg> for rayscope_gpu::GpuLayout {
         match l {
             GpuLayoutArg::Bvh2 => Self::Bvh2,
             GpuLayoutArg::Bvh2x => Self::Bvh2x,
+            GpuLayoutArg::Cwbvh => Self::Cwbvh,
         }
     }
 }
@@ -428,8 +431,8 @@ pub struct RenderGpuArgs {
     /// Graphics API: vulkan (default; lavapipe without a GPU) or gl.
     #[arg(long, value_enum, default_value = "vulkan")]
     pub backend: GpuBackend,
-    /// How a BVH lies in device memory: bvh2 (the default) or bvh2x (both children's boxes in
-    /// one 64-byte node).
+    /// How a BVH lies in device memory: bvh2 (the default), bvh2x (both children's boxes in
+    /// one 64-byte node) or cwbvh (eight quantized child boxes in one 80-byte node).
     #[arg(long, value_enum, default_value = "bvh2")]
     pub gpu_layout: GpuLayoutArg,
     /// Print the adapter chosen.

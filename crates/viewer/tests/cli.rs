@@ -281,7 +281,7 @@ fn trace_on_the_gpu_matches_the_cpu() {
 /// `--gpu-layout bvh2x` traces the same hits as the binary layout, and `bench` reports the
 /// kernel's memory work: fewer node bytes and dependent loads per ray on the same rays.
 #[test]
-fn the_two_box_gpu_layout_traces_the_same_hits_with_less_memory_work() {
+fn every_gpu_layout_traces_the_same_hits_and_each_reads_less_than_the_one_before() {
     let mesh = model("teapot.ply");
     let mesh_arg = mesh.to_str().unwrap();
     let dir = scratch().join("gpu-layout");
@@ -289,7 +289,7 @@ fn the_two_box_gpu_layout_traces_the_same_hits_with_less_memory_work() {
     let rays = dir.join("random.rays");
     let mut hits = Vec::new();
     let mut work = Vec::new();
-    for layout in ["bvh2", "bvh2x"] {
+    for layout in ["bvh2", "bvh2x", "cwbvh"] {
         let out = dir.join(format!("{layout}.hits"));
         let base = ["trace", mesh_arg, "--rays", rays.to_str().unwrap(), "--gpu", "--gpu-layout", layout];
         ok(&[&base[..], &["--out", out.to_str().unwrap()]].concat());
@@ -302,8 +302,10 @@ fn the_two_box_gpu_layout_traces_the_same_hits_with_less_memory_work() {
         work.push([row["node_bytes_per_ray"].as_f64().unwrap(), row["dependent_steps_per_ray"].as_f64().unwrap()]);
         assert!(row["triangle_bytes_per_ray"].as_f64().unwrap() > 0.0);
     }
-    assert_eq!(hits[0], hits[1], "the layouts trace the same hits");
+    assert_eq!(hits[0], hits[1], "bvh2x traces the same hits");
+    assert_eq!(hits[0], hits[2], "cwbvh traces the same hits");
     assert!(work[1][0] < work[0][0] && work[1][1] < work[0][1], "bvh2x reads less: {work:?}");
+    assert!(work[2][0] < work[1][0] && work[2][1] < work[1][1], "cwbvh reads less still: {work:?}");
     // Closest points have no kernel on it yet, and say what to do.
     let points = dir.join("p.points");
     std::fs::write(&points, [0u8; 12]).unwrap();

@@ -1,8 +1,8 @@
 //! The compressed eight-wide BVH of Ylitie, Karras & Laine, "Efficient Incoherent Ray
 //! Traversal on GPUs Through Compressed Wide BVHs", HPG 2017: 80-byte nodes whose eight child
 //! boxes are 8-bit offsets on a per-node grid (a corner and a power-of-two step per axis), so a
-//! GPU decides eight children with five 16-byte loads. Encoded from the eight-wide CPU layout
-//! ([`super::Bvh8`]); the GPU's `cwbvh` layout uploads these bytes and
+//! GPU decides eight children with five 16-byte loads. Encoded (`cwbvh_encode.rs`) from the
+//! eight-wide collapse of the binary tree; the GPU's `cwbvh` layout uploads these bytes and
 //! [`super::BvhAccel::trace_cwbvh`] walks them on the CPU as the kernel does.
 //!
 //! Boxes are rounded outwards exactly (checked in f32, as the kernel decodes them), so a
@@ -10,7 +10,7 @@
 
 use bytemuck::{Pod, Zeroable};
 
-use super::{Bvh8, Bvh8Node, MAX_DEPTH};
+use super::MAX_DEPTH;
 use crate::geometry::Aabb;
 
 /// The most triangles a leaf slot holds (its count is three unary bits of `meta`).
@@ -113,181 +113,20 @@ pub struct CwBvh {
     pub bounds: Aabb,
 }
 
-/// An inner child still to encode: a wide node, or a run of leaf-order primitives too long
-/// for one leaf slot (split into leaves of at most [`CW_LEAF_MAX`] under a node of its own).
-#[derive(Clone, Copy, Debug)]
-enum Inner {
-    Wide(u32),
-    Run { first: u32, count: u32 },
-}
-
-/// A child before it has a slot.
-#[derive(Clone, Copy, Debug)]
-enum Child {
-    Inner(Inner),
-    Leaf { first: u32, count: u32 },
-}
-
 impl CwBvh {
-    /// Encode `wide`, whose leaves index primitives with boxes `prim_bounds` (leaf order).
-    pub fn new(wide: &Bvh8, prim_bounds: &[Aabb]) -> Result<Self, CwBvhTooDeep> {
-        let mut tree = Self { bounds: Aabb::EMPTY, ..Self::default() };
-        if wide.nodes.is_empty() {
-            return Ok(tree);
-        }
-        tree.nodes.push(CwNode::default());
-        let mut todo = vec![(0u32, Inner::Wide(0), 1usize)];
-        while let Some((at, inner, depth)) = todo.pop() {
-            tree.depth = tree.depth.max(depth);
-            let children = match inner {
-                Inner::Wide(w) => wide_children(&wide.nodes[w as usize], prim_bounds),
-                Inner::Run { first, count } => run_children(first, count, prim_bounds),
-            };
-            let slots = octant_slots(&children);
-            if at == 0 {
-                tree.bounds = slots.iter().flatten().fold(Aabb::EMPTY, |b, (c, _)| b.union(*c));
-            }
-            let node = tree.encode(&slots, &mut |index, inner| todo.push((index, inner, depth + 1)));
-            tree.nodes[at as usize] = node;
-        }
-        if tree.depth > CW_STACK {
-            return Err(CwBvhTooDeep { depth: tree.depth, limit: CW_STACK });
-        }
-        Ok(tree)
-    }
-
-    /// One node from its slots; its inner children get node indices (handed to `later`) and
-    /// its leaves triangle slots.
-    fn encode(&mut self, slots: &[Option<(Aabb, Child)>; 8], later: &mut impl FnMut(u32, Inner)) -> CwNode {
-        let bounds = slots.iter().flatten().fold(Aabb::EMPTY, |b, (c, _)| b.union(*c));
-        let p: [f32; 3] = bounds.min.into();
-        let hi: [f32; 3] = bounds.max.into();
-        let e = [0, 1, 2].map(|a| exponent(p[a], hi[a]));
-        let mut node = CwNode {
-            p: p.map(f32::to_bits),
-            e,
-            child_base: self.nodes.len() as u32,
-            tri_base: self.order.len() as u32,
-            ..CwNode::default()
-        };
-        let mut offset = 0u32;
-        for (slot, (b, child)) in slots.iter().enumerate().filter_map(|(s, c)| c.map(|c| (s, c))) {
-            let (lo, hi): ([f32; 3], [f32; 3]) = (b.min.into(), b.max.into());
-            for a in 0..3 {
-                let step = node.step(a);
-                node.qlo[a][slot] = quantize_down(p[a], step, lo[a]);
-                node.qhi[a][slot] = quantize_up(p[a], step, hi[a]);
-            }
-            match child {
-                Child::Inner(inner) => {
-                    node.imask |= 1 << slot;
-                    node.meta[slot] = 0b001 << 5 | (24 + slot as u8);
-                    later(self.nodes.len() as u32, inner);
-                    self.nodes.push(CwNode::default());
-                }
-                Child::Leaf { first, count } => {
-                    node.meta[slot] = (((1u32 << count) - 1) << 5 | offset) as u8;
-                    self.order.extend(first..first + count);
-                    offset += count;
-                }
-            }
-        }
-        node
-    }
-
     /// Bytes of the nodes.
     pub fn memory_bytes(&self) -> usize {
         self.nodes.len() * size_of::<CwNode>()
     }
 }
 
-fn run_bounds(first: u32, count: u32, prim_bounds: &[Aabb]) -> Aabb {
-    prim_bounds[first as usize..(first + count) as usize].iter().fold(Aabb::EMPTY, |b, p| b.union(*p))
-}
-
-/// A wide node's children: leaves too long for a slot are cut into runs of three where free
-/// slots allow (the ones needing fewest first), or else go under a node of their own.
-fn wide_children(node: &Bvh8Node, prim_bounds: &[Aabb]) -> Vec<(Aabb, Child)> {
-    let mut out = Vec::with_capacity(8);
-    let mut long = Vec::new();
-    for k in (0..8).filter(|&k| node.used(k)) {
-        let b = Aabb::new(
-            [node.lo_x[k], node.lo_y[k], node.lo_z[k]].into(),
-            [node.hi_x[k], node.hi_y[k], node.hi_z[k]].into(),
-        );
-        let (first, count) = (node.child[k], node.count[k]);
-        match count {
-            0 => out.push((b, Child::Inner(Inner::Wide(first)))),
-            1..=CW_LEAF_MAX => out.push((b, Child::Leaf { first, count })),
-            _ => long.push((b, first, count)),
-        }
-    }
-    long.sort_by_key(|&(_, first, count)| (count, first));
-    for (j, &(b, first, count)) in long.iter().enumerate() {
-        // Each long leaf still to place needs one slot at least.
-        let free = 8 - out.len() - (long.len() - j - 1);
-        if count.div_ceil(CW_LEAF_MAX) as usize <= free {
-            for s in (0..count).step_by(CW_LEAF_MAX as usize) {
-                let c = CW_LEAF_MAX.min(count - s);
-                out.push((run_bounds(first + s, c, prim_bounds), Child::Leaf { first: first + s, count: c }));
-            }
-        } else {
-            out.push((b, Child::Inner(Inner::Run { first, count })));
-        }
-    }
-    out
-}
-
-/// A run split into up to eight nearly equal parts: leaves, or runs under nodes of their own.
-fn run_children(first: u32, count: u32, prim_bounds: &[Aabb]) -> Vec<(Aabb, Child)> {
-    let parts = count.div_ceil(CW_LEAF_MAX).min(8);
-    let mut start = first;
-    (0..parts)
-        .map(|i| {
-            let c = count / parts + u32::from(i < count % parts);
-            let b = run_bounds(start, c, prim_bounds);
-            let child = if c <= CW_LEAF_MAX {
-                Child::Leaf { first: start, count: c }
-            } else {
-                Child::Inner(Inner::Run { first: start, count: c })
-            };
-            start += c;
-            (b, child)
-        })
-        .collect()
-}
-
-/// Slots by ray octant (the paper's ordering): slot `s` gets the child that comes first along
-/// the direction whose negative axes are the bits of `s` (x = 4, y = 2, z = 1), which the
-/// kernel visits first for rays of that octant. Greedy on the cost table, cheapest pair first.
-fn octant_slots(children: &[(Aabb, Child)]) -> [Option<(Aabb, Child)>; 8] {
-    let centre = children.iter().fold(Aabb::EMPTY, |b, (c, _)| b.union(*c)).centroid();
-    let mut pairs = Vec::with_capacity(children.len() * 8);
-    for (i, (b, _)) in children.iter().enumerate() {
-        let d = b.centroid() - centre;
-        for s in 0..8 {
-            let sign = |bit: usize| if s & bit != 0 { -1.0 } else { 1.0 };
-            pairs.push((d.x * sign(4) + d.y * sign(2) + d.z * sign(1), i, s));
-        }
-    }
-    pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then((a.1, a.2).cmp(&(b.1, b.2))));
-    let mut slots = [None; 8];
-    let mut placed = vec![false; children.len()];
-    for (_, i, s) in pairs {
-        if !placed[i] && slots[s].is_none() {
-            slots[s] = Some(children[i]);
-            placed[i] = true;
-        }
-    }
-    slots
-}
-
-fn decode(p: f32, step: f32, q: u32) -> f32 {
+/// `p + step · q` in f32, as the kernel decodes.
+pub(super) fn decode(p: f32, step: f32, q: u32) -> f32 {
     p + step * q as f32
 }
 
 /// The smallest biased exponent whose 255 steps from `p` reach `hi`.
-fn exponent(p: f32, hi: f32) -> u8 {
+pub(super) fn exponent(p: f32, hi: f32) -> u8 {
     let step = |e: i32| f32::from_bits(((e + 127) as u32) << 23);
     let extent = (hi as f64 - p as f64).max(0.0);
     let mut e = if extent > 0.0 { (extent / 255.0).log2().ceil() as i32 } else { -126 };
@@ -302,7 +141,7 @@ fn exponent(p: f32, hi: f32) -> u8 {
 }
 
 /// The largest `q` whose decoded value is at most `lo` (0 decodes to `p` ≤ `lo`).
-fn quantize_down(p: f32, step: f32, lo: f32) -> u8 {
+pub(super) fn quantize_down(p: f32, step: f32, lo: f32) -> u8 {
     let mut q = ((lo as f64 - p as f64) / step as f64).floor().clamp(0.0, 255.0) as u32;
     while q > 0 && decode(p, step, q) > lo {
         q -= 1;
@@ -314,7 +153,7 @@ fn quantize_down(p: f32, step: f32, lo: f32) -> u8 {
 }
 
 /// The smallest `q` whose decoded value is at least `hi` (255 always is, by the exponent).
-fn quantize_up(p: f32, step: f32, hi: f32) -> u8 {
+pub(super) fn quantize_up(p: f32, step: f32, hi: f32) -> u8 {
     let mut q = ((hi as f64 - p as f64) / step as f64).ceil().clamp(0.0, 255.0) as u32;
     while q < 255 && decode(p, step, q) < hi {
         q += 1;
@@ -360,7 +199,7 @@ mod tests {
     }
 
     /// Every triangle once, inside every decoded box above it, on meshes with tiny, flat and
-    /// far-from-origin geometry and leaves that fit a slot, need cutting or need a node.
+    /// far-from-origin geometry and leaves that fit a slot or are cut to fit.
     #[test]
     fn quantized_boxes_hold_their_triangles() {
         let shift = |t: &crate::geometry::Triangle| {
@@ -382,7 +221,7 @@ mod tests {
             let tris: Vec<_> = tris.into_iter().map(WatertightTriangle).collect();
             let accel = BvhAccel::build(&tris, &ids, &BuildParams { max_leaf_size: leaf, ..BuildParams::default() });
             let bounds: Vec<_> = accel.primitives().iter().map(Primitive::bounds).collect();
-            let tree = CwBvh::new(&Bvh8::collapse(accel.bvh()), &bounds).unwrap();
+            let tree = CwBvh::new(accel.bvh(), &bounds).unwrap();
             let mut seen = check(&tree, 0, &bounds);
             seen.sort_unstable();
             assert!(seen.iter().copied().eq(0..tris.len() as u32), "{}: each triangle once", mesh.name);

@@ -12,6 +12,7 @@ mod buckets;
 pub mod build;
 mod closest_wide;
 pub mod cwbvh;
+mod cwbvh_encode;
 pub mod inspect;
 mod inspect_nodes;
 pub mod leaf_packs;

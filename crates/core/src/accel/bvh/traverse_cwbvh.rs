@@ -111,15 +111,15 @@ impl<P: Primitive> BvhAccel<P> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::accel::bvh::{BuildParams, Bvh8};
+    use crate::accel::bvh::BuildParams;
     use crate::accel::{Accel, QueryStats};
     use crate::geometry::WatertightTriangle;
     use crate::mesh::scenes;
     use crate::workload;
 
     /// Same answers as the binary traversal (same t; the same primitive but for ties), and
-    /// fewer node fetches (but on one triangle: one fetch each way), on meshes whose leaves fit a slot, need cutting, or need nodes of
-    /// their own.
+    /// fewer node fetches (but on one triangle: one fetch each way), with leaves that fit a
+    /// slot or are cut to fit.
     #[test]
     fn cwbvh_walk_answers_as_the_binary_traversal() {
         for (mesh, leaf) in [
@@ -132,7 +132,7 @@ mod tests {
             let tris: Vec<_> = tris.into_iter().map(WatertightTriangle).collect();
             let accel = BvhAccel::build(&tris, &ids, &BuildParams { max_leaf_size: leaf, ..BuildParams::default() });
             let bounds: Vec<_> = accel.primitives().iter().map(Primitive::bounds).collect();
-            let tree = CwBvh::new(&Bvh8::collapse(accel.bvh()), &bounds).unwrap();
+            let tree = CwBvh::new(accel.bvh(), &bounds).unwrap();
             let mut sorted = tree.order.clone();
             sorted.sort_unstable();
             assert!(sorted.iter().copied().eq(0..tris.len() as u32), "{}: each triangle once", mesh.name);
