@@ -22,9 +22,9 @@ pub(super) fn context() -> GpuContext {
 #[test]
 fn every_kernel_validates() {
     let kernels = shaders::kernels();
-    // Four structures (the BVH in two layouts) answer rays and camera rays with either triangle
+    // Four structures (the BVH in three layouts) answer rays and camera rays with either triangle
     // test; the binary BVH also closest points (one kernel: they test no ray).
-    assert_eq!(kernels.len(), 21);
+    assert_eq!(kernels.len(), 25);
     for (name, source) in kernels {
         shaders::validate(&name, &source).unwrap_or_else(|e| panic!("{e}"));
     }
