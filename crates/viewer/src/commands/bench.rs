@@ -5,6 +5,10 @@
 
 use std::time::Instant;
 
+use super::bench_report::{MemoryWork, PointsRow, RayRow, Report, Workloads, table};
+use super::{build, emit};
+use crate::args::{BenchArgs, Workload};
+use crate::mesh_source;
 use rayscope_core::accel::{Accel, QueryStats, WorkTotals};
 use rayscope_core::geometry::{Aabb, Ray};
 use rayscope_core::mesh::Mesh;
@@ -13,13 +17,6 @@ use rayscope_core::select::Kind;
 use rayscope_core::workload;
 use rayscope_core::workload::Camera;
 use rayscope_gpu::{GpuCounters, Timing};
-use serde_json::{Map, Value, json};
-
-use std::fmt::Write;
-
-use super::{build, emit};
-use crate::args::{BenchArgs, Workload};
-use crate::mesh_source;
 
 /// The standard inputs, generated from the mesh's vertex box.
 struct Inputs {
@@ -67,31 +64,33 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
             let workloads = pool.install(|| measure(accel.as_ref(), &inputs, args));
             ("cpu".to_string(), "wall-clock", workloads, s.layout.clone())
         };
-        results.push(json!({
-            "mesh": mesh.name,
-            "triangles": mesh.faces.len(),
-            "accel": kind.name(),
-            "layout": layout,
-            "triangle_test": args.accel.options()?.triangle_test.name(),
-            "threads": pool.current_num_threads(),
-            "device": device,
-            "timing": timing,
-            "build_ms": build_ms,
-            "memory_bytes": s.memory_bytes,
-            "sah_cost": s.sah_cost,
-            "runs": args.runs,
-            "workloads": workloads,
-        }));
+        results.push(Report {
+            mesh: mesh.name.clone(),
+            triangles: mesh.faces.len(),
+            accel: kind.name(),
+            layout,
+            triangle_test: args.accel.options()?.triangle_test.name(),
+            threads: pool.current_num_threads(),
+            device,
+            timing,
+            build_ms,
+            memory_bytes: s.memory_bytes,
+            sah_cost: s.sah_cost,
+            runs: args.runs,
+            workloads,
+        });
         bar.inc(1);
     }
     drop(bar);
     if args.json {
-        let out = if results.len() == 1 { results.remove(0) } else { Value::Array(results) };
-        emit(&(serde_json::to_string_pretty(&out).map_err(|e| e.to_string())? + "\n"))?;
+        let json = match &results[..] {
+            [one] => serde_json::to_string_pretty(one),
+            all => serde_json::to_string_pretty(all),
+        };
+        emit(&(json.map_err(|e| e.to_string())? + "\n"))
     } else {
-        print_table(&results)?;
+        emit(&table(&results))
     }
-    Ok(())
 }
 
 fn median(mut samples: Vec<f64>) -> f64 {
@@ -182,57 +181,36 @@ fn time<R>(runs: usize, mut f: impl FnMut() -> R) -> f64 {
     )
 }
 
-/// One ray workload's JSON row (the fields of docs/workloads.md, and a few more).
-fn ray_row(rays: &[Ray], seconds: f64, any_seconds: f64, work: &WorkTotals, hits: usize) -> Value {
-    let n = rays.len() as f64;
-    json!({
-        "rays": rays.len(),
-        // Rays no query answers (NaN or infinite components, zero direction): counted, as
-        // `trace` counts them in files; the standard generators should never make one.
-        "unusable_rays": workload::unusable_rays(rays).map_or(0, |(count, _)| count),
-        "mrays_per_s": n / seconds / 1e6,
-        "any_hit_mrays_per_s": n / any_seconds / 1e6,
-        "nodes_per_ray": work.mean(work.nodes_visited),
-        "boxes_per_ray": work.mean(work.boxes_tested),
-        "prims_per_ray": work.mean(work.prims_tested),
-        "cells_per_ray": work.mean(work.cells_walked),
-        "duplicates_skipped_per_ray": work.mean(work.duplicates_skipped),
-        "hits": hits,
-    })
-}
-
-/// The JSON row of the closest-point workload (docs/workloads.md names).
-fn points_row(queries: usize, seconds: f64, work: &WorkTotals) -> Value {
-    json!({
-        "queries": queries,
-        "mqueries_per_s": queries as f64 / seconds / 1e6,
-        "nodes_per_query": work.mean(work.nodes_visited),
-        "prims_per_query": work.mean(work.prims_tested),
-        "cells_per_query": work.mean(work.cells_walked),
-    })
-}
-
 const RAY_SETS: [&str; 3] = ["primary", "diffuse", "random"];
 
 fn ray_sets(inputs: &Inputs) -> impl Iterator<Item = (&'static str, &Vec<Ray>)> {
     RAY_SETS.into_iter().zip([&inputs.primary, &inputs.diffuse, &inputs.random]).filter(|(_, r)| !r.is_empty())
 }
 
-fn measure(accel: &dyn Accel, inputs: &Inputs, args: &BenchArgs) -> Map<String, Value> {
-    let mut out = Map::new();
+/// Where a ray set's row goes.
+fn row_of<'a>(out: &'a mut Workloads, name: &str) -> &'a mut Option<RayRow> {
+    match name {
+        "primary" => &mut out.primary,
+        "diffuse" => &mut out.diffuse,
+        _ => &mut out.random,
+    }
+}
+
+fn measure(accel: &dyn Accel, inputs: &Inputs, args: &BenchArgs) -> Workloads {
+    let mut out = Workloads::default();
     for (name, rays) in ray_sets(inputs) {
         let seconds = time(args.runs, || accel.closest_hits(rays));
         let any_seconds = time(args.runs, || accel.any_hits(rays));
         let counted = accel.closest_hits_counted(rays);
         let hits = counted.iter().filter(|(h, _)| h.is_some()).count();
         let work = WorkTotals::of(counted.iter().map(|(_, s)| s));
-        out.insert(name.into(), ray_row(rays, seconds, any_seconds, &work, hits));
+        *row_of(&mut out, name) = Some(RayRow::new(rays, seconds, Some(any_seconds), &work, hits));
     }
     if !inputs.points.is_empty() {
         let points = &inputs.points;
         let seconds = time(args.runs, || accel.closest_points(points));
         let work = WorkTotals::of(accel.closest_points_counted(points).iter().map(|(_, s)| s));
-        out.insert("points".into(), points_row(points.len(), seconds, &work));
+        out.points = Some(PointsRow::new(points.len(), seconds, &work));
     }
     out
 }
@@ -245,10 +223,10 @@ fn measure_gpu(
     scene: &super::gpu::GpuScene,
     inputs: &Inputs,
     args: &BenchArgs,
-) -> Result<(Map<String, Value>, &'static str), String> {
+) -> Result<(Workloads, &'static str), String> {
     let (ctx, gpu) = (&scene.ctx, &scene.accel);
     let err = |e: rayscope_gpu::GpuError| e.to_string();
-    let mut out = Map::new();
+    let mut out = Workloads::default();
     let mut clock = "wall-clock";
     let mut timed = |f: &mut dyn FnMut() -> Result<Timing, String>| -> Result<f64, String> {
         f()?;
@@ -266,11 +244,11 @@ fn measure_gpu(
         let any_seconds = timed(&mut || Ok(gpu.trace(ctx, rays, true).map_err(err)?.timing))?;
         let hits = counted.hits.iter().filter(|h| h.is_some()).count();
         let counters = &counted.counters;
-        let mut row = ray_row(rays, seconds, any_seconds, &totals(counters, gpu.kind()), hits);
+        let mut row = RayRow::new(rays, seconds, Some(any_seconds), &totals(counters, gpu.kind()), hits);
         if gpu.kind() == rayscope_gpu::shaders::Family::Bvh {
-            memory_work(&mut row, counters);
+            row.memory = Some(memory_work(counters));
         }
-        out.insert(name.into(), row);
+        *row_of(&mut out, name) = Some(row);
     }
     if !inputs.primary.is_empty() {
         let camera = PixelCamera::new(&Camera::standard(&inputs.bounds), args.size.0, args.size.1);
@@ -281,15 +259,13 @@ fn measure_gpu(
             .collect();
         let hits = frame.samples.iter().filter(|s| s.hit.is_some()).count();
         // The device makes the camera's rays itself: the CPU's twins of them stand for them here.
-        let mut row = ray_row(&camera.rays(), seconds, f64::NAN, &totals(&counters, gpu.kind()), hits);
-        row["any_hit_mrays_per_s"] = Value::Null;
-        out.insert("primary_raygen".into(), row);
+        out.primary_raygen = Some(RayRow::new(&camera.rays(), seconds, None, &totals(&counters, gpu.kind()), hits));
     }
     if !inputs.points.is_empty() && gpu.has_points() {
         let points = &inputs.points;
         let counted = gpu.closest_points(ctx, points).map_err(err)?;
         let seconds = timed(&mut || Ok(gpu.closest_points(ctx, points).map_err(err)?.timing))?;
-        out.insert("points".into(), points_row(points.len(), seconds, &totals(&counted.counters, gpu.kind())));
+        out.points = Some(PointsRow::new(points.len(), seconds, &totals(&counted.counters, gpu.kind())));
     }
     Ok((out, clock))
 }
@@ -311,89 +287,13 @@ fn totals(counters: &[GpuCounters], kind: rayscope_gpu::shaders::Family) -> Work
 
 /// The BVH kernels' memory work per ray, as they count it (docs/workloads.md): node bytes,
 /// triangle bytes (one 48-byte triangle per test) and dependent loads.
-fn memory_work(row: &mut Value, counters: &[GpuCounters]) {
+fn memory_work(counters: &[GpuCounters]) -> MemoryWork {
     let n = counters.len().max(1) as f64;
     let mean = |f: fn(&GpuCounters) -> u32| counters.iter().map(|c| f(c) as f64).sum::<f64>() / n;
     let triangle = size_of::<rayscope_gpu::layout::GpuTriangle>() as f64;
-    row["node_bytes_per_ray"] = json!(mean(|c| c.node_bytes));
-    row["triangle_bytes_per_ray"] = json!(mean(|c| c.tested) * triangle);
-    row["dependent_steps_per_ray"] = json!(mean(|c| c.steps));
-}
-
-fn print_table(results: &[Value]) -> Result<(), String> {
-    let mut s = String::new();
-    for r in results {
-        let _ = writeln!(
-            s,
-            "{} ({} triangles), {}, {} test, on {} ({} CPU threads): build {:.2} ms, {:.1} KiB, SAH cost {}",
-            r["mesh"].as_str().unwrap_or("?"),
-            r["triangles"],
-            r["accel"].as_str().unwrap_or("?"),
-            r["triangle_test"].as_str().unwrap_or("?"),
-            r["device"].as_str().unwrap_or("?"),
-            r["threads"],
-            r["build_ms"].as_f64().unwrap_or(0.0),
-            r["memory_bytes"].as_f64().unwrap_or(0.0) / 1024.0,
-            r["sah_cost"].as_f64().map_or("-".to_string(), |c| format!("{c:.2}")),
-        );
-        let _ = writeln!(
-            s,
-            "  {:<14} {:>9} {:>12} {:>12} {:>10} {:>10} {:>10} {:>9}",
-            "workload", "rays", "Mrays/s", "any Mrays/s", "nodes/ray", "cells/ray", "prims/ray", "hits"
-        );
-        let Some(w) = r["workloads"].as_object() else {
-            continue;
-        };
-        let ordered = ["primary", "primary_raygen", "diffuse", "random", "points"].map(|n| (n, w.get(n)));
-        for (name, v) in ordered.into_iter().filter_map(|(n, v)| v.map(|v| (n, v))) {
-            let f = |key: &str| v[key].as_f64().unwrap_or(0.0);
-            let count = |key: &str| v[key].as_u64().unwrap_or(0);
-            let _ = if name == "points" {
-                let (n, rate) = (count("queries"), f("mqueries_per_s"));
-                let (nodes, cells, prims) = (f("nodes_per_query"), f("cells_per_query"), f("prims_per_query"));
-                writeln!(
-                    s,
-                    "  {name:<14} {n:>9} {rate:>12.2} {:>12} {nodes:>10.2} {cells:>10.2} {prims:>10.2} {:>9}",
-                    "-", "-"
-                )
-            } else {
-                let (n, rate) = (count("rays"), f("mrays_per_s"));
-                let any = if v["any_hit_mrays_per_s"].is_null() {
-                    "-".into()
-                } else {
-                    format!("{:.2}", f("any_hit_mrays_per_s"))
-                };
-                let (nodes, cells, prims, hits) =
-                    (f("nodes_per_ray"), f("cells_per_ray"), f("prims_per_ray"), count("hits"));
-                writeln!(
-                    s,
-                    "  {name:<14} {n:>9} {rate:>12.2} {any:>12} {nodes:>10.2} {cells:>10.2} {prims:>10.2} {hits:>9}"
-                )
-            };
-        }
-        let memory: Vec<String> = (RAY_SETS.iter())
-            .filter_map(|&n| w.get(n).filter(|v| v["node_bytes_per_ray"].is_number()).map(|v| (n, v)))
-            .map(|(n, v)| {
-                let f = |key: &str| v[key].as_f64().unwrap_or(0.0);
-                format!(
-                    "{n} {:.0} B nodes + {:.0} B triangles in {:.1} dependent loads",
-                    f("node_bytes_per_ray"),
-                    f("triangle_bytes_per_ray"),
-                    f("dependent_steps_per_ray")
-                )
-            })
-            .collect();
-        if !memory.is_empty() {
-            let layout = r["layout"].as_str().unwrap_or("?");
-            let _ = writeln!(s, "  memory per ray ({layout} kernel's count): {}", memory.join("; "));
-        }
-        let points = if w.contains_key("points") { "Mq/s for points: closest-point queries per second; " } else { "" };
-        let _ = writeln!(
-            s,
-            "  ({points}median of {} runs after a warm-up; {})",
-            r["runs"],
-            r["timing"].as_str().unwrap_or("?")
-        );
+    MemoryWork {
+        node_bytes_per_ray: mean(|c| c.node_bytes),
+        triangle_bytes_per_ray: mean(|c| c.tested) * triangle,
+        dependent_steps_per_ray: mean(|c| c.steps),
     }
-    emit(&s)
 }

@@ -1,6 +1,7 @@
 //! One module per subcommand.
 
 pub mod bench;
+pub mod bench_report;
 pub mod gpu;
 pub mod render;
 pub mod stats;
