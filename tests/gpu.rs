@@ -13,7 +13,7 @@ use rayscope_core::render::{Frame, PixelCamera};
 use rayscope_core::select::{BuildOptions, Kind, Structure, TriangleTest};
 use rayscope_core::workload::{self, Camera};
 use rayscope_gpu::{Backend, GpuAccel, GpuContext, GpuLayout, layout, shaders};
-use rayscope_tests::{Test, bundled, compare_hits, gpu_twin_options, troublesome_rays};
+use rayscope_tests::{Test, bundled, compare_hits, gpu_twin_options, troublesome_rays, troublesome_scenes};
 
 pub(super) fn context() -> GpuContext {
     GpuContext::new(Backend::Auto).unwrap_or_else(|e| panic!("GPU tests need an adapter: {e}"))
@@ -151,15 +151,7 @@ fn gpu_equals_cpu_for_every_structure_on_the_standard_workloads() {
 #[test]
 fn gpu_equals_cpu_for_every_structure_on_troublesome_scenes() {
     let ctx = context();
-    for mesh in [
-        scenes::empty(),
-        scenes::single_triangle(),
-        scenes::flat_grid(16),
-        scenes::cornell_box(),
-        scenes::all_centroids_equal(300, 1),
-        scenes::all_boxes_equal(300, 2),
-        scenes::dense_cluster(3000, 3),
-    ] {
+    for mesh in troublesome_scenes() {
         let all = mesh.all_triangles();
         let mut rays = troublesome_rays(&mesh);
         rays.extend(workload::random_rays(&mesh.vertex_bounds(), 2000, 7));

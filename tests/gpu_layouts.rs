@@ -9,11 +9,11 @@ use rayscope_core::Primitive;
 use rayscope_core::accel::bvh::{CwBvh, GpuWork, TwoBoxBvh};
 use rayscope_core::accel::{Hit, QueryStats};
 use rayscope_core::geometry::{Ray, UnitFrame};
-use rayscope_core::mesh::{Mesh, scenes};
+use rayscope_core::mesh::Mesh;
 use rayscope_core::select::{Kind, Structure, StructureOf, TriangleTest};
 use rayscope_core::workload;
 use rayscope_gpu::{GpuAccel, GpuCounters, GpuLayout};
-use rayscope_tests::{bundled, compare_hits, troublesome_rays};
+use rayscope_tests::{bundled, compare_hits, troublesome_rays, troublesome_scenes};
 
 use super::gpu::{compare, context, options};
 
@@ -104,17 +104,7 @@ fn gpu_two_box_layout_answers_as_the_binary_layout_with_less_memory_work() {
 /// troublesome scenes with their troublesome rays.
 fn meshes_and_rays() -> Vec<(Mesh, Vec<Ray>)> {
     let mut meshes: Vec<(Mesh, u32)> = vec![(bundled("teapot.ply"), 256), (bundled("bunny.ply"), 256)];
-    for mesh in [
-        scenes::empty(),
-        scenes::single_triangle(),
-        scenes::flat_grid(16),
-        scenes::cornell_box(),
-        scenes::all_centroids_equal(300, 1),
-        scenes::all_boxes_equal(300, 2),
-        scenes::dense_cluster(3000, 3),
-    ] {
-        meshes.push((mesh, 32));
-    }
+    meshes.extend(troublesome_scenes().into_iter().map(|m| (m, 32)));
     (meshes.into_iter())
         .map(|(mesh, side)| {
             let bounds = mesh.vertex_bounds();

@@ -166,6 +166,21 @@ pub fn check_points(
     Ok(())
 }
 
+/// The troublesome scenes every GPU kernel is checked on: empty, one triangle, flat, axis-aligned
+/// boxes, all centroids or all boxes equal, and a dense cluster.
+pub fn troublesome_scenes() -> Vec<Mesh> {
+    use rayscope_core::mesh::scenes;
+    vec![
+        scenes::empty(),
+        scenes::single_triangle(),
+        scenes::flat_grid(16),
+        scenes::cornell_box(),
+        scenes::all_centroids_equal(300, 1),
+        scenes::all_boxes_equal(300, 2),
+        scenes::dense_cluster(3000, 3),
+    ]
+}
+
 /// Rays that probe the edge cases of slab and triangle tests on `mesh`: along each axis in
 /// both directions with `+0.0` and `-0.0` in the other components, starting outside the
 /// box, inside a triangle's box, exactly on box faces, at vertices and at edge midpoints.

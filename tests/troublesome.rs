@@ -15,23 +15,18 @@ use rayscope_core::accel::octree::{Octree, OctreeParams};
 use rayscope_core::geometry::{Aabb, Ray, Triangle};
 use rayscope_core::mesh::{Mesh, scenes};
 use rayscope_core::workload;
-use rayscope_tests::{Test, check_points, check_rays, scale_of, troublesome_rays};
+use rayscope_tests::{Test, check_points, check_rays, scale_of, troublesome_rays, troublesome_scenes};
 
 fn scenes() -> Vec<Mesh> {
-    vec![
-        scenes::all_centroids_equal(300, 1),
-        scenes::all_boxes_equal(300, 2),
-        scenes::flat_grid(16),
-        scenes::single_triangle(),
-        scenes::empty(),
-        scenes::cornell_box(),
-        scenes::dense_cluster(3000, 3),
+    let mut all = troublesome_scenes();
+    all.extend([
         // Raw structures in f32: Möller–Trumbore multiplies three coordinates, so 1e±9 is about
         // as far as they go; `select::build` traces any scale in a unit frame (scale.rs).
         scenes::scaled_soup(300, 1e9, 4),
         scenes::scaled_soup(300, 1e-9, 5),
         scenes::sphere(12, 16, 1.0, 0.05, 6),
-    ]
+    ]);
+    all
 }
 
 #[test]
