@@ -196,6 +196,7 @@ fn bench_json_has_the_standard_fields() {
         assert!(!v[field].is_null(), "missing {field}");
     }
     assert_eq!(v["triangle_test"], "watertight", "the default triangle test");
+    assert!(v.get("device_bytes").is_none(), "device bytes only for --gpu");
     for w in ["primary", "diffuse", "random"] {
         for field in ["rays", "mrays_per_s", "nodes_per_ray", "prims_per_ray", "hits"] {
             assert!(v["workloads"][w][field].is_number(), "{w}.{field}");
@@ -298,6 +299,9 @@ fn every_gpu_layout_traces_the_same_hits_and_each_reads_less_than_the_one_before
         let json: serde_json::Value =
             serde_json::from_str(&ok(&[&bench[..], &["--runs", "1", "--json"]].concat())).unwrap();
         assert_eq!(json["layout"], layout);
+        // Triangles alone take 48 bytes each on the device.
+        let triangles = json["triangles"].as_u64().unwrap();
+        assert!(json["device_bytes"].as_u64().unwrap() > 48 * triangles, "{layout}: {}", json["device_bytes"]);
         let row = &json["workloads"]["random"];
         work.push([row["node_bytes_per_ray"].as_f64().unwrap(), row["dependent_steps_per_ray"].as_f64().unwrap()]);
         assert!(row["triangle_bytes_per_ray"].as_f64().unwrap() > 0.0);

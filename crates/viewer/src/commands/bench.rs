@@ -53,16 +53,16 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
             return super::emit(&format!("{}: wrote {} in {ms:.0} ms\n", dir.display(), files.join(", ")));
         }
         let s = accel.stats();
-        let (device, timing, workloads, layout) = if args.gpu.gpu {
+        let (device, timing, workloads, layout, device_bytes) = if args.gpu.gpu {
             let ctx = super::gpu::context(&args.gpu).map_err(|e| e.to_string())?;
             let scene = super::gpu::upload(ctx, &mesh, &args.accel, &args.gpu, kind, &pool)?;
             let (workloads, clock) = measure_gpu(&scene, &inputs, args)?;
             // The layout the device traverses (a BVH's own; the others have one).
             let layout = if kind.is_bvh() { scene.accel.layout().name().to_string() } else { s.layout.clone() };
-            (scene.ctx.describe(), clock, workloads, layout)
+            (scene.ctx.describe(), clock, workloads, layout, Some(scene.accel.device_bytes()))
         } else {
             let workloads = pool.install(|| measure(accel.as_ref(), &inputs, args));
-            ("cpu".to_string(), "wall-clock", workloads, s.layout.clone())
+            ("cpu".to_string(), "wall-clock", workloads, s.layout.clone(), None)
         };
         results.push(Report {
             mesh: mesh.name.clone(),
@@ -75,6 +75,7 @@ pub fn run(args: &BenchArgs) -> Result<(), String> {
             timing,
             build_ms,
             memory_bytes: s.memory_bytes,
+            device_bytes,
             sah_cost: s.sah_cost,
             runs: args.runs,
             workloads,

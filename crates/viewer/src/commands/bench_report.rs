@@ -32,6 +32,9 @@ pub struct Report {
     pub build_ms: f64,
     /// Bytes of the CPU structure.
     pub memory_bytes: usize,
+    /// Bytes uploaded to the device (structure and triangles, in its device layout; GPU only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub device_bytes: Option<u64>,
     /// SAH cost (structures that have one).
     pub sah_cost: Option<f64>,
     /// Timed runs per figure.
@@ -162,9 +165,10 @@ pub fn table(reports: &[Report]) -> String {
     let mut s = String::new();
     for r in reports {
         let sah = r.sah_cost.map_or("-".to_string(), |c| format!("{c:.2}"));
+        let device = r.device_bytes.map_or(String::new(), |b| format!(" ({:.1} KiB on the device)", b as f64 / 1024.0));
         let _ = writeln!(
             s,
-            "{} ({} triangles), {}, {} test, on {} ({} CPU threads): build {:.2} ms, {:.1} KiB, SAH cost {sah}",
+            "{} ({} triangles), {}, {} test, on {} ({} CPU threads): build {:.2} ms, {:.1} KiB{device}, SAH cost {sah}",
             r.mesh,
             r.triangles,
             r.accel,
