@@ -206,7 +206,6 @@ pub fn table(reports: &[Report]) -> String {
             );
         }
         let memory: Vec<String> = (r.workloads.rays())
-            .filter(|(name, _)| *name != "primary_raygen")
             .filter_map(|(name, v)| v.memory.map(|m| (name, m)))
             .map(|(name, m)| {
                 format!(

@@ -24,6 +24,12 @@ pub(super) struct SlabRay {
     negative: BVec3A,
 }
 
+/// A box stored elsewhere (a device layout's child) as a binary node, for [`SlabRay::test`].
+#[inline(always)]
+pub(super) fn boxed(lo: [f32; 3], hi: [f32; 3]) -> BvhNode {
+    BvhNode { min: lo, max: hi, ..BvhNode::default() }
+}
+
 impl SlabRay {
     pub(super) fn new(ray: &Ray) -> Self {
         let inv = Vec3A::from(ray.inv_direction);

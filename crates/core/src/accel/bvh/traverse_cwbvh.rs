@@ -8,10 +8,10 @@
 
 use glam::Vec2;
 
+use super::BvhAccel;
 use super::cwbvh::{CW_STACK, CwBvh};
-use super::traverse::SlabRay;
+use super::traverse::{SlabRay, boxed};
 use super::traverse_two_box::GpuWork;
-use super::{BvhAccel, BvhNode};
 use crate::Primitive;
 use crate::accel::Hit;
 use crate::geometry::Ray;
@@ -39,8 +39,7 @@ impl<P: Primitive> BvhAccel<P> {
         let inv_octant = 7 - octant(ray);
         let mut best_t = ray.t_max;
         let mut best: Option<(usize, Vec2)> = None;
-        let root = BvhNode { min: tree.bounds.min.into(), max: tree.bounds.max.into(), ..BvhNode::default() };
-        let (t0, t1) = slab.test(&root, ray.t_min, best_t);
+        let (t0, t1) = slab.test(&boxed(tree.bounds.min.into(), tree.bounds.max.into()), ray.t_min, best_t);
         if t0 > t1 {
             return (None, work);
         }
@@ -70,7 +69,7 @@ impl<P: Primitive> BvhAccel<P> {
                         continue;
                     }
                     let (lo, hi) = node.child_box(s);
-                    let (t0, t1) = slab.test(&BvhNode { min: lo, max: hi, ..BvhNode::default() }, ray.t_min, best_t);
+                    let (t0, t1) = slab.test(&boxed(lo, hi), ray.t_min, best_t);
                     if t0 > t1 {
                         continue;
                     }

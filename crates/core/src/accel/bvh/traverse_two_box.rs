@@ -6,9 +6,9 @@
 
 use glam::Vec2;
 
-use super::traverse::SlabRay;
+use super::traverse::{SlabRay, boxed};
 use super::two_box::{TwoBoxBvh, TwoBoxChild};
-use super::{BvhAccel, BvhNode, MAX_DEPTH};
+use super::{BvhAccel, MAX_DEPTH};
 use crate::Primitive;
 use crate::accel::{Hit, QueryStats};
 use crate::geometry::Ray;
@@ -25,11 +25,6 @@ pub struct GpuWork {
     /// Fetches that wait on the one before: a node's (or a leaf's triangles') address is known
     /// only once its parent has been read.
     pub steps: u32,
-}
-
-/// A child's box as a binary node, for the shared slab test.
-fn boxed(lo: [f32; 3], hi: [f32; 3]) -> BvhNode {
-    BvhNode { min: lo, max: hi, ..BvhNode::default() }
 }
 
 impl<P: Primitive> BvhAccel<P> {
