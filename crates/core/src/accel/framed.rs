@@ -2,6 +2,7 @@
 //! mesh's unit (1e-30 or 1e30) changes nothing but the exponent of the results.
 
 use glam::Vec3;
+use rayon::prelude::*;
 
 use super::{Accel, AccelStats, Hit, PointHit, QueryStats, Recorder};
 use crate::geometry::{Ray, UnitFrame};
@@ -83,12 +84,12 @@ impl Accel for Framed {
     }
 
     // Batches go to the inner structure's batch methods (its parallel loop, statically
-    // dispatched per ray), the rays entering the frame once beforehand.
-    fn closest_hits(&self, rays: &[Ray]) -> Vec<Option<Hit>> {
-        self.rays(rays, |local| self.inner.closest_hits(local))
+    // dispatched per ray), the rays entering the frame a chunk at a time.
+    fn closest_hits_into(&self, rays: &[Ray], out: &mut [Option<Hit>]) {
+        self.rays_into(rays, out, |local, out| self.inner.closest_hits_into(local, out));
     }
-    fn any_hits(&self, rays: &[Ray]) -> Vec<Option<Hit>> {
-        self.rays(rays, |local| self.inner.any_hits(local))
+    fn any_hits_into(&self, rays: &[Ray], out: &mut [Option<Hit>]) {
+        self.rays_into(rays, out, |local, out| self.inner.any_hits_into(local, out));
     }
     fn closest_hits_counted(&self, rays: &[Ray]) -> Vec<(Option<Hit>, QueryStats)> {
         self.rays(rays, |local| self.inner.closest_hits_counted(local))
@@ -115,7 +116,26 @@ impl HasHit for (Option<Hit>, QueryStats) {
     }
 }
 
+/// Rays entering the frame at a time in [`Framed::rays_into`]: a copy small enough to stay in
+/// cache, where copying a whole batch first cost a tenth of tracing it (page faults included).
+const CHUNK: usize = 1024;
+
 impl Framed {
+    /// `batch` over `rays` a chunk at a time (chunks in parallel), each entering the frame
+    /// just before, its hits' distances leaving it just after.
+    fn rays_into(&self, rays: &[Ray], out: &mut [Option<Hit>], batch: impl Fn(&[Ray], &mut [Option<Hit>]) + Sync) {
+        assert_eq!(rays.len(), out.len(), "one answer per ray");
+        rays.par_chunks(CHUNK).zip(out.par_chunks_mut(CHUNK)).for_each(|(rays, out)| {
+            let (local, to_t): (Vec<Ray>, Vec<i32>) = rays.iter().map(|r| self.frame.ray_in(r)).unzip();
+            batch(&local, out);
+            for (answer, k) in out.iter_mut().zip(to_t) {
+                if let Some(h) = answer {
+                    h.t = UnitFrame::t_out(h.t, k);
+                }
+            }
+        });
+    }
+
     fn rays<R: HasHit>(&self, rays: &[Ray], batch: impl FnOnce(&[Ray]) -> Vec<R>) -> Vec<R> {
         let (local, to_t): (Vec<Ray>, Vec<i32>) = rays.iter().map(|r| self.frame.ray_in(r)).unzip();
         let mut out = batch(&local);

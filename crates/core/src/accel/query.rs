@@ -72,11 +72,27 @@ pub trait Accel: Send + Sync {
 
     /// [`Self::closest_hit`] for every ray, in parallel.
     fn closest_hits(&self, rays: &[Ray]) -> Vec<Option<Hit>> {
-        rays.par_iter().with_min_len(64).map(|r| self.closest_hit(r)).collect()
+        let mut out = vec![None; rays.len()];
+        self.closest_hits_into(rays, &mut out);
+        out
     }
     /// [`Self::any_hit`] for every ray, in parallel.
     fn any_hits(&self, rays: &[Ray]) -> Vec<Option<Hit>> {
-        rays.par_iter().with_min_len(64).map(|r| self.any_hit(r)).collect()
+        let mut out = vec![None; rays.len()];
+        self.any_hits_into(rays, &mut out);
+        out
+    }
+    /// [`Self::closest_hits`] into `out` (one answer per ray; panics on another length): for
+    /// callers that trace batch after batch, without a fresh allocation (and its page faults)
+    /// each time.
+    fn closest_hits_into(&self, rays: &[Ray], out: &mut [Option<Hit>]) {
+        assert_eq!(rays.len(), out.len(), "one answer per ray");
+        rays.par_iter().zip(out.par_iter_mut()).with_min_len(64).for_each(|(r, o)| *o = self.closest_hit(r));
+    }
+    /// [`Self::any_hits`] into `out`, as [`Self::closest_hits_into`].
+    fn any_hits_into(&self, rays: &[Ray], out: &mut [Option<Hit>]) {
+        assert_eq!(rays.len(), out.len(), "one answer per ray");
+        rays.par_iter().zip(out.par_iter_mut()).with_min_len(64).for_each(|(r, o)| *o = self.any_hit(r));
     }
     /// [`Self::closest_point`] for every point, in parallel.
     fn closest_points(&self, points: &[Vec3]) -> Vec<Option<PointHit>> {

@@ -38,12 +38,15 @@ impl Ray {
 
     /// True when origin and direction are finite and the direction is not zero: the only rays
     /// that the structures answer meaningfully. Others miss everything.
+    ///
+    /// Checked per ray before every traversal, so without branches: `x - x` is 0 for finite
+    /// `x` and NaN for infinities and NaN, and NaN survives the sum.
+    #[inline]
     pub fn is_valid(&self) -> bool {
-        self.origin.is_finite()
-            && self.direction.is_finite()
-            && self.direction != Vec3::ZERO
-            && !self.t_min.is_nan()
-            && !self.t_max.is_nan()
+        let finite = ((self.origin - self.origin) + (self.direction - self.direction)).element_sum() == 0.0;
+        let d = self.direction;
+        let nonzero = (d.x.to_bits() | d.y.to_bits() | d.z.to_bits()) & 0x7fff_ffff != 0;
+        finite & nonzero & !self.t_min.is_nan() & !self.t_max.is_nan()
     }
 }
 

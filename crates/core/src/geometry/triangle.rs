@@ -233,14 +233,21 @@ impl WatertightRay {
 /// The watertight test's axes `[kx, ky, kz]` for direction `d` (kz its largest component,
 /// kx and ky swapped when that is negative, to keep the winding) and the shear
 /// `(d[kx] / d[kz], d[ky] / d[kz], 1 / d[kz])` that maps the ray onto +z.
+///
+/// Written as selects, not branches: for incoherent rays each branch here was a coin toss,
+/// mispredicted about every other ray.
+#[inline]
 pub(super) fn watertight_frame(d: Vec3) -> ([usize; 3], Vec3) {
-    let kz = d.abs().max_position();
-    let mut kx = (kz + 1) % 3;
-    let mut ky = (kx + 1) % 3;
-    if d[kz] < 0.0 {
-        std::mem::swap(&mut kx, &mut ky);
-    }
-    ([kx, ky, kz], Vec3::new(d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]))
+    let a = d.abs();
+    // The first of equal largest components, as `Vec3::max_position` picks.
+    let y_wins = a.y > a.x;
+    let kz = if a.z > a.x.max(a.y) { 2 } else { y_wins as usize };
+    let d = d.to_array();
+    const NEXT: [usize; 3] = [1, 2, 0];
+    let (kx, ky) = (NEXT[kz], NEXT[NEXT[kz]]);
+    let dz = d[kz];
+    let (kx, ky) = if dz < 0.0 { (ky, kx) } else { (kx, ky) };
+    ([kx, ky, kz], Vec3::new(d[kx] / dz, d[ky] / dz, 1.0 / dz))
 }
 
 /// A triangle tested with the watertight algorithm. A separate type so that the structures pick

@@ -38,7 +38,8 @@ impl Watertight4Ray {
     pub fn new(ray: &Ray) -> Self {
         let (axes, shear) = super::triangle::watertight_frame(ray.direction);
         let shear = shear.to_array().map(Vec4::splat);
-        Self { axes, origin: axes.map(|k| Vec4::splat(ray.origin[k])), shear, t_min: Vec4::splat(ray.t_min) }
+        let o = ray.origin.to_array();
+        Self { axes, origin: axes.map(|k| Vec4::splat(o[k])), shear, t_min: Vec4::splat(ray.t_min) }
     }
 }
 

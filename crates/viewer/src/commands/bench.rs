@@ -200,8 +200,11 @@ fn row_of<'a>(out: &'a mut Workloads, name: &str) -> &'a mut Option<RayRow> {
 fn measure(accel: &dyn Accel, inputs: &Inputs, args: &BenchArgs) -> Workloads {
     let mut out = Workloads::default();
     for (name, rays) in ray_sets(inputs) {
-        let seconds = time(args.runs, || accel.closest_hits(rays));
-        let any_seconds = time(args.runs, || accel.any_hits(rays));
+        // One answer buffer for every run, as a renderer keeps its frame buffer: the timed
+        // runs then trace, not fault in fresh pages.
+        let mut answers = vec![None; rays.len()];
+        let seconds = time(args.runs, || accel.closest_hits_into(rays, &mut answers));
+        let any_seconds = time(args.runs, || accel.any_hits_into(rays, &mut answers));
         let counted = accel.closest_hits_counted(rays);
         let hits = counted.iter().filter(|(h, _)| h.is_some()).count();
         let work = WorkTotals::of(counted.iter().map(|(_, s)| s));

@@ -32,7 +32,8 @@ fn planes<const N: usize>(n: &WideNode<N>, negative: [bool; 3]) -> [(&[f32; N], 
 }
 
 fn negative(ray: &Ray) -> [bool; 3] {
-    [0, 1, 2].map(|k| ray.inv_direction[k].is_sign_negative())
+    let inv = ray.inv_direction;
+    [inv.x.is_sign_negative(), inv.y.is_sign_negative(), inv.z.is_sign_negative()]
 }
 
 /// Four boxes at a time, with glam's SSE vectors.
@@ -123,11 +124,13 @@ mod avx2 {
     impl Slab8Avx2 {
         #[target_feature(enable = "avx2")]
         pub(in super::super) fn new(ray: &Ray) -> Self {
-            let inv = |k: usize| _mm256_set1_ps(ray.inv_direction[k]);
+            // Component by component: indexing a Vec3 by a closure's argument stayed a match.
+            let (o, inv) = (ray.origin, ray.inv_direction);
+            let far = inv * SLAB_EXIT_WIDEN;
             Self {
-                origin: [0, 1, 2].map(|k| _mm256_set1_ps(ray.origin[k])),
-                inv: [0, 1, 2].map(inv),
-                inv_far: [0, 1, 2].map(|k| _mm256_set1_ps(ray.inv_direction[k] * SLAB_EXIT_WIDEN)),
+                origin: [_mm256_set1_ps(o.x), _mm256_set1_ps(o.y), _mm256_set1_ps(o.z)],
+                inv: [_mm256_set1_ps(inv.x), _mm256_set1_ps(inv.y), _mm256_set1_ps(inv.z)],
+                inv_far: [_mm256_set1_ps(far.x), _mm256_set1_ps(far.y), _mm256_set1_ps(far.z)],
                 negative: negative(ray),
             }
         }
@@ -284,10 +287,9 @@ impl<P: Primitive> BvhAccel<P> {
         if nodes.is_empty() || !ray.is_valid() {
             return None;
         }
-        // Per-ray constants of the leaf test in use (packed or one primitive at a time).
-        let packed = <P::Pack as Pack<P>>::PACKED;
-        let data = (!packed).then(|| P::prepare(ray));
-        let pack_data = packed.then(|| <P::Pack as Pack<P>>::prepare(ray));
+        // Per-ray constants of the leaf test in use (packed or one primitive at a time), made
+        // at the first leaf: most primary rays miss the mesh and never reach one.
+        let (mut data, mut pack_data) = (None, None);
         let t_min = ray.t_min;
         let mut best_t = ray.t_max;
         let mut best: Option<(usize, Vec2)> = None;
@@ -300,10 +302,12 @@ impl<P: Primitive> BvhAccel<P> {
             c.visit(slot_ref::<N>(current.slot), current.key, f32::NAN);
             if current.count > 0 {
                 let (first, count) = (current.child, current.count);
-                let hit = match (&pack_data, &data) {
-                    (Some(d), _) => self.test_packs::<C, ANY>(&wide.packs, first, count, d, &mut best_t, &mut best, c),
-                    (_, Some(d)) => self.test_leaf::<C, ANY>(first, count, d, ray, &mut best_t, &mut best, c),
-                    (None, None) => unreachable!("one of the two is prepared"),
+                let hit = if <P::Pack as Pack<P>>::PACKED {
+                    let d = pack_data.get_or_insert_with(|| <P::Pack as Pack<P>>::prepare(ray));
+                    self.test_packs::<C, ANY>(&wide.packs, first, count, d, &mut best_t, &mut best, c)
+                } else {
+                    let d = data.get_or_insert_with(|| P::prepare(ray));
+                    self.test_leaf::<C, ANY>(first, count, d, ray, &mut best_t, &mut best, c)
                 };
                 if hit {
                     c.stop(Stop::AnyHit);
