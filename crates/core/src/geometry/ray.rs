@@ -39,11 +39,11 @@ impl Ray {
     /// True when origin and direction are finite and the direction is not zero: the only rays
     /// that the structures answer meaningfully. Others miss everything.
     ///
-    /// Checked per ray before every traversal, so without branches: `x - x` is 0 for finite
+    /// Checked per ray before every traversal, so without branches: `x · 0` is ±0 for finite
     /// `x` and NaN for infinities and NaN, and NaN survives the sum.
     #[inline]
     pub fn is_valid(&self) -> bool {
-        let finite = ((self.origin - self.origin) + (self.direction - self.direction)).element_sum() == 0.0;
+        let finite = (self.origin * 0.0 + self.direction * 0.0).element_sum() == 0.0;
         let d = self.direction;
         let nonzero = (d.x.to_bits() | d.y.to_bits() | d.z.to_bits()) & 0x7fff_ffff != 0;
         finite & nonzero & !self.t_min.is_nan() & !self.t_max.is_nan()
@@ -67,5 +67,18 @@ mod tests {
         assert!(Ray::new(Vec3::ZERO, Vec3::X).is_valid());
         assert!(!Ray::new(Vec3::ZERO, Vec3::ZERO).is_valid());
         assert!(!Ray::new(Vec3::NAN, Vec3::X).is_valid());
+        // Every component position, each way of not being finite; zeros of both signs.
+        for k in 0..3 {
+            for bad in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
+                let mut v = Vec3::ONE;
+                v[k] = bad;
+                assert!(!Ray::new(v, Vec3::X).is_valid(), "origin {v}");
+                assert!(!Ray::new(Vec3::ZERO, v).is_valid(), "direction {v}");
+            }
+        }
+        assert!(!Ray::new(Vec3::ZERO, Vec3::new(-0.0, 0.0, -0.0)).is_valid());
+        assert!(Ray::new(Vec3::splat(f32::MAX), Vec3::new(0.0, -0.0, f32::MIN_POSITIVE / 4.0)).is_valid());
+        assert!(!Ray::with_range(Vec3::ZERO, Vec3::X, f32::NAN, 1.0).is_valid());
+        assert!(!Ray::with_range(Vec3::ZERO, Vec3::X, 0.0, f32::NAN).is_valid());
     }
 }
