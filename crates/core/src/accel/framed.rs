@@ -116,8 +116,8 @@ impl HasHit for (Option<Hit>, QueryStats) {
     }
 }
 
-/// Rays entering the frame at a time in [`Framed::rays_into`]: a copy small enough to stay in
-/// cache, where copying a whole batch first cost a tenth of tracing it (page faults included).
+/// Rays entering the frame at a time in [`Framed::rays_into`]: a copy that stays in cache,
+/// instead of a second copy of the whole batch (40 bytes a ray).
 const CHUNK: usize = 1024;
 
 impl Framed {
@@ -126,24 +126,30 @@ impl Framed {
     fn rays_into(&self, rays: &[Ray], out: &mut [Option<Hit>], batch: impl Fn(&[Ray], &mut [Option<Hit>]) + Sync) {
         assert_eq!(rays.len(), out.len(), "one answer per ray");
         rays.par_chunks(CHUNK).zip(out.par_chunks_mut(CHUNK)).for_each(|(rays, out)| {
-            let (local, to_t): (Vec<Ray>, Vec<i32>) = rays.iter().map(|r| self.frame.ray_in(r)).unzip();
+            let (local, to_t) = self.enter(rays);
             batch(&local, out);
-            for (answer, k) in out.iter_mut().zip(to_t) {
-                if let Some(h) = answer {
-                    h.t = UnitFrame::t_out(h.t, k);
-                }
-            }
+            leave(out, to_t);
         });
     }
 
     fn rays<R: HasHit>(&self, rays: &[Ray], batch: impl FnOnce(&[Ray]) -> Vec<R>) -> Vec<R> {
-        let (local, to_t): (Vec<Ray>, Vec<i32>) = rays.iter().map(|r| self.frame.ray_in(r)).unzip();
+        let (local, to_t) = self.enter(rays);
         let mut out = batch(&local);
-        for (answer, k) in out.iter_mut().zip(to_t) {
-            if let Some(h) = answer.hit_mut() {
-                h.t = UnitFrame::t_out(h.t, k);
-            }
-        }
+        leave(&mut out, to_t);
         out
+    }
+
+    /// `rays` in the frame, and for each the exponent that takes its distances back out.
+    fn enter(&self, rays: &[Ray]) -> (Vec<Ray>, Vec<i32>) {
+        rays.iter().map(|r| self.frame.ray_in(r)).unzip()
+    }
+}
+
+/// The hits of `answers` back in world units (`to_t` from [`Framed::enter`]).
+fn leave<R: HasHit>(answers: &mut [R], to_t: Vec<i32>) {
+    for (answer, k) in answers.iter_mut().zip(to_t) {
+        if let Some(h) = answer.hit_mut() {
+            h.t = UnitFrame::t_out(h.t, k);
+        }
     }
 }
