@@ -1,6 +1,7 @@
 //! Criterion benchmarks on the bundled bunny: builds of the BVH family and closest-hit
 //! traversal of the standard primary rays (256 × 256, single thread, so numbers are per core).
-//! `rayscope bench` reports the full workloads with all threads.
+//! `rayscope bench` reports the full workloads with all threads. Run with
+//! `cargo bench -p rayscope-core --features bench`.
 
 use std::hint::black_box;
 use std::path::PathBuf;

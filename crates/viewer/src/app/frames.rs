@@ -13,9 +13,10 @@ use super::worker::{Made, Request, Update};
 
 impl ViewerApp {
     /// Ask for the frame of the current camera and settings at `size` (pixels of the image
-    /// area), unless it is the one last asked for. A changed camera, size, structure or tracer
-    /// traces; a changed mode or heat option only shades the frames on screen again.
-    pub(super) fn request_frames(&mut self, size: [u32; 2]) {
+    /// area), unless it is the one last asked for; the worker wakes `ctx` as rows arrive. A
+    /// changed camera, size, structure or tracer traces; a changed mode or heat option only
+    /// shades the frames on screen again.
+    pub(super) fn request_frames(&mut self, ctx: &egui::Context, size: [u32; 2]) {
         let Some(main) = self.main.built.clone() else { return };
         let other = match (self.applied.compare, self.other.built.clone()) {
             (false, _) => None,
@@ -49,6 +50,7 @@ impl ViewerApp {
             gpu: self.gpu.clone(),
             reshade,
             preview: scale > 1,
+            wake: ctx.clone(),
         };
         let generation = self.worker.submit(request);
         self.requested = Some((key, shade, generation));

@@ -226,13 +226,8 @@ const EDIT_PAUSE: Duration = Duration::from_millis(400);
 impl ViewerApp {
     /// Open `scene` (a file, `bunny`, `teapot` or a built-in scene name), tracing with `gpu`
     /// (from [`open_gpu`]) or, when there is none, on the CPU. Load errors are shown in the
-    /// window, with the bunny in its place. The render worker wakes `ctx`.
-    pub fn new(
-        ctx: &egui::Context,
-        scene: &str,
-        screenshot: Option<ScreenshotRequest>,
-        gpu: Result<Arc<GpuContext>, String>,
-    ) -> Self {
+    /// window, with the bunny in its place.
+    pub fn new(scene: &str, screenshot: Option<ScreenshotRequest>, gpu: Result<Arc<GpuContext>, String>) -> Self {
         let (gpu, gpu_note) = match gpu {
             Ok(ctx) => {
                 let note = ctx.describe();
@@ -262,7 +257,7 @@ impl ViewerApp {
             applied: Settings::default(),
             edited: (Settings::default(), Instant::now()),
             camera,
-            worker: worker::Worker::start(ctx.clone()),
+            worker: worker::Worker::start(),
             requested: None,
             shown: 0,
             shown_preview: false,
@@ -437,6 +432,13 @@ impl ViewerApp {
 
 impl eframe::App for ViewerApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        self.show(ui);
+    }
+}
+
+impl ViewerApp {
+    /// One frame of the whole window (the tests drive this without eframe).
+    pub fn show(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
         let started = Instant::now();
         self.bench_step(&ctx);

@@ -14,14 +14,21 @@ pub(super) fn harness() -> Harness<'static, ViewerApp> {
     // The render worker wakes the UI when a frame arrives: a step or two more than a
     // synchronous app needs to settle.
     let builder = Harness::builder().with_size(egui::vec2(1100.0, 740.0)).with_max_steps(32);
-    let mut h = builder.wgpu().build_eframe(|cc| {
-        let mut app = ViewerApp::new(&cc.egui_ctx, "bunny", None, super::open_gpu());
-        app.hide_timings = true;
-        app.finish_build();
-        app
-    });
+    let mut app = ViewerApp::new("bunny", None, super::open_gpu());
+    app.hide_timings = true;
+    app.finish_build();
+    let mut h = builder.wgpu().build_ui_state(|ui, app: &mut ViewerApp| app.show(&mut window(ui)), app);
     frames(&mut h);
     h
+}
+
+/// A top-level `Ui` over the whole window, as eframe hands the app (kittest's own `Ui` sits
+/// inside an 8-point margin, which would move every panel).
+fn window(ui: &egui::Ui) -> egui::Ui {
+    let ctx = ui.ctx().clone();
+    let rect = ctx.viewport_rect();
+    let builder = egui::UiBuilder::new().layer_id(egui::LayerId::background()).max_rect(rect);
+    egui::Ui::new(ctx, egui::Id::new("viewer window"), builder)
 }
 
 /// Draw a frame (which asks the render worker for the image), wait until the worker's frame

@@ -49,6 +49,8 @@ pub struct Request {
     pub reshade: Option<Vec<(Arc<Frame>, Made)>>,
     /// A downscaled frame while the camera moves.
     pub preview: bool,
+    /// The UI to wake when there is something to show (the one that asked).
+    pub wake: egui::Context,
 }
 
 /// A frame from the worker: finished, or the rows done so far.
@@ -93,8 +95,9 @@ pub struct Worker {
 }
 
 impl Worker {
-    /// Start the worker thread; it wakes `ctx` whenever it has something to show.
-    pub fn start(ctx: egui::Context) -> Self {
+    /// Start the worker thread; it wakes the asking request's context whenever it has
+    /// something to show.
+    pub fn start() -> Self {
         let (requests, rx) = channel::<(u64, Request)>();
         let (tx, updates) = channel();
         let wanted = Arc::new(AtomicU64::new(0));
@@ -108,6 +111,7 @@ impl Worker {
                     while let Ok(newer) = rx.try_recv() {
                         job = newer;
                     }
+                    let ctx = job.1.wake.clone();
                     let publish = |u: Update| {
                         let sent = tx.send(u).is_ok();
                         ctx.request_repaint();

@@ -96,8 +96,8 @@ fn open(
         eframe::run_native(
             "rayscope",
             options,
-            Box::new(move |cc| {
-                let mut app = ViewerApp::new(&cc.egui_ctx, &scene, screenshot, gpu);
+            Box::new(move |_cc| {
+                let mut app = ViewerApp::new(&scene, screenshot, gpu);
                 if tracer != TracerChoice::Auto {
                     app = app.with_tracer(tracer);
                 }
