@@ -9,6 +9,9 @@ use rayscope_core::geometry::{Ray, Triangle, WatertightRay, WatertightTriangle};
 use rayscope_core::mesh::Mesh;
 use rayscope_core::workload;
 
+#[path = "cli/fresh_machine.rs"]
+mod fresh_machine;
+
 fn rayscope(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_rayscope")).args(args).output().expect("run rayscope")
 }
