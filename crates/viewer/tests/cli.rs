@@ -770,16 +770,21 @@ fn progress_is_shown_on_a_terminal_only() {
 /// tests run as root, as CI does) is one error naming it and the packages, not a panic.
 #[test]
 fn a_missing_window_library_is_named_not_a_panic() {
-    let lib = "/usr/lib/x86_64-linux-gnu/libxkbcommon-x11.so.0";
-    assert!(std::path::Path::new(lib).exists(), "the test hides {lib}, which CI installs");
     let x = Xvfb::start(9);
-    let shot = scratch().join("never.png");
-    let bin = env!("CARGO_BIN_EXE_rayscope");
-    let script = format!("mount --bind /dev/null {lib} && exec '{bin}' view bunny --screenshot '{}'", shot.display());
-    let out = Command::new("unshare").args(["-m", "sh", "-c", &script]).env("DISPLAY", &x.1).output().expect("unshare");
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success(), "{err}");
-    assert!(err.contains("libxkbcommon-x11") && err.contains("apt-get install libxkbcommon-x11-0"), "{err}");
-    assert!(!err.contains("panicked") && !err.contains("stack backtrace"), "{err}");
-    assert!(!shot.exists());
+    // libxkbcommon-x11 (winit panics without it) and Xcursor (winit's Xlib loader fails).
+    for (lib, named) in [("libxkbcommon-x11.so.0", "libxkbcommon-x11"), ("libXcursor.so.1", "X11 library")] {
+        let lib = format!("/usr/lib/x86_64-linux-gnu/{lib}");
+        assert!(std::path::Path::new(&lib).exists(), "the test hides {lib}, which CI installs");
+        let shot = scratch().join("never.png");
+        let bin = env!("CARGO_BIN_EXE_rayscope");
+        let script =
+            format!("mount --bind /dev/null {lib} && exec '{bin}' view bunny --screenshot '{}'", shot.display());
+        let out =
+            Command::new("unshare").args(["-m", "sh", "-c", &script]).env("DISPLAY", &x.1).output().expect("unshare");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{err}");
+        assert!(err.contains(named) && err.contains("apt-get install libxkbcommon-x11-0"), "{err}");
+        assert!(!err.contains("panicked") && !err.contains("stack backtrace") && !err.contains("recreated"), "{err}");
+        assert!(!shot.exists());
+    }
 }

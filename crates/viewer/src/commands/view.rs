@@ -56,7 +56,18 @@ pub fn run(args: &ViewArgs) -> Result<(), String> {
     match open(args, lesson, first, gpu.clone()) {
         // OpenGL may be missing where Vulkan is not (no libEGL / Mesa GL driver): say so, paint
         // through wgpu instead.
-        Err(e) if first == eframe::Renderer::Glow && args.renderer == "auto" && !e.contains(MISSING_LIBRARY) => {
+        // winit found no X libraries: a window cannot open with either painter (and winit's
+        // event loop cannot be made a second time in one process).
+        Err(e) if e.contains(XLIB_MISSING) => Err(format!(
+            "cannot open the viewer window: an X11 library could not be loaded; on Debian or \
+             Ubuntu `apt-get install {X11_PACKAGES}` provides the libraries it loads"
+        )),
+        Err(e)
+            if first == eframe::Renderer::Glow
+                && args.renderer == "auto"
+                && !e.contains(MISSING_LIBRARY)
+                && !e.contains(EVENT_LOOP) =>
+        {
             eprintln!("rayscope: OpenGL painting unavailable ({e}); painting with wgpu");
             open(args, lesson, eframe::Renderer::Wgpu, gpu)
         }
@@ -132,6 +143,12 @@ fn open(
 
 /// What winit's panic says when a library is missing.
 const MISSING_LIBRARY: &str = "could not be loaded";
+/// winit's error when it cannot load Xlib, Xcursor, Xlib-xcb or XInput2.
+const XLIB_MISSING: &str = "Failed to load one of xlib's shared libraries";
+/// Any failure to start winit's event loop (which a process can start only once).
+const EVENT_LOOP: &str = "EventLoopError";
+/// The packages of the window-system libraries winit loads at run time.
+const X11_PACKAGES: &str = "libxkbcommon-x11-0 libxi6 libxcursor1 libx11-xcb1";
 
 /// winit loads the window system's libraries at run time and panics when one is missing
 /// ("Library libxkbcommon-x11.so could not be loaded"): that panic becomes an error naming the
@@ -155,7 +172,7 @@ fn missing_library_is_an_error<T>(open: impl FnOnce() -> T) -> Result<T, String>
         match MISSING.lock().unwrap_or_else(|e| e.into_inner()).take() {
             Some(text) => format!(
                 "cannot open the viewer window: {text}; on Debian or Ubuntu `apt-get install \
-                 libxkbcommon-x11-0 libxi6 libxcursor1 libx11-xcb1` provides the libraries it loads"
+                 {X11_PACKAGES}` provides the libraries it loads"
             ),
             None => std::panic::resume_unwind(panic),
         }
