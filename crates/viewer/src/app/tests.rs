@@ -28,7 +28,7 @@ fn window(ui: &egui::Ui) -> egui::Ui {
     let ctx = ui.ctx().clone();
     let rect = ctx.viewport_rect();
     let builder = egui::UiBuilder::new().layer_id(egui::LayerId::background()).max_rect(rect);
-    egui::Ui::new(ctx, egui::Id::new("viewer window"), builder)
+    egui::Ui::new(ctx, egui::Id::unique("viewer window"), builder)
 }
 
 /// Draw a frame (which asks the render worker for the image), wait until the worker's frame
