@@ -111,7 +111,7 @@ impl Worker {
                     while let Ok(newer) = rx.try_recv() {
                         job = newer;
                     }
-                    let ctx = job.1.wake.clone();
+                    let ctx = &job.1.wake;
                     let publish = |u: Update| {
                         let sent = tx.send(u).is_ok();
                         ctx.request_repaint();

@@ -54,14 +54,11 @@ pub fn run(args: &ViewArgs) -> Result<(), String> {
     let software = gpu.as_ref().map_or(true, |g| g.is_software());
     let first = renderer(&args.renderer, software);
     match open(args, lesson, first, gpu.clone()) {
-        // OpenGL may be missing where Vulkan is not (no libEGL / Mesa GL driver): say so, paint
-        // through wgpu instead.
         // winit found no X libraries: a window cannot open with either painter (and winit's
         // event loop cannot be made a second time in one process).
-        Err(e) if e.contains(XLIB_MISSING) => Err(format!(
-            "cannot open the viewer window: an X11 library could not be loaded; on Debian or \
-             Ubuntu `apt-get install {X11_PACKAGES}` provides the libraries it loads"
-        )),
+        Err(e) if e.contains(XLIB_MISSING) => Err(missing_library("an X11 library could not be loaded")),
+        // OpenGL may be missing where Vulkan is not (no libEGL / Mesa GL driver): say so, paint
+        // through wgpu instead.
         Err(e)
             if first == eframe::Renderer::Glow
                 && args.renderer == "auto"
@@ -170,13 +167,18 @@ fn missing_library_is_an_error<T>(open: impl FnOnce() -> T) -> Result<T, String>
     }
     std::panic::catch_unwind(std::panic::AssertUnwindSafe(open)).map_err(|panic| {
         match MISSING.lock().unwrap_or_else(|e| e.into_inner()).take() {
-            Some(text) => format!(
-                "cannot open the viewer window: {text}; on Debian or Ubuntu `apt-get install \
-                 {X11_PACKAGES}` provides the libraries it loads"
-            ),
+            Some(text) => missing_library(&text),
             None => std::panic::resume_unwind(panic),
         }
     })
+}
+
+/// The error for a window-system library that `what` says is missing, with the packages.
+fn missing_library(what: &str) -> String {
+    format!(
+        "cannot open the viewer window: {what}; on Debian or Ubuntu `apt-get install {X11_PACKAGES}` \
+         provides the libraries it loads"
+    )
 }
 
 fn renderer_name(r: eframe::Renderer) -> &'static str {
