@@ -1,8 +1,9 @@
 //! Closest and any hit on the wide layouts: all child boxes of a node in one SIMD slab test
 //! (four lanes with SSE through glam; eight with AVX2 intrinsics where the CPU has them, chosen
-//! at run time, else a portable loop with identical answers), hit children visited nearest
-//! first, each pushed with its entry distance and skipped when that lies beyond the best hit.
-//! Same answers as the binary traversal.
+//! at run time, else a portable loop with identical answers), hit children visited in the
+//! node's precomputed order for the ray's octant (no sort per node: see [`WideNode::order`]),
+//! each pushed with its entry distance and skipped when that lies beyond the best hit. Same
+//! answers as the binary traversal.
 
 use std::mem::MaybeUninit;
 
@@ -22,6 +23,78 @@ use crate::{Pack, Primitive};
 pub(super) trait WideSlab<const N: usize> {
     /// Entered mask, entry and exit distances.
     fn test(&self, n: &WideNode<N>, t_min: f32, t_max: f32) -> (u32, [f32; N], [f32; N]);
+
+    /// The ray's octant (bit `k`: direction component `k` negative).
+    fn octant(&self) -> u32;
+
+    /// Push the children of `n` in `mask` onto `stack`, in the node's order for the ray's
+    /// octant reversed, so that the first to visit ends on top; with their slots
+    /// (`base + lane`) when `slots`.
+    #[inline(always)]
+    fn push(&self, n: &WideNode<N>, base: u32, mask: u32, enter: &[f32; N], stack: &mut WideStack, slots: bool) {
+        for i in (0..N).rev() {
+            let k = n.ordered(self.octant(), i);
+            if mask >> k & 1 != 0 {
+                let slot = if slots { base + k as u32 } else { u32::MAX };
+                stack.push(Entry { child: n.child[k], count: n.count[k], key: enter[k], slot });
+            }
+        }
+    }
+}
+
+/// Entries a wide traversal's stack holds: up to seven per level, and the unused lanes of
+/// an eight-lane store past the top.
+const STACK: usize = 7 * MAX_DEPTH + 8;
+
+/// The children still to visit, by field (struct of arrays), so that a node's entered
+/// children go on with one vector store per field. Left uninitialised: zeroing kilobytes per
+/// ray costs as much as tracing a ray that misses everything.
+pub(super) struct WideStack {
+    key: [MaybeUninit<f32>; STACK],
+    child: [MaybeUninit<u32>; STACK],
+    count: [MaybeUninit<u32>; STACK],
+    slot: [MaybeUninit<u32>; STACK],
+    len: usize,
+}
+
+impl WideStack {
+    #[inline(always)]
+    fn new() -> Self {
+        Self {
+            key: [const { MaybeUninit::uninit() }; STACK],
+            child: [const { MaybeUninit::uninit() }; STACK],
+            count: [const { MaybeUninit::uninit() }; STACK],
+            slot: [const { MaybeUninit::uninit() }; STACK],
+            len: 0,
+        }
+    }
+
+    #[inline(always)]
+    fn push(&mut self, e: Entry) {
+        let i = self.len;
+        self.key[i].write(e.key);
+        self.child[i].write(e.child);
+        self.count[i].write(e.count);
+        self.slot[i].write(e.slot);
+        self.len += 1;
+    }
+
+    /// The top entry; its slot only when `slots` (else `u32::MAX`, the root's).
+    #[inline(always)]
+    fn pop(&mut self, slots: bool) -> Option<Entry> {
+        let i = self.len.checked_sub(1)?;
+        self.len = i;
+        // SAFETY: every entry below `len` was written by `push` or a vector store of as many.
+        unsafe {
+            let slot = if slots { self.slot[i].assume_init() } else { u32::MAX };
+            Some(Entry {
+                child: self.child[i].assume_init(),
+                count: self.count[i].assume_init(),
+                key: self.key[i].assume_init(),
+                slot,
+            })
+        }
+    }
 }
 
 /// The planes of a wide node an axis's slab test reads, near first, for the ray's direction.
@@ -34,6 +107,11 @@ fn planes<const N: usize>(n: &WideNode<N>, negative: [bool; 3]) -> [(&[f32; N], 
 fn negative(ray: &Ray) -> [bool; 3] {
     let inv = ray.inv_direction;
     [inv.x.is_sign_negative(), inv.y.is_sign_negative(), inv.z.is_sign_negative()]
+}
+
+/// The octant index of [`WideNode::order`] for the signs `negative`.
+fn octant(negative: [bool; 3]) -> u32 {
+    negative[0] as u32 | (negative[1] as u32) << 1 | (negative[2] as u32) << 2
 }
 
 /// Four boxes at a time, with glam's SSE vectors.
@@ -70,6 +148,10 @@ impl WideSlab<4> for Slab4 {
         }
         (enter.cmple(exit).bitmask(), enter.to_array(), exit.to_array())
     }
+
+    fn octant(&self) -> u32 {
+        octant(self.negative)
+    }
 }
 
 /// Eight boxes in a plain loop: the fallback without AVX2, the same arithmetic lane by lane
@@ -104,13 +186,36 @@ impl WideSlab<8> for Slab8 {
         let mask = (0..8).fold(0, |m, lane| m | ((enter[lane] <= exit[lane]) as u32) << lane);
         (mask, enter, exit)
     }
+
+    fn octant(&self) -> u32 {
+        octant(self.negative)
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use std::arch::x86_64::*;
 
-    use super::{Ray, SLAB_EXIT_WIDEN, WideNode, WideSlab, negative, planes};
+    use super::{Ray, SLAB_EXIT_WIDEN, STACK, WideNode, WideSlab, WideStack, negative, octant, planes};
+
+    /// For each mask of the positions (in visiting order) of entered children: those
+    /// positions, last first, one per byte (the rest 0), to gather them with one permute.
+    const LAST_FIRST: [u64; 256] = {
+        let mut table = [0u64; 256];
+        let mut mask = 0;
+        while mask < 256 {
+            let (mut i, mut byte) = (8, 0);
+            while i > 0 {
+                i -= 1;
+                if mask >> i & 1 == 1 {
+                    table[mask] |= (i as u64) << (8 * byte);
+                    byte += 1;
+                }
+            }
+            mask += 1;
+        }
+        table
+    };
 
     /// Eight boxes in one AVX register per plane. Made only where the CPU has AVX2 (the
     /// traversal that builds it is entered after the check).
@@ -119,6 +224,7 @@ mod avx2 {
         inv: [__m256; 3],
         inv_far: [__m256; 3],
         negative: [bool; 3],
+        octant: u32,
     }
 
     impl Slab8Avx2 {
@@ -132,6 +238,7 @@ mod avx2 {
                 inv: [_mm256_set1_ps(inv.x), _mm256_set1_ps(inv.y), _mm256_set1_ps(inv.z)],
                 inv_far: [_mm256_set1_ps(far.x), _mm256_set1_ps(far.y), _mm256_set1_ps(far.z)],
                 negative: negative(ray),
+                octant: octant(negative(ray)),
             }
         }
 
@@ -157,6 +264,49 @@ mod avx2 {
             }
             (mask, e, x)
         }
+
+        /// The portable `push`, with permutes: the slots in visiting order from the node's
+        /// `order`, the entered ones among them picked last first through [`LAST_FIRST`],
+        /// and their fields gathered and stored eight lanes at a time.
+        #[target_feature(enable = "avx2")]
+        fn push_avx2(
+            &self,
+            n: &WideNode<8>,
+            base: u32,
+            mask: u32,
+            enter: &[f32; 8],
+            stack: &mut WideStack,
+            slots: bool,
+        ) {
+            let at = stack.len;
+            assert!(at + 8 <= STACK, "the stack holds seven entries per level");
+            // SAFETY: the loads read eight values of the node or of `enter`; the stores write
+            // eight entries from `at`, within the stack (checked above).
+            unsafe {
+                let order = _mm256_loadu_si256(n.order.as_ptr().cast());
+                let lanes = _mm256_and_si256(
+                    _mm256_srlv_epi32(order, _mm256_set1_epi32(3 * self.octant as i32)),
+                    _mm256_set1_epi32(7),
+                );
+                // Bit i: the child visited i-th was entered.
+                let bits = _mm256_sllv_epi32(_mm256_set1_epi32(1), lanes);
+                let entered = _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(mask as i32), bits), bits);
+                let positions = _mm256_movemask_ps(_mm256_castsi256_ps(entered)) as usize;
+                let pick = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(LAST_FIRST[positions] as i64));
+                let lanes = _mm256_permutevar8x32_epi32(lanes, pick);
+                let key = _mm256_permutevar8x32_ps(_mm256_loadu_ps(enter.as_ptr()), lanes);
+                let child = _mm256_permutevar8x32_epi32(_mm256_loadu_si256(n.child.as_ptr().cast()), lanes);
+                let count = _mm256_permutevar8x32_epi32(_mm256_loadu_si256(n.count.as_ptr().cast()), lanes);
+                _mm256_storeu_ps(stack.key.as_mut_ptr().add(at).cast(), key);
+                _mm256_storeu_si256(stack.child.as_mut_ptr().add(at).cast(), child);
+                _mm256_storeu_si256(stack.count.as_mut_ptr().add(at).cast(), count);
+                if slots {
+                    let slot = _mm256_add_epi32(_mm256_set1_epi32(base as i32), lanes);
+                    _mm256_storeu_si256(stack.slot.as_mut_ptr().add(at).cast(), slot);
+                }
+            }
+            stack.len = at + mask.count_ones() as usize;
+        }
     }
 
     impl WideSlab<8> for Slab8Avx2 {
@@ -164,6 +314,16 @@ mod avx2 {
         fn test(&self, n: &WideNode<8>, t_min: f32, t_max: f32) -> (u32, [f32; 8], [f32; 8]) {
             // SAFETY: a Slab8Avx2 exists only where the CPU has AVX2 (`new` needs it).
             unsafe { self.slab(n, t_min, t_max) }
+        }
+
+        fn octant(&self) -> u32 {
+            self.octant
+        }
+
+        #[inline(always)]
+        fn push(&self, n: &WideNode<8>, base: u32, mask: u32, enter: &[f32; 8], stack: &mut WideStack, slots: bool) {
+            // SAFETY: as in `test`.
+            unsafe { self.push_avx2(n, base, mask, enter, stack, slots) }
         }
     }
 }
@@ -293,10 +453,7 @@ impl<P: Primitive> BvhAccel<P> {
         let t_min = ray.t_min;
         let mut best_t = ray.t_max;
         let mut best: Option<(usize, Vec2)> = None;
-        // Up to N - 1 entries per level. Left uninitialised: zeroing kilobytes per ray costs as
-        // much as tracing a ray that misses everything.
-        let mut stack = [const { MaybeUninit::<Entry>::uninit() }; 7 * MAX_DEPTH + 1];
-        let mut sp = 0usize;
+        let mut stack = WideStack::new();
         let mut current = Entry { child: 0, count: 0, key: t_min, slot: u32::MAX };
         'walk: loop {
             c.visit(slot_ref::<N>(current.slot), current.key, f32::NAN);
@@ -315,7 +472,7 @@ impl<P: Primitive> BvhAccel<P> {
                 }
             } else {
                 let node = &nodes[current.child as usize];
-                let (mut mask, enter, exit) = slab.test(node, t_min, best_t);
+                let (mask, enter, exit) = slab.test(node, t_min, best_t);
                 let base = N as u32 * current.child;
                 for lane in 0..N {
                     let node = NodeRef::WideSlot { node: current.child, lane: lane as u8 };
@@ -324,58 +481,43 @@ impl<P: Primitive> BvhAccel<P> {
                         c.cull(node, Cull::of_slab(enter[lane], best_t));
                     }
                 }
-                let entry = |k: usize| Entry {
-                    child: node.child[k],
-                    count: node.count[k],
-                    key: enter[k],
-                    slot: base + k as u32,
-                };
                 if mask != 0 && mask & (mask - 1) == 0 {
                     // One child entered: descend without touching the stack.
-                    current = entry(mask.trailing_zeros() as usize);
+                    let k = mask.trailing_zeros() as usize;
+                    let slot = if C::RECORDS { base + k as u32 } else { u32::MAX };
+                    current = Entry { child: node.child[k], count: node.count[k], key: enter[k], slot };
                     continue;
                 }
                 if mask != 0 {
-                    // Several: insert them into the top of the stack, farthest deepest (at
-                    // most N: insertion sort; of equal keys the lower lane ends on top), and
-                    // descend into the nearest.
-                    let bottom = sp;
-                    while mask != 0 {
-                        let k = mask.trailing_zeros() as usize;
-                        mask &= mask - 1;
-                        let e = entry(k);
-                        if e.count == 0 {
-                            prefetch(nodes.as_ptr().wrapping_add(e.child as usize));
+                    // Several: push them in the octant's order, the first to visit on top,
+                    // prefetch those left on the stack, and descend into the first.
+                    let bottom = stack.len;
+                    slab.push(node, base, mask, &enter, &mut stack, C::RECORDS);
+                    for i in bottom..stack.len - 1 {
+                        // SAFETY: written by the push just now.
+                        let (child, count) = unsafe { (stack.child[i].assume_init(), stack.count[i].assume_init()) };
+                        if count == 0 {
+                            prefetch(nodes.as_ptr().wrapping_add(child as usize));
                         } else if !wide.packs.is_empty() {
-                            prefetch(wide.packs.as_ptr().wrapping_add(e.child as usize));
+                            prefetch(wide.packs.as_ptr().wrapping_add(child as usize));
                         }
-                        let mut j = sp;
-                        // SAFETY: entries in `bottom..sp` were written by this loop.
-                        while j > bottom && unsafe { stack[j - 1].assume_init_ref() }.key <= e.key {
-                            stack[j] = stack[j - 1];
-                            j -= 1;
-                        }
-                        stack[j].write(e);
-                        sp += 1;
                     }
-                    sp -= 1;
-                    // SAFETY: written just now.
-                    current = unsafe { stack[sp].assume_init() };
+                    current = stack.pop(C::RECORDS).expect("pushed just now");
                     continue;
                 }
             }
             // Pop the next child whose box starts before the best hit.
-            let next = pop_until(
-                &stack,
-                &mut sp,
-                |key| key <= best_t,
-                |e| c.cull(slot_ref::<N>(e.slot), Cull::Beyond { enter: e.key, best: best_t }),
-            );
-            match next {
-                Some(e) => current = e,
-                None => {
-                    c.stop(Stop::Exhausted);
-                    break 'walk;
+            loop {
+                match stack.pop(C::RECORDS) {
+                    Some(e) if e.key <= best_t => {
+                        current = e;
+                        break;
+                    }
+                    Some(e) => c.cull(slot_ref::<N>(e.slot), Cull::Beyond { enter: e.key, best: best_t }),
+                    None => {
+                        c.stop(Stop::Exhausted);
+                        break 'walk;
+                    }
                 }
             }
         }

@@ -16,7 +16,12 @@ use super::{Bvh, BvhNode};
 /// `count[k] == 0` makes child `k` an inner node at index `child[k]`; `count[k] > 0` a leaf of
 /// `count[k]` primitives from `child[k]`. Unused slots have an empty box (`lo = +inf`,
 /// `hi = -inf`), which no ray enters, so traversal needs no validity mask.
-#[repr(C, align(64))]
+///
+/// `order` replaces a per-node sort of the entered children by distance: for each of the
+/// eight ray octants it lists the slots nearest first along that octant's diagonal (a
+/// precomputed ordering per octant, as in Fuetterling et al., "Accelerated Single Ray Tracing
+/// for Wide Vector Units", HPG 2017).
+#[repr(C, align(16))]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WideNode<const N: usize> {
     /// Box minimum x of the children.
@@ -35,14 +40,18 @@ pub struct WideNode<const N: usize> {
     pub child: [u32; N],
     /// Primitive count (0 for inner nodes).
     pub count: [u32; N],
+    /// Bits `3·o .. 3·o + 3` of `order[i]`: the slot visited `i`-th by a ray of octant `o`
+    /// (bit `k` of `o` set when the direction's component `k` is negative); a permutation of
+    /// the slots for every octant, empty slots last.
+    pub order: [u32; N],
 }
 
-/// A four-wide node (128 bytes).
+/// A four-wide node (144 bytes).
 pub type Bvh4Node = WideNode<4>;
-/// An eight-wide node (256 bytes: four cache lines).
+/// An eight-wide node (288 bytes: four and a half cache lines).
 pub type Bvh8Node = WideNode<8>;
 
-const _: () = assert!(size_of::<Bvh4Node>() == 128 && size_of::<Bvh8Node>() == 256);
+const _: () = assert!(size_of::<Bvh4Node>() == 144 && size_of::<Bvh8Node>() == 288);
 
 impl<const N: usize> WideNode<N> {
     const EMPTY: Self = Self {
@@ -54,6 +63,7 @@ impl<const N: usize> WideNode<N> {
         hi_z: [f32::NEG_INFINITY; N],
         child: [0; N],
         count: [0; N],
+        order: [0; N],
     };
 
     /// True when slot `k` holds a child (its box is not the empty box).
@@ -64,6 +74,30 @@ impl<const N: usize> WideNode<N> {
     /// How many slots hold a child.
     pub fn children(&self) -> u32 {
         (0..N).filter(|&k| self.used(k)).count() as u32
+    }
+
+    /// The slot a ray of `octant` visits `i`-th.
+    #[inline(always)]
+    pub fn ordered(&self, octant: u32, i: usize) -> usize {
+        ((self.order[i] >> (3 * octant)) & 7) as usize
+    }
+
+    /// Fill `order` from the boxes: per octant, the used slots by the centre's distance
+    /// along the octant's diagonal, nearest first (ties by slot), then the empty ones.
+    fn set_order(&mut self) {
+        self.order = [0; N];
+        for octant in 0..8u32 {
+            let sign = |k: u32| if octant >> k & 1 == 1 { -1.0f32 } else { 1.0 };
+            let key = |k: usize| {
+                let centre = [self.lo_x[k] + self.hi_x[k], self.lo_y[k] + self.hi_y[k], self.lo_z[k] + self.hi_z[k]];
+                if self.used(k) { (0..3).map(|a| sign(a as u32) * centre[a]).sum() } else { f32::INFINITY }
+            };
+            let mut slots: [usize; N] = std::array::from_fn(|k| k);
+            slots.sort_by(|&a, &b| key(a).total_cmp(&key(b)));
+            for (i, &slot) in slots.iter().enumerate() {
+                self.order[i] |= (slot as u32) << (3 * octant);
+            }
+        }
     }
 }
 
@@ -93,6 +127,7 @@ impl<const N: usize> WideBvh<N> {
         if root.is_leaf() {
             let mut node = WideNode::EMPTY;
             set_child(&mut node, 0, root, root.index);
+            node.set_order();
             return Self { nodes: vec![node] };
         }
         let part = collapse_part(src, 0);
@@ -166,6 +201,7 @@ fn collapse_part<const N: usize>(src: &[BvhNode], b: usize) -> Part<N> {
     for (slot, &c) in children[..len].iter().enumerate() {
         set_child(&mut root, slot, &src[c], src[c].index); // inner targets are set when written
     }
+    root.set_order();
     let inner: Vec<usize> = (0..len).filter(|&slot| !src[children[slot]].is_leaf()).collect();
     let parts: Vec<(usize, Part<N>)> =
         inner.into_par_iter().map(|slot| (slot, collapse_part(src, children[slot]))).collect();
@@ -183,6 +219,7 @@ fn collapse_serial<const N: usize>(src: &[BvhNode], b: usize, out: &mut Vec<Wide
         let target = if node.is_leaf() { node.index } else { collapse_serial(src, c, out) };
         set_child(&mut out[w], slot, node, target);
     }
+    out[w].set_order();
     w as u32
 }
 
@@ -253,5 +290,32 @@ mod tests {
         let mut serial = Vec::new();
         collapse_serial(&bvh.nodes, 0, &mut serial);
         assert_eq!(parallel.nodes, serial);
+    }
+
+    /// Every node's `order` is, for each octant, a permutation of its slots: used ones first,
+    /// by the centre's distance along the octant's diagonal, ties by slot.
+    #[test]
+    fn orders_are_permutations_nearest_first_per_octant() {
+        let (tris, _) = scenes::soup(5_000, 0.5, 9).triangles();
+        let boxes: Vec<_> = tris.iter().map(crate::Primitive::bounds).collect();
+        let bvh = build::build(&boxes, &BuildParams::default());
+        for node in &Bvh8::collapse(&bvh).nodes {
+            for octant in 0..8 {
+                let slots: Vec<usize> = (0..8).map(|i| node.ordered(octant, i)).collect();
+                let mut sorted = slots.clone();
+                sorted.sort_unstable();
+                assert_eq!(sorted, (0..8).collect::<Vec<_>>(), "octant {octant}: {slots:?}");
+                let used = node.children() as usize;
+                assert!(slots[..used].iter().all(|&k| node.used(k)), "used slots come first");
+                let along = |k: usize| {
+                    let c = [node.lo_x[k] + node.hi_x[k], node.lo_y[k] + node.hi_y[k], node.lo_z[k] + node.hi_z[k]];
+                    (0..3).map(|a| if octant >> a & 1 == 1 { -c[a] } else { c[a] }).sum::<f32>()
+                };
+                for w in slots[..used].windows(2) {
+                    let (a, b) = (along(w[0]), along(w[1]));
+                    assert!(a < b || (a == b && w[0] < w[1]), "octant {octant}: {slots:?}");
+                }
+            }
+        }
     }
 }
