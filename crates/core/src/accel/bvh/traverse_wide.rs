@@ -384,6 +384,14 @@ pub(super) fn pop_until(
     None
 }
 
+/// The packed test's per-ray constants, kept out of line: inlined, the compiler computes
+/// part of them before the traversal starts, for every ray, though most primary rays never
+/// reach a leaf.
+#[inline(never)]
+fn prepare_pack<P: Primitive>(ray: &Ray) -> <P::Pack as Pack<P>>::RayData {
+    <P::Pack as Pack<P>>::prepare(ray)
+}
+
 /// The node a wide slot names.
 #[inline(always)]
 pub(super) fn slot_ref<const N: usize>(slot: u32) -> NodeRef {
@@ -460,7 +468,7 @@ impl<P: Primitive> BvhAccel<P> {
             if current.count > 0 {
                 let (first, count) = (current.child, current.count);
                 let hit = if <P::Pack as Pack<P>>::PACKED {
-                    let d = pack_data.get_or_insert_with(|| <P::Pack as Pack<P>>::prepare(ray));
+                    let d = pack_data.get_or_insert_with(|| prepare_pack::<P>(ray));
                     self.test_packs::<C, ANY>(&wide.packs, first, count, d, &mut best_t, &mut best, c)
                 } else {
                     let d = data.get_or_insert_with(|| P::prepare(ray));
