@@ -11,9 +11,6 @@ pub enum Backend {
     Auto,
     /// Vulkan only.
     Vulkan,
-    /// OpenGL / GLES only (Mesa's llvmpipe miscompiled a traversal loop guard in a trial here:
-    /// use it only to compare).
-    Gl,
 }
 
 /// Why the GPU path cannot run.
@@ -65,7 +62,6 @@ impl GpuContext {
         if std::env::var_os("WGPU_BACKEND").is_none() || backend != Backend::Auto {
             desc.backends = match backend {
                 Backend::Auto | Backend::Vulkan => wgpu::Backends::VULKAN,
-                Backend::Gl => wgpu::Backends::GL,
             };
         }
         let instance = wgpu::Instance::new(desc);

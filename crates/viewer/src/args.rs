@@ -248,7 +248,7 @@ pub struct GpuArgs {
     /// Run the queries on the GPU through wgpu (closest points: BVH structures only).
     #[arg(long)]
     pub gpu: bool,
-    /// Graphics API for --gpu: vulkan (default; lavapipe without a GPU) or gl.
+    /// Graphics API for --gpu: vulkan (lavapipe without a GPU).
     #[arg(long, value_enum, default_value = "vulkan", requires = "gpu")]
     pub backend: GpuBackend,
     /// How a BVH lies in device memory for --gpu: bvh2 (32-byte binary nodes, the default),
@@ -279,11 +279,11 @@ impl From<GpuLayoutArg> for rayscope_gpu::GpuLayout {
     }
 }
 
-/// `--backend` values.
+/// `--backend` values. Vulkan only: wgpu's OpenGL backend is not built (Mesa's GL driver
+/// miscompiled a traversal loop in a trial, and the backend cost every cold build ~25 s).
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum GpuBackend {
     Vulkan,
-    Gl,
 }
 
 #[derive(Args, Debug)]
@@ -428,7 +428,7 @@ pub struct RenderArgs {
 /// Device choice for `render` (which uses the GPU unless --cpu).
 #[derive(Args, Debug, Clone)]
 pub struct RenderGpuArgs {
-    /// Graphics API: vulkan (default; lavapipe without a GPU) or gl.
+    /// Graphics API: vulkan (lavapipe without a GPU).
     #[arg(long, value_enum, default_value = "vulkan")]
     pub backend: GpuBackend,
     /// How a BVH lies in device memory: bvh2 (the default), bvh2x (both children's boxes in

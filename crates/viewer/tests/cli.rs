@@ -684,7 +684,7 @@ fn gpu_commands_are_quiet_and_refuse_oversized_meshes_before_building() {
     assert!(primary["cells_per_ray"].as_f64().unwrap() > 0.5 && primary["nodes_per_ray"] == 0.0, "{primary}");
     assert_eq!(primary["unusable_rays"], 0, "the standard rays are all usable, and counted");
     // --backend without --gpu is refused, not ignored.
-    let o = rayscope(&["trace", "teapot", "--backend", "gl", "--rays", "x", "--out", "y"]);
+    let o = rayscope(&["trace", "teapot", "--backend", "vulkan", "--rays", "x", "--out", "y"]);
     assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("--gpu"));
 }
 

@@ -17,7 +17,6 @@ pub struct GpuScene {
 pub fn context(args: &GpuArgs) -> Result<GpuContext, GpuError> {
     let backend = match args.backend {
         GpuBackend::Vulkan => Backend::Vulkan,
-        GpuBackend::Gl => Backend::Gl,
     };
     let ctx = GpuContext::new(backend)?;
     if args.verbose {
