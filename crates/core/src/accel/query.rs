@@ -86,49 +86,63 @@ pub trait Accel: Send + Sync {
     /// callers that trace batch after batch, without a fresh allocation (and its page faults)
     /// each time.
     fn closest_hits_into(&self, rays: &[Ray], out: &mut [Option<Hit>]) {
-        assert_eq!(rays.len(), out.len(), "one answer per ray");
-        rays.par_iter().zip(out.par_iter_mut()).with_min_len(64).for_each(|(r, o)| *o = self.closest_hit(r));
+        par_answers(rays, out, &|rays, out| each(rays, out, |r| self.closest_hit(r)));
     }
     /// [`Self::any_hits`] into `out`, as [`Self::closest_hits_into`].
     fn any_hits_into(&self, rays: &[Ray], out: &mut [Option<Hit>]) {
-        assert_eq!(rays.len(), out.len(), "one answer per ray");
-        rays.par_iter().zip(out.par_iter_mut()).with_min_len(64).for_each(|(r, o)| *o = self.any_hit(r));
+        par_answers(rays, out, &|rays, out| each(rays, out, |r| self.any_hit(r)));
     }
     /// [`Self::closest_point`] for every point, in parallel.
     fn closest_points(&self, points: &[Vec3]) -> Vec<Option<PointHit>> {
-        points.par_iter().with_min_len(64).map(|&p| self.closest_point(p)).collect()
+        let mut out = vec![None; points.len()];
+        par_answers(points, &mut out, &|ps, out| each(ps, out, |p| self.closest_point(*p)));
+        out
     }
     /// [`Self::closest_hit_counted`] for every ray, in parallel, with each ray's own counts.
     fn closest_hits_counted(&self, rays: &[Ray]) -> Vec<(Option<Hit>, QueryStats)> {
-        rays.par_iter()
-            .with_min_len(64)
-            .map(|r| {
-                let mut s = QueryStats::default();
-                (self.closest_hit_counted(r, &mut s), s)
-            })
-            .collect()
+        let mut out = vec![(None, QueryStats::default()); rays.len()];
+        par_answers(rays, &mut out, &|rays, out| each(rays, out, |r| counted(|s| self.closest_hit_counted(r, s))));
+        out
     }
     /// [`Self::any_hit_counted`] for every ray, in parallel, with each ray's own counts.
     fn any_hits_counted(&self, rays: &[Ray]) -> Vec<(Option<Hit>, QueryStats)> {
-        rays.par_iter()
-            .with_min_len(64)
-            .map(|r| {
-                let mut s = QueryStats::default();
-                (self.any_hit_counted(r, &mut s), s)
-            })
-            .collect()
+        let mut out = vec![(None, QueryStats::default()); rays.len()];
+        par_answers(rays, &mut out, &|rays, out| each(rays, out, |r| counted(|s| self.any_hit_counted(r, s))));
+        out
     }
     /// [`Self::closest_point_counted`] for every point, in parallel, with each point's counts.
     fn closest_points_counted(&self, points: &[Vec3]) -> Vec<(Option<PointHit>, QueryStats)> {
-        points
-            .par_iter()
-            .with_min_len(64)
-            .map(|&p| {
-                let mut s = QueryStats::default();
-                (self.closest_point_counted(p, &mut s), s)
-            })
-            .collect()
+        let mut out = vec![(None, QueryStats::default()); points.len()];
+        par_answers(points, &mut out, &|ps, out| each(ps, out, |p| counted(|s| self.closest_point_counted(*p, s))));
+        out
     }
+}
+
+/// Inputs a batch task answers at a time (rayon splits the batch into such chunks as it goes).
+const BATCH_CHUNK: usize = 64;
+
+/// `answer` of every input chunk into the matching chunk of `out`, chunks in parallel. The
+/// structure hides behind `answer`, so rayon's plumbing is compiled once per input and answer
+/// type instead of once per structure, primitive type and batch method (some 140 copies, over a
+/// megabyte of machine code and seconds of every cold build); one indirect call per 64 inputs.
+fn par_answers<I: Sync, O: Send>(inputs: &[I], out: &mut [O], answer: &(dyn Fn(&[I], &mut [O]) + Sync)) {
+    assert_eq!(inputs.len(), out.len(), "one answer per input");
+    inputs.par_chunks(BATCH_CHUNK).zip(out.par_chunks_mut(BATCH_CHUNK)).for_each(|(i, o)| answer(i, o));
+}
+
+/// `query` of each input into the matching answer.
+#[inline(always)]
+fn each<I, O>(inputs: &[I], out: &mut [O], query: impl Fn(&I) -> O) {
+    for (i, o) in inputs.iter().zip(out) {
+        *o = query(i);
+    }
+}
+
+/// `query` with fresh counts, and the counts it made.
+#[inline(always)]
+fn counted<R>(query: impl FnOnce(&mut QueryStats) -> R) -> (R, QueryStats) {
+    let mut s = QueryStats::default();
+    (query(&mut s), s)
 }
 
 impl<T: Traversal> Accel for T {
