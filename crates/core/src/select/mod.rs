@@ -1,8 +1,10 @@
 //! Build any structure by its [`Kind`], so the CLI, viewer and tests share one table.
 
+mod erase;
 mod kind;
 mod options;
 
+pub use erase::Erase;
 pub use kind::{Family, Kind};
 pub use options::{BuildOptions, MAX_GRID_DENSITY, OptionError, TriangleTest};
 
@@ -10,7 +12,7 @@ use crate::accel::bvh::{BuildParams, Bvh, BvhAccel, Layout};
 use crate::accel::grid::Grid;
 use crate::accel::kdtree::{KdParams, KdTree};
 use crate::accel::octree::Octree;
-use crate::accel::{Accel, AsShape, Framed, Inspect, brute::BruteForce};
+use crate::accel::{Accel, Framed, Inspect};
 use crate::geometry::{Aabb, LANES, Triangle, UnitFrame, WatertightTriangle};
 use crate::mesh::Mesh;
 use crate::{Pack, Primitive};
@@ -44,7 +46,7 @@ pub fn build(mesh: &Mesh, kind: Kind, options: &BuildOptions) -> Result<Box<dyn 
 ///
 /// The structure is built in the [`UnitFrame`] of the primitives' bounds and answers in world
 /// units ([`Framed`]), so that answers do not depend on the unit the mesh was modelled in.
-pub fn build_over<P: Primitive + AsShape>(
+pub fn build_over<P: Erase>(
     prims: &[P],
     ids: &[u32],
     kind: Kind,
@@ -61,15 +63,10 @@ pub fn build_over<P: Primitive + AsShape>(
     Ok(Box::new(Framed::new(build_unframed(&local, ids, kind, options), frame)))
 }
 
-fn build_unframed<P: Primitive + AsShape>(
-    prims: &[P],
-    ids: &[u32],
-    kind: Kind,
-    options: &BuildOptions,
-) -> Box<dyn Accel> {
-    match StructureOf::make(prims, ids, kind, options) {
-        Some(s) => s.into_accel(),
-        None => Box::new(BruteForce::new(prims.to_vec(), ids.to_vec())),
+fn build_unframed<P: Erase>(prims: &[P], ids: &[u32], kind: Kind, options: &BuildOptions) -> Box<dyn Accel> {
+    match P::make(prims, ids, kind, options) {
+        Some(s) => P::boxed(s),
+        None => P::brute(prims, ids),
     }
 }
 
@@ -164,41 +161,12 @@ fn frame_of<P: Primitive>(prims: &[P]) -> UnitFrame {
     UnitFrame::for_bounds(&prims.iter().fold(Aabb::EMPTY, |b, p| b.union(p.bounds())))
 }
 
-impl<P: Primitive + AsShape> StructureOf<P> {
+impl<P: Erase> StructureOf<P> {
     /// Build a structure of `kind` (not brute force) over `prims`, reporting `ids[i]` for
     /// `prims[i]`.
     pub fn build_over(prims: &[P], ids: &[u32], kind: Kind, options: &BuildOptions) -> Result<Self, BuildError> {
         options.validate()?;
-        Self::make(prims, ids, kind, options).ok_or(BuildError::NoStructure)
-    }
-
-    /// The one table from kind to builder; `None` for brute force.
-    fn make(prims: &[P], ids: &[u32], kind: Kind, options: &BuildOptions) -> Option<Self> {
-        if let Some(builder) = kind.builder() {
-            // Leaves the wide layouts pack are costed per four-lane test.
-            let packed = options.layout != Layout::Bvh2 && <P::Pack as Pack<P>>::PACKED;
-            let leaf_lanes = if packed { LANES } else { 1 };
-            let bvh = BvhAccel::build(prims, ids, &BuildParams { builder, leaf_lanes, ..options.bvh });
-            return Some(StructureOf::Bvh(bvh.with_layout(options.layout)));
-        }
-        if let Some(split) = kind.kd_split() {
-            return Some(StructureOf::KdTree(KdTree::build(prims, ids, &KdParams { split, ..options.kd })));
-        }
-        match kind {
-            Kind::Grid => Some(StructureOf::Grid(Grid::build(prims, ids, &options.grid))),
-            Kind::Octree => Some(StructureOf::Octree(Octree::build(prims, ids, &options.octree))),
-            _ => None,
-        }
-    }
-
-    /// The structure as a boxed query interface.
-    fn into_accel(self) -> Box<dyn Accel> {
-        match self {
-            StructureOf::Bvh(s) => Box::new(s),
-            StructureOf::KdTree(s) => Box::new(s),
-            StructureOf::Grid(s) => Box::new(s),
-            StructureOf::Octree(s) => Box::new(s),
-        }
+        P::make(prims, ids, kind, options).ok_or(BuildError::NoStructure)
     }
 
     /// The hierarchy, when it is a BVH.
@@ -211,22 +179,32 @@ impl<P: Primitive + AsShape> StructureOf<P> {
 
     /// The structure's answers about the nodes and primitives a recording names.
     pub fn inspect(&self) -> &dyn Inspect {
-        match self {
-            StructureOf::Bvh(s) => s,
-            StructureOf::KdTree(s) => s,
-            StructureOf::Grid(s) => s,
-            StructureOf::Octree(s) => s,
-        }
+        P::inspect(self)
     }
 
     /// The structure behind the common query interface.
     pub fn accel(&self) -> &dyn Accel {
-        match self {
-            StructureOf::Bvh(s) => s,
-            StructureOf::KdTree(s) => s,
-            StructureOf::Grid(s) => s,
-            StructureOf::Octree(s) => s,
-        }
+        P::accel(self)
+    }
+}
+
+/// The one table from kind to builder; `None` for brute force. Instantiated only by
+/// [`Erase`]'s implementations.
+fn make<P: Primitive>(prims: &[P], ids: &[u32], kind: Kind, options: &BuildOptions) -> Option<StructureOf<P>> {
+    if let Some(builder) = kind.builder() {
+        // Leaves the wide layouts pack are costed per four-lane test.
+        let packed = options.layout != Layout::Bvh2 && <P::Pack as Pack<P>>::PACKED;
+        let leaf_lanes = if packed { LANES } else { 1 };
+        let bvh = BvhAccel::build(prims, ids, &BuildParams { builder, leaf_lanes, ..options.bvh });
+        return Some(StructureOf::Bvh(bvh.with_layout(options.layout)));
+    }
+    if let Some(split) = kind.kd_split() {
+        return Some(StructureOf::KdTree(KdTree::build(prims, ids, &KdParams { split, ..options.kd })));
+    }
+    match kind {
+        Kind::Grid => Some(StructureOf::Grid(Grid::build(prims, ids, &options.grid))),
+        Kind::Octree => Some(StructureOf::Octree(Octree::build(prims, ids, &options.octree))),
+        _ => None,
     }
 }
 
