@@ -15,6 +15,9 @@ pub(super) fn harness() -> Harness<'static, ViewerApp> {
     // synchronous app needs to settle.
     let builder = Harness::builder().with_size(egui::vec2(1100.0, 740.0)).with_max_steps(32);
     let mut app = ViewerApp::new("bunny", None, super::open_gpu());
+    // Without an adapter the viewer falls back to the CPU and says so in its status line, and
+    // the picture tests would fail on snapshot differences: say the cause instead.
+    assert!(app.gpu.is_some(), "the viewer tests paint through wgpu and need an adapter: {}", app.gpu_note);
     app.hide_timings = true;
     app.finish_build();
     let mut h = builder.wgpu().build_ui_state(|ui, app: &mut ViewerApp| app.show(&mut window(ui)), app);
