@@ -1,5 +1,5 @@
-// Closest hit and any hit on the flat BVH2 (crates/core/src/accel/bvh/node.rs): the CPU's
-// traversal (traverse.rs) step for step, nearer child first by entry distance, far child pushed
+// Closest hit and any hit on the flat BVH2 (crates/core/src/accel/bvh/layout/node.rs): the CPU's
+// traversal (bvh/traverse/binary.rs) step for step, nearer child first by entry distance, far child pushed
 // with its entry and skipped once beyond the best hit. Triangles are in leaf order.
 
 @group(0) @binding(2) var<storage, read> nodes: array<BvhNode>;

@@ -1,6 +1,6 @@
-// Closest hit and any hit on the two-box BVH2 (crates/core/src/accel/bvh/two_box.rs; Aila &
+// Closest hit and any hit on the two-box BVH2 (crates/core/src/accel/bvh/layout/two_box.rs; Aila &
 // Laine 2009): each node holds both children's boxes and references, so one 64-byte fetch
-// decides both children. The decisions are bvh.wgsl's and the CPU twin's (traverse_two_box.rs):
+// decides both children. The decisions are bvh.wgsl's and the CPU twin's (bvh/traverse/two_box.rs):
 // nearer child first, ties to the first, the far one pushed with its entry and skipped once
 // beyond the best hit. The root's box and reference are in `info`.
 

@@ -35,7 +35,7 @@ struct BvhNode {
     count: u32,
 }
 
-// Two children's boxes and references (crates/core/src/accel/bvh/two_box.rs): a reference is an
+// Two children's boxes and references (crates/core/src/accel/bvh/layout/two_box.rs): a reference is an
 // inner node's index, or TWO_BOX_LEAF | first << info.count_bits | count for a leaf.
 struct TwoBoxNode {
     a_lo: vec3<f32>,
@@ -48,7 +48,7 @@ struct TwoBoxNode {
     pad1: u32,
 }
 
-// A compressed eight-wide node (crates/core/src/accel/bvh/cwbvh.rs): the grid corner's f32
+// A compressed eight-wide node (crates/core/src/accel/bvh/layout/cwbvh.rs): the grid corner's f32
 // bits, the three step exponents and the inner-slot mask (one byte each, e_x lowest), where
 // the inner children and the leaves' triangles start, a meta byte per slot (Rust's `meta`),
 // and 8-bit boxes: words 0-5 of q hold the minima (x slots 0-3, x 4-7, y 0-3, ...), words

@@ -1,8 +1,8 @@
-// Closest hit and any hit on the compressed eight-wide BVH (crates/core/src/accel/bvh/cwbvh.rs;
+// Closest hit and any hit on the compressed eight-wide BVH (crates/core/src/accel/bvh/layout/cwbvh.rs;
 // Ylitie, Karras & Laine 2017, Algorithm 1 without triangle postponing). A node group is
 // (first inner child, bits of the children still to visit in the top byte | the parent's inner
 // mask); a triangle group (first triangle, a bit per triangle hit). Children come in octant
-// order: the slot of the ray's octant first. The walk is the CPU twin's (traverse_cwbvh.rs)
+// order: the slot of the ray's octant first. The walk is the CPU twin's (bvh/traverse/cwbvh.rs)
 // step for step, so the answers and the counters are the same. The root's box is in `info`.
 
 @group(0) @binding(2) var<storage, read> cw_nodes: array<CwNode>;

@@ -1,7 +1,8 @@
 //! Bounding volume hierarchy: a binary tree of boxes over the primitives, flattened into 32-byte
 //! nodes in depth-first order.
 //!
-//! Layout (`node.rs`), builders (`build/`), traversal (`traverse.rs`) and the maintenance tools
+//! Layouts (`layout/`: the binary `node.rs`, the wide and GPU layouts), builders (`build/`),
+//! traversal (`traverse/`, one file per layout) and the maintenance tools
 //! (`refit.rs`, `stats.rs`, `validate.rs`) live apart; `inspect.rs` looks inside a built tree
 //! (topology, SAH terms, the bucket plot). Builders see only primitive boxes and
 //! return a [`Bvh`] (topology plus primitive order); [`BvhAccel`] pairs it with the
@@ -10,30 +11,22 @@
 mod accel;
 mod buckets;
 pub mod build;
-mod closest_wide;
-pub mod cwbvh;
-mod cwbvh_encode;
 pub mod inspect;
 mod inspect_nodes;
-pub mod leaf_packs;
-mod node;
+mod layout;
 mod refit;
 mod stats;
 mod traverse;
-mod traverse_cwbvh;
-mod traverse_two_box;
-mod traverse_wide;
-pub mod two_box;
 mod validate;
-pub mod wide;
+
+pub use layout::{cwbvh, leaf_packs, two_box, wide};
 
 pub use accel::{BvhAccel, Layout};
 pub use build::{BuildParams, Builder, MAX_BINS, PACKED_C_TRAV};
 pub use cwbvh::{CW_LEAF_MAX, CW_STACK, CwBvh, CwBvhTooDeep, CwChild, CwNode};
+pub use layout::node::BvhNode;
 pub use leaf_packs::{LeafPack, PackedWide};
-pub use node::BvhNode;
-pub use traverse_cwbvh::octant;
-pub use traverse_two_box::GpuWork;
+pub use traverse::{GpuWork, octant};
 pub use two_box::{TWO_BOX_LEAF, TwoBoxBvh, TwoBoxChild, TwoBoxNode, TwoBoxTooLarge};
 pub use wide::{Bvh4, Bvh4Node, Bvh8, Bvh8Node, WideBvh, WideNode};
 

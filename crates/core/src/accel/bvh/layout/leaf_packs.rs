@@ -11,8 +11,8 @@
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
-use super::{Bvh, BvhAccel, WideBvh};
 use crate::accel::Counter;
+use crate::accel::bvh::{Bvh, BvhAccel, WideBvh};
 use crate::geometry::LANES;
 use crate::{Pack, Primitive};
 
@@ -88,7 +88,8 @@ impl<const N: usize, K> PackedWide<N, K> {
 
     /// Bytes of nodes and packs.
     pub fn memory_bytes(&self) -> usize {
-        self.tree.nodes.len() * size_of::<super::WideNode<N>>() + self.packs.len() * size_of::<LeafPack<K>>()
+        self.tree.nodes.len() * size_of::<crate::accel::bvh::WideNode<N>>()
+            + self.packs.len() * size_of::<LeafPack<K>>()
     }
 }
 
@@ -98,7 +99,7 @@ impl<P: Primitive> BvhAccel<P> {
     /// loop would keep ([`crate::geometry::Hits4::nearest`]; with `ANY`, the first hit).
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    pub(super) fn test_packs<C: Counter, const ANY: bool>(
+    pub(in crate::accel::bvh) fn test_packs<C: Counter, const ANY: bool>(
         &self,
         packs: &[LeafPack<P::Pack>],
         pack: u32,
@@ -145,7 +146,7 @@ impl<P: Primitive> BvhAccel<P> {
     /// distances), and every lane is counted.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    pub(super) fn closest_in_packs<C: Counter>(
+    pub(in crate::accel::bvh) fn closest_in_packs<C: Counter>(
         &self,
         packs: &[LeafPack<P::Pack>],
         pack: u32,

@@ -7,11 +7,11 @@ use std::mem::MaybeUninit;
 
 use glam::Vec3;
 
-use super::leaf_packs::PackedWide;
-use super::traverse_wide::{Entry, insert_nearest, pop_until, slot_ref};
-use super::wide::WideNode;
-use super::{BvhAccel, MAX_DEPTH};
+use super::wide::{Entry, insert_nearest, pop_until, slot_ref};
 use crate::Primitive;
+use crate::accel::bvh::leaf_packs::PackedWide;
+use crate::accel::bvh::wide::WideNode;
+use crate::accel::bvh::{BvhAccel, MAX_DEPTH};
 use crate::accel::{Counter, Cull, NodeRef, PointHit, Stop};
 use crate::geometry;
 
@@ -33,7 +33,7 @@ fn distances<const N: usize>(n: &WideNode<N>, p: Vec3) -> ([f32; N], u32) {
 
 impl<P: Primitive> BvhAccel<P> {
     /// Closest point on the eight-wide layout, compiled with AVX2 where the CPU has it.
-    pub(super) fn closest_point_wide8<C: Counter>(
+    pub(in crate::accel::bvh) fn closest_point_wide8<C: Counter>(
         &self,
         wide: &PackedWide<8, P::Pack>,
         p: Vec3,
@@ -60,7 +60,7 @@ impl<P: Primitive> BvhAccel<P> {
 
     /// Closest point on an `N`-wide layout.
     #[inline(always)]
-    pub(super) fn closest_point_wide<C: Counter, const N: usize>(
+    pub(in crate::accel::bvh) fn closest_point_wide<C: Counter, const N: usize>(
         &self,
         wide: &PackedWide<N, P::Pack>,
         p: Vec3,
@@ -70,7 +70,7 @@ impl<P: Primitive> BvhAccel<P> {
         let (Some(root), true) = (root, !nodes.is_empty() && p.is_finite()) else { return None };
         let mut best_d2 = f32::INFINITY;
         let mut best: Option<(usize, Vec3)> = None;
-        // Up to N - 1 entries per level, left uninitialised (see `traverse_wide.rs`).
+        // Up to N - 1 entries per level, left uninitialised (see `wide.rs`).
         let mut stack = [const { MaybeUninit::<Entry>::uninit() }; 7 * MAX_DEPTH + 1];
         let mut sp = 0usize;
         let mut current = Entry { child: 0, count: 0, key: root.bounds().distance_squared(p), slot: u32::MAX };

@@ -9,7 +9,7 @@
 
 use rayon::prelude::*;
 
-use super::{Bvh, BvhNode};
+use crate::accel::bvh::{Bvh, BvhNode};
 
 /// One node: `N` child boxes by axis, and what each child is.
 ///

@@ -4,7 +4,7 @@
 //! given slots by ray octant and quantized boxes.
 
 use super::cwbvh::{CW_LEAF_MAX, CW_STACK, CwBvh, CwBvhTooDeep, CwNode, exponent, quantize_down, quantize_up};
-use super::{Bvh, Bvh8, Bvh8Node, BvhNode};
+use crate::accel::bvh::{Bvh, Bvh8, Bvh8Node, BvhNode};
 use crate::geometry::Aabb;
 
 /// A child before it has a slot: a wide node, or a leaf of leaf-order primitives.

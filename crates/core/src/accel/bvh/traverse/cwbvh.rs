@@ -8,12 +8,12 @@
 
 use glam::Vec2;
 
-use super::BvhAccel;
-use super::cwbvh::{CW_STACK, CwBvh};
-use super::traverse::{SlabRay, boxed};
-use super::traverse_two_box::GpuWork;
+use super::binary::{SlabRay, boxed};
+use super::two_box::GpuWork;
 use crate::Primitive;
 use crate::accel::Hit;
+use crate::accel::bvh::BvhAccel;
+use crate::accel::bvh::cwbvh::{CW_STACK, CwBvh};
 use crate::geometry::Ray;
 
 /// The ray's octant as the slots are ordered: bit 2 for a negative x direction, 1 y, 0 z.

@@ -9,9 +9,9 @@ use std::mem::MaybeUninit;
 
 use glam::{Vec2, Vec4};
 
-use super::leaf_packs::PackedWide;
-use super::wide::WideNode;
-use super::{BvhAccel, MAX_DEPTH};
+use crate::accel::bvh::leaf_packs::PackedWide;
+use crate::accel::bvh::wide::WideNode;
+use crate::accel::bvh::{BvhAccel, MAX_DEPTH};
 use crate::accel::{Counter, Cull, Hit, NodeRef, Stop};
 use crate::geometry::{Ray, SLAB_EXIT_WIDEN};
 use crate::{Pack, Primitive};
@@ -20,7 +20,7 @@ use crate::{Pack, Primitive};
 /// the entry and exit distance of each, clipped to `[t_min, t_max]`. As in the scalar test, NaN
 /// lanes (origin in a face, zero direction component) drop out: `max` and `min` keep their
 /// second operand for NaN, and a NaN comparison is false.
-pub(super) trait WideSlab<const N: usize> {
+pub(in crate::accel::bvh) trait WideSlab<const N: usize> {
     /// Entered mask, entry and exit distances.
     fn test(&self, n: &WideNode<N>, t_min: f32, t_max: f32) -> (u32, [f32; N], [f32; N]);
 
@@ -49,7 +49,7 @@ const STACK: usize = 7 * MAX_DEPTH + 8;
 /// The children still to visit, by field (struct of arrays), so that a node's entered
 /// children go on with one vector store per field. Left uninitialised: zeroing kilobytes per
 /// ray costs as much as tracing a ray that misses everything.
-pub(super) struct WideStack {
+pub(in crate::accel::bvh) struct WideStack {
     key: [MaybeUninit<f32>; STACK],
     child: [MaybeUninit<u32>; STACK],
     count: [MaybeUninit<u32>; STACK],
@@ -115,7 +115,7 @@ fn octant(negative: [bool; 3]) -> u32 {
 }
 
 /// Four boxes at a time, with glam's SSE vectors.
-pub(super) struct Slab4 {
+pub(in crate::accel::bvh) struct Slab4 {
     origin: [Vec4; 3],
     inv: [Vec4; 3],
     inv_far: [Vec4; 3],
@@ -123,7 +123,7 @@ pub(super) struct Slab4 {
 }
 
 impl Slab4 {
-    pub(super) fn new(ray: &Ray) -> Self {
+    pub(in crate::accel::bvh) fn new(ray: &Ray) -> Self {
         let axis = |k: usize| Vec4::splat(ray.inv_direction[k]);
         Self {
             origin: [0, 1, 2].map(|k| Vec4::splat(ray.origin[k])),
@@ -156,7 +156,7 @@ impl WideSlab<4> for Slab4 {
 
 /// Eight boxes in a plain loop: the fallback without AVX2, the same arithmetic lane by lane
 /// (`if a > b { a } else { b }` is SSE's `max`, NaN handling included).
-pub(super) struct Slab8 {
+pub(in crate::accel::bvh) struct Slab8 {
     origin: [f32; 3],
     inv: [f32; 3],
     inv_far: [f32; 3],
@@ -164,7 +164,7 @@ pub(super) struct Slab8 {
 }
 
 impl Slab8 {
-    pub(super) fn new(ray: &Ray) -> Self {
+    pub(in crate::accel::bvh) fn new(ray: &Ray) -> Self {
         let inv = ray.inv_direction.to_array();
         Self { origin: ray.origin.to_array(), inv, inv_far: inv.map(|i| i * SLAB_EXIT_WIDEN), negative: negative(ray) }
     }
@@ -219,7 +219,7 @@ mod avx2 {
 
     /// Eight boxes in one AVX register per plane. Made only where the CPU has AVX2 (the
     /// traversal that builds it is entered after the check).
-    pub(in super::super) struct Slab8Avx2 {
+    pub(in crate::accel::bvh) struct Slab8Avx2 {
         origin: [__m256; 3],
         inv: [__m256; 3],
         inv_far: [__m256; 3],
@@ -229,7 +229,7 @@ mod avx2 {
 
     impl Slab8Avx2 {
         #[target_feature(enable = "avx2")]
-        pub(in super::super) fn new(ray: &Ray) -> Self {
+        pub(in crate::accel::bvh) fn new(ray: &Ray) -> Self {
             // Component by component: indexing a Vec3 by a closure's argument stayed a match.
             let (o, inv) = (ray.origin, ray.inv_direction);
             let far = inv * SLAB_EXIT_WIDEN;
@@ -332,7 +332,7 @@ mod avx2 {
 /// (entry distance for rays, squared distance for points) and the slot it came from
 /// (`N · node + lane`; `u32::MAX` for the root), which names it.
 #[derive(Clone, Copy, Default)]
-pub(super) struct Entry {
+pub(in crate::accel::bvh) struct Entry {
     pub child: u32,
     pub count: u32,
     pub key: f32,
@@ -342,7 +342,7 @@ pub(super) struct Entry {
 /// Insert `e` into the first `n` entries of `sorted`, kept nearest (smallest key) first: at
 /// most `N` children, so an insertion sort.
 #[inline(always)]
-pub(super) fn insert_nearest<const N: usize>(sorted: &mut [Entry; N], n: usize, e: Entry) {
+pub(in crate::accel::bvh) fn insert_nearest<const N: usize>(sorted: &mut [Entry; N], n: usize, e: Entry) {
     let mut j = n;
     while j > 0 && sorted[j - 1].key > e.key {
         sorted[j] = sorted[j - 1];
@@ -366,7 +366,7 @@ fn prefetch<T>(p: *const T) {
 /// Pop entries off `stack[..*sp]` until one whose key passes `keep` (returned), reporting
 /// each skipped one to `skip`; `None` once the stack is empty.
 #[inline(always)]
-pub(super) fn pop_until(
+pub(in crate::accel::bvh) fn pop_until(
     stack: &[MaybeUninit<Entry>],
     sp: &mut usize,
     keep: impl Fn(f32) -> bool,
@@ -394,7 +394,7 @@ fn prepare_pack<P: Primitive>(ray: &Ray) -> <P::Pack as Pack<P>>::RayData {
 
 /// The node a wide slot names.
 #[inline(always)]
-pub(super) fn slot_ref<const N: usize>(slot: u32) -> NodeRef {
+pub(in crate::accel::bvh) fn slot_ref<const N: usize>(slot: u32) -> NodeRef {
     if slot == u32::MAX {
         NodeRef::WideRoot
     } else {
@@ -404,7 +404,7 @@ pub(super) fn slot_ref<const N: usize>(slot: u32) -> NodeRef {
 
 impl<P: Primitive> BvhAccel<P> {
     /// Closest or any hit on the eight-wide layout, with AVX2 where the CPU has it.
-    pub(super) fn trace_wide8<C: Counter, const ANY: bool>(
+    pub(in crate::accel::bvh) fn trace_wide8<C: Counter, const ANY: bool>(
         &self,
         wide: &PackedWide<8, P::Pack>,
         ray: &Ray,
@@ -432,7 +432,7 @@ impl<P: Primitive> BvhAccel<P> {
 
     /// Closest or any hit on the four-wide layout.
     #[inline(always)]
-    pub(super) fn trace_wide4<C: Counter, const ANY: bool>(
+    pub(in crate::accel::bvh) fn trace_wide4<C: Counter, const ANY: bool>(
         &self,
         wide: &PackedWide<4, P::Pack>,
         ray: &Ray,

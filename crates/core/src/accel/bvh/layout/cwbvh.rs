@@ -10,7 +10,7 @@
 
 use bytemuck::{Pod, Zeroable};
 
-use super::MAX_DEPTH;
+use crate::accel::bvh::MAX_DEPTH;
 use crate::geometry::Aabb;
 
 /// The most triangles a leaf slot holds (its count is three unary bits of `meta`).
@@ -121,12 +121,12 @@ impl CwBvh {
 }
 
 /// `p + step · q` in f32, as the kernel decodes.
-pub(super) fn decode(p: f32, step: f32, q: u32) -> f32 {
+pub(in crate::accel::bvh) fn decode(p: f32, step: f32, q: u32) -> f32 {
     p + step * q as f32
 }
 
 /// The smallest biased exponent whose 255 steps from `p` reach `hi`.
-pub(super) fn exponent(p: f32, hi: f32) -> u8 {
+pub(in crate::accel::bvh) fn exponent(p: f32, hi: f32) -> u8 {
     let step = |e: i32| f32::from_bits(((e + 127) as u32) << 23);
     let extent = (hi as f64 - p as f64).max(0.0);
     let mut e = if extent > 0.0 { (extent / 255.0).log2().ceil() as i32 } else { -126 };
@@ -141,7 +141,7 @@ pub(super) fn exponent(p: f32, hi: f32) -> u8 {
 }
 
 /// The largest `q` whose decoded value is at most `lo` (0 decodes to `p` ≤ `lo`).
-pub(super) fn quantize_down(p: f32, step: f32, lo: f32) -> u8 {
+pub(in crate::accel::bvh) fn quantize_down(p: f32, step: f32, lo: f32) -> u8 {
     let mut q = ((lo as f64 - p as f64) / step as f64).floor().clamp(0.0, 255.0) as u32;
     while q > 0 && decode(p, step, q) > lo {
         q -= 1;
@@ -153,7 +153,7 @@ pub(super) fn quantize_down(p: f32, step: f32, lo: f32) -> u8 {
 }
 
 /// The smallest `q` whose decoded value is at least `hi` (255 always is, by the exponent).
-pub(super) fn quantize_up(p: f32, step: f32, hi: f32) -> u8 {
+pub(in crate::accel::bvh) fn quantize_up(p: f32, step: f32, hi: f32) -> u8 {
     let mut q = ((hi as f64 - p as f64) / step as f64).ceil().clamp(0.0, 255.0) as u32;
     while q < 255 && decode(p, step, q) < hi {
         q += 1;

@@ -6,10 +6,10 @@
 
 use glam::Vec2;
 
-use super::traverse::{SlabRay, boxed};
-use super::two_box::{TwoBoxBvh, TwoBoxChild};
-use super::{BvhAccel, MAX_DEPTH};
+use super::binary::{SlabRay, boxed};
 use crate::Primitive;
+use crate::accel::bvh::two_box::{TwoBoxBvh, TwoBoxChild};
+use crate::accel::bvh::{BvhAccel, MAX_DEPTH};
 use crate::accel::{Hit, QueryStats};
 use crate::geometry::Ray;
 

@@ -7,7 +7,7 @@
 
 use bytemuck::{Pod, Zeroable};
 
-use super::Bvh;
+use crate::accel::bvh::Bvh;
 use crate::geometry::Aabb;
 
 /// The bit that marks a child reference to a leaf.
@@ -190,7 +190,7 @@ mod tests {
     #[test]
     fn too_many_primitives_for_the_references_are_refused() {
         // A leaf of 2^20 takes 21 bits for its count, leaving 10 for the first primitive.
-        let leaf = super::super::BvhNode::leaf(Aabb::EMPTY, 0, 1 << 20);
+        let leaf = crate::accel::bvh::BvhNode::leaf(Aabb::EMPTY, 0, 1 << 20);
         let mut bvh = Bvh { nodes: vec![leaf], prim_order: vec![0; 1024], ..Bvh::default() };
         assert!(TwoBoxBvh::new(&bvh).is_ok());
         bvh.prim_order.push(0);

@@ -7,9 +7,9 @@
 
 use glam::{BVec3A, Vec2, Vec3, Vec3A};
 
-use super::accel::Wide;
-use super::{BvhAccel, BvhNode, MAX_DEPTH};
 use crate::Primitive;
+use crate::accel::bvh::accel::Wide;
+use crate::accel::bvh::{BvhAccel, BvhNode, MAX_DEPTH};
 use crate::accel::{AccelStats, Counter, Cull, Hit, NodeRef, PointHit, Stop, Traversal};
 use crate::geometry::{self, Ray, SLAB_EXIT_WIDEN};
 
@@ -17,7 +17,7 @@ use crate::geometry::{self, Ray, SLAB_EXIT_WIDEN};
 /// [`crate::geometry::Aabb::slab`], three axes at once. Lanes that come out NaN (an origin in a
 /// face with a zero direction component) are dropped by `max`/`min`, which return their second
 /// operand for NaN, exactly as the scalar test keeps its bound.
-pub(super) struct SlabRay {
+pub(in crate::accel::bvh) struct SlabRay {
     origin: Vec3A,
     inv: Vec3A,
     inv_far: Vec3A,
@@ -26,12 +26,12 @@ pub(super) struct SlabRay {
 
 /// A box stored elsewhere (a device layout's child) as a binary node, for [`SlabRay::test`].
 #[inline(always)]
-pub(super) fn boxed(lo: [f32; 3], hi: [f32; 3]) -> BvhNode {
+pub(in crate::accel::bvh) fn boxed(lo: [f32; 3], hi: [f32; 3]) -> BvhNode {
     BvhNode { min: lo, max: hi, ..BvhNode::default() }
 }
 
 impl SlabRay {
-    pub(super) fn new(ray: &Ray) -> Self {
+    pub(in crate::accel::bvh) fn new(ray: &Ray) -> Self {
         let inv = Vec3A::from(ray.inv_direction);
         let negative = BVec3A::new(inv.x.is_sign_negative(), inv.y.is_sign_negative(), inv.z.is_sign_negative());
         Self { origin: ray.origin.into(), inv, inv_far: inv * SLAB_EXIT_WIDEN, negative }
@@ -40,7 +40,7 @@ impl SlabRay {
     /// Entry and exit distance of the ray in the node's box, clipped to `[t_min, t_max]`;
     /// the box is missed when entry > exit.
     #[inline(always)]
-    pub(super) fn test(&self, node: &BvhNode, t_min: f32, t_max: f32) -> (f32, f32) {
+    pub(in crate::accel::bvh) fn test(&self, node: &BvhNode, t_min: f32, t_max: f32) -> (f32, f32) {
         let lo = Vec3A::from(node.min);
         let hi = Vec3A::from(node.max);
         let near = Vec3A::select(self.negative, hi, lo);
@@ -59,7 +59,7 @@ impl<P: Primitive> BvhAccel<P> {
     /// `ANY` and a hit was found, to end the query.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    pub(super) fn test_leaf<C: Counter, const ANY: bool>(
+    pub(in crate::accel::bvh) fn test_leaf<C: Counter, const ANY: bool>(
         &self,
         first: u32,
         count: u32,
@@ -87,7 +87,7 @@ impl<P: Primitive> BvhAccel<P> {
     /// Test the `count` primitives from `first` (a leaf) for the point nearest `p`, updating
     /// the best squared distance and point (every layout's closest-point descent).
     #[inline(always)]
-    pub(super) fn closest_in_leaf<C: Counter>(
+    pub(in crate::accel::bvh) fn closest_in_leaf<C: Counter>(
         &self,
         first: u32,
         count: u32,
