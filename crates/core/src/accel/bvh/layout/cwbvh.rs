@@ -3,7 +3,7 @@
 //! boxes are 8-bit offsets on a per-node grid (a corner and a power-of-two step per axis), so a
 //! GPU decides eight children with five 16-byte loads. Encoded (`cwbvh_encode.rs`) from the
 //! eight-wide collapse of the binary tree; the GPU's `cwbvh` layout uploads these bytes and
-//! [`super::BvhAccel::trace_cwbvh`] walks them on the CPU as the kernel does.
+//! [`crate::accel::bvh::BvhAccel::trace_cwbvh`] walks them on the CPU as the kernel does.
 //!
 //! Boxes are rounded outwards exactly (checked in f32, as the kernel decodes them), so a
 //! decoded box always holds the child: no hit is lost, only a few more boxes are entered.

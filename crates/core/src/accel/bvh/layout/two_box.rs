@@ -1,8 +1,8 @@
 //! The binary BVH with both children's boxes stored in the parent: Aila & Laine,
 //! "Understanding the Efficiency of Ray Traversal on GPUs", HPG 2009. One 64-byte fetch decides
-//! both children, where the 32-byte [`super::BvhNode`] layout fetches the node and then each
+//! both children, where the 32-byte [`crate::accel::bvh::BvhNode`] layout fetches the node and then each
 //! child's node (two dependent fetches per step). The GPU's `bvh2x` layout uploads these
-//! bytes; [`super::BvhAccel::trace_two_box`] walks them on the CPU (same answers and counters
+//! bytes; [`crate::accel::bvh::BvhAccel::trace_two_box`] walks them on the CPU (same answers and counters
 //! as the binary traversal, plus the memory work the kernel reports).
 
 use bytemuck::{Pod, Zeroable};
