@@ -7,7 +7,7 @@ use std::mem::MaybeUninit;
 
 use glam::Vec3;
 
-use super::wide::{Entry, insert_nearest, pop_until, slot_ref};
+use super::wide::{Entry, slot_ref};
 use crate::Primitive;
 use crate::accel::bvh::leaf_packs::PackedWide;
 use crate::accel::bvh::wide::WideNode;
@@ -129,4 +129,37 @@ impl<P: Primitive> BvhAccel<P> {
         }
         best.map(|(i, point)| PointHit { point, distance: geometry::distance(point, p), prim: self.ids[i] })
     }
+}
+
+/// Insert `e` into the first `n` entries of `sorted`, kept nearest (smallest key) first: at
+/// most `N` children, so an insertion sort.
+#[inline(always)]
+fn insert_nearest<const N: usize>(sorted: &mut [Entry; N], n: usize, e: Entry) {
+    let mut j = n;
+    while j > 0 && sorted[j - 1].key > e.key {
+        sorted[j] = sorted[j - 1];
+        j -= 1;
+    }
+    sorted[j] = e;
+}
+
+/// Pop entries off `stack[..*sp]` until one whose key passes `keep` (returned), reporting
+/// each skipped one to `skip`; `None` once the stack is empty.
+#[inline(always)]
+fn pop_until(
+    stack: &[MaybeUninit<Entry>],
+    sp: &mut usize,
+    keep: impl Fn(f32) -> bool,
+    mut skip: impl FnMut(&Entry),
+) -> Option<Entry> {
+    while *sp > 0 {
+        *sp -= 1;
+        // SAFETY: the traversals write every entry below `sp` before raising it.
+        let e = unsafe { stack[*sp].assume_init() };
+        if keep(e.key) {
+            return Some(e);
+        }
+        skip(&e);
+    }
+    None
 }

@@ -32,8 +32,9 @@ pub(in crate::accel::bvh) trait WideSlab<const N: usize> {
     /// (`base + lane`) when `slots`.
     #[inline(always)]
     fn push(&self, n: &WideNode<N>, base: u32, mask: u32, enter: &[f32; N], stack: &mut WideStack, slots: bool) {
+        let octant = self.octant();
         for i in (0..N).rev() {
-            let k = n.ordered(self.octant(), i);
+            let k = n.ordered(octant, i);
             if mask >> k & 1 != 0 {
                 let slot = if slots { base + k as u32 } else { u32::MAX };
                 stack.push(Entry { child: n.child[k], count: n.count[k], key: enter[k], slot });
@@ -233,12 +234,13 @@ mod avx2 {
             // Component by component: indexing a Vec3 by a closure's argument stayed a match.
             let (o, inv) = (ray.origin, ray.inv_direction);
             let far = inv * SLAB_EXIT_WIDEN;
+            let negative = negative(ray);
             Self {
                 origin: [_mm256_set1_ps(o.x), _mm256_set1_ps(o.y), _mm256_set1_ps(o.z)],
                 inv: [_mm256_set1_ps(inv.x), _mm256_set1_ps(inv.y), _mm256_set1_ps(inv.z)],
                 inv_far: [_mm256_set1_ps(far.x), _mm256_set1_ps(far.y), _mm256_set1_ps(far.z)],
-                negative: negative(ray),
-                octant: octant(negative(ray)),
+                negative,
+                octant: octant(negative),
             }
         }
 
@@ -339,18 +341,6 @@ pub(in crate::accel::bvh) struct Entry {
     pub slot: u32,
 }
 
-/// Insert `e` into the first `n` entries of `sorted`, kept nearest (smallest key) first: at
-/// most `N` children, so an insertion sort.
-#[inline(always)]
-pub(in crate::accel::bvh) fn insert_nearest<const N: usize>(sorted: &mut [Entry; N], n: usize, e: Entry) {
-    let mut j = n;
-    while j > 0 && sorted[j - 1].key > e.key {
-        sorted[j] = sorted[j - 1];
-        j -= 1;
-    }
-    sorted[j] = e;
-}
-
 /// Ask for the cache lines of `*p` ahead of use (a hint: never faults, whatever the address).
 #[inline(always)]
 fn prefetch<T>(p: *const T) {
@@ -361,27 +351,6 @@ fn prefetch<T>(p: *const T) {
             std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(p.cast::<i8>().wrapping_add(line))
         };
     }
-}
-
-/// Pop entries off `stack[..*sp]` until one whose key passes `keep` (returned), reporting
-/// each skipped one to `skip`; `None` once the stack is empty.
-#[inline(always)]
-pub(in crate::accel::bvh) fn pop_until(
-    stack: &[MaybeUninit<Entry>],
-    sp: &mut usize,
-    keep: impl Fn(f32) -> bool,
-    mut skip: impl FnMut(&Entry),
-) -> Option<Entry> {
-    while *sp > 0 {
-        *sp -= 1;
-        // SAFETY: the traversals write every entry below `sp` before raising it.
-        let e = unsafe { stack[*sp].assume_init() };
-        if keep(e.key) {
-            return Some(e);
-        }
-        skip(&e);
-    }
-    None
 }
 
 /// The packed test's per-ray constants, kept out of line: inlined, the compiler computes
