@@ -41,6 +41,12 @@ pub trait Traversal: Send + Sync {
     fn closest_point_with<C: Counter>(&self, p: Vec3, counter: &mut C) -> Option<PointHit>;
     /// Statistics of the built structure.
     fn structure_stats(&self) -> AccelStats;
+    /// [`Self::ray_query`], uncounted, of every ray of a batch into `out` (same length). A
+    /// structure overrides it where a batch can share what each ray's call would redo (a CPU
+    /// feature check, the call itself and its prologue).
+    fn ray_batch<const ANY: bool>(&self, rays: &[Ray], out: &mut [Option<Hit>]) {
+        each(rays, out, |r| self.ray_query::<_, ANY>(r, &mut NoCount));
+    }
 }
 
 /// The query interface of every acceleration structure, usable as `dyn Accel`.
@@ -132,7 +138,7 @@ fn par_answers<I: Sync, O: Send>(inputs: &[I], out: &mut [O], answer: &(dyn Fn(&
 
 /// `query` of each input into the matching answer.
 #[inline(always)]
-fn each<I, O>(inputs: &[I], out: &mut [O], query: impl Fn(&I) -> O) {
+pub(crate) fn each<I, O>(inputs: &[I], out: &mut [O], query: impl Fn(&I) -> O) {
     for (i, o) in inputs.iter().zip(out) {
         *o = query(i);
     }
@@ -178,5 +184,11 @@ impl<T: Traversal> Accel for T {
     }
     fn closest_point_recorded(&self, p: Vec3, rec: &mut Recorder) -> Option<PointHit> {
         self.closest_point_with(p, rec)
+    }
+    fn closest_hits_into(&self, rays: &[Ray], out: &mut [Option<Hit>]) {
+        par_answers(rays, out, &|rays, out| self.ray_batch::<false>(rays, out));
+    }
+    fn any_hits_into(&self, rays: &[Ray], out: &mut [Option<Hit>]) {
+        par_answers(rays, out, &|rays, out| self.ray_batch::<true>(rays, out));
     }
 }

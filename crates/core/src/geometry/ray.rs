@@ -1,4 +1,4 @@
-use glam::Vec3;
+use glam::{Vec3, Vec4};
 
 /// A ray `origin + t·direction` restricted to `t ∈ [t_min, t_max]`.
 ///
@@ -39,13 +39,16 @@ impl Ray {
     /// True when origin and direction are finite and the direction is not zero: the only rays
     /// that the structures answer meaningfully. Others miss everything.
     ///
-    /// Checked per ray before every traversal, so without branches: `x · 0` is ±0 for finite
-    /// `x` and NaN for infinities and NaN, and NaN survives the sum.
+    /// Checked per ray before every traversal, so in two four-lane tests: origin and direction
+    /// are six consecutive floats, read as lanes 0–3 and 2–5; `|x| < ∞` fails for infinities
+    /// and NaN.
     #[inline]
     pub fn is_valid(&self) -> bool {
-        let finite = (self.origin * 0.0 + self.direction * 0.0).element_sum() == 0.0;
-        let d = self.direction;
-        let nonzero = (d.x.to_bits() | d.y.to_bits() | d.z.to_bits()) & 0x7fff_ffff != 0;
+        let (o, d) = (self.origin, self.direction);
+        let low = Vec4::new(o.x, o.y, o.z, d.x).abs();
+        let high = Vec4::new(o.z, d.x, d.y, d.z).abs();
+        let finite = (low.cmplt(Vec4::INFINITY) & high.cmplt(Vec4::INFINITY)).all();
+        let nonzero = high.cmpgt(Vec4::ZERO).bitmask() & 0b1110 != 0;
         finite & nonzero & !self.t_min.is_nan() & !self.t_max.is_nan()
     }
 }
@@ -77,6 +80,14 @@ mod tests {
             }
         }
         assert!(!Ray::new(Vec3::ZERO, Vec3::new(-0.0, 0.0, -0.0)).is_valid());
+        // One nonzero direction component is enough, wherever it is, however small.
+        for k in 0..3 {
+            for small in [-f32::MIN_POSITIVE / 4.0, f32::MIN_POSITIVE / 4.0, -1.0] {
+                let mut d = Vec3::ZERO;
+                d[k] = small;
+                assert!(Ray::new(Vec3::ZERO, d).is_valid(), "direction {d}");
+            }
+        }
         assert!(Ray::new(Vec3::splat(f32::MAX), Vec3::new(0.0, -0.0, f32::MIN_POSITIVE / 4.0)).is_valid());
         assert!(!Ray::with_range(Vec3::ZERO, Vec3::X, f32::NAN, 1.0).is_valid());
         assert!(!Ray::with_range(Vec3::ZERO, Vec3::X, 0.0, f32::NAN).is_valid());

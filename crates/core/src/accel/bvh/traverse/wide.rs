@@ -12,7 +12,7 @@ use glam::{Vec2, Vec4};
 use crate::accel::bvh::leaf_packs::PackedWide;
 use crate::accel::bvh::wide::WideNode;
 use crate::accel::bvh::{BvhAccel, MAX_DEPTH};
-use crate::accel::{Counter, Cull, Hit, NodeRef, Stop};
+use crate::accel::{Counter, Cull, Hit, NoCount, NodeRef, Stop};
 use crate::geometry::{Ray, SLAB_EXIT_WIDEN};
 use crate::{Pack, Primitive};
 
@@ -399,6 +399,38 @@ impl<P: Primitive> BvhAccel<P> {
         self.trace_wide_with::<C, ANY, 8, _>(wide, ray, avx2::Slab8Avx2::new(ray), c)
     }
 
+    /// [`Self::trace_wide8`], uncounted, of every ray of a batch: the AVX2 check, the call and
+    /// the loop's prologue (a stack probe, six saved registers) once per batch, not per ray.
+    pub(in crate::accel::bvh) fn trace_wide8_batch<const ANY: bool>(
+        &self,
+        wide: &PackedWide<8, P::Pack>,
+        rays: &[Ray],
+        out: &mut [Option<Hit>],
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just now.
+            return unsafe { self.trace_wide8_batch_avx2::<ANY>(wide, rays, out) };
+        }
+        for (ray, o) in rays.iter().zip(out) {
+            *o = self.trace_wide_with::<NoCount, ANY, 8, _>(wide, ray, Slab8::new(ray), &mut NoCount);
+        }
+    }
+
+    /// The batch loop compiled with AVX2, each ray's walk inlined into it.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn trace_wide8_batch_avx2<const ANY: bool>(
+        &self,
+        wide: &PackedWide<8, P::Pack>,
+        rays: &[Ray],
+        out: &mut [Option<Hit>],
+    ) {
+        for (ray, o) in rays.iter().zip(out) {
+            *o = self.trace_wide_with::<NoCount, ANY, 8, _>(wide, ray, avx2::Slab8Avx2::new(ray), &mut NoCount);
+        }
+    }
+
     /// Closest or any hit on the four-wide layout.
     #[inline(always)]
     pub(in crate::accel::bvh) fn trace_wide4<C: Counter, const ANY: bool>(
@@ -543,6 +575,35 @@ mod tests {
             return;
         }
         eprintln!("no AVX2 on this CPU: only the portable eight-wide traversal runs here");
+    }
+
+    /// A batch answers as its rays one at a time, on either CPU path, for both triangle tests
+    /// and both queries.
+    #[test]
+    fn batches_answer_as_single_rays() {
+        let (tris, ids) = scenes::soup(3000, 0.3, 4).triangles();
+        let watertight: Vec<_> = tris.iter().map(|&t| WatertightTriangle(t)).collect();
+        batch_agrees(&watertight, &ids);
+        batch_agrees(&tris, &ids);
+    }
+
+    fn batch_agrees<P: Primitive>(prims: &[P], ids: &[u32]) {
+        let bvh = BvhAccel::build(prims, ids, &BuildParams::default()).with_layout(Layout::Bvh8);
+        let wide = bvh.wide8().unwrap();
+        let rays = rays(&bvh.bvh().nodes[0].bounds());
+        let (mut closest, mut any) = (vec![None; rays.len()], vec![None; rays.len()]);
+        bvh.trace_wide8_batch::<false>(wide, &rays, &mut closest);
+        bvh.trace_wide8_batch::<true>(wide, &rays, &mut any);
+        let mut hits = 0;
+        for (i, ray) in rays.iter().enumerate() {
+            assert_eq!(closest[i], bvh.trace_wide8::<_, false>(wide, ray, &mut NoCount), "{ray:?}");
+            assert_eq!(any[i], bvh.trace_wide8::<_, true>(wide, ray, &mut NoCount), "{ray:?}");
+            assert_eq!(closest[i], bvh.trace_wide_with::<_, false, 8, _>(wide, ray, Slab8::new(ray), &mut NoCount));
+            hits += closest[i].is_some() as usize;
+        }
+        assert!(hits > 500, "the rays hit ({hits})");
+        // Through the public batch methods too (par_answers' chunks).
+        assert_eq!(crate::accel::Accel::closest_hits(&bvh, &rays), closest);
     }
 
     /// Check the AVX2 and portable eight-wide traversals on `prims`; true when leaves are packed.
