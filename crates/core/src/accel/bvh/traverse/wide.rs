@@ -196,8 +196,9 @@ impl WideSlab<8> for Slab8 {
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use std::arch::x86_64::*;
+    use std::mem::offset_of;
 
-    use super::{Ray, SLAB_EXIT_WIDEN, STACK, WideNode, WideSlab, WideStack, negative, octant, planes};
+    use super::{Ray, SLAB_EXIT_WIDEN, STACK, WideNode, WideSlab, WideStack, negative, octant};
 
     /// For each mask of the positions (in visiting order) of entered children: those
     /// positions, last first, one per byte (the rest 0), to gather them with one permute.
@@ -224,9 +225,17 @@ mod avx2 {
         origin: [__m256; 3],
         inv: [__m256; 3],
         inv_far: [__m256; 3],
-        negative: [bool; 3],
+        /// Byte offsets in a node of each axis's near and far planes for this ray, so that a
+        /// node's loads need no choice per axis.
+        near: [usize; 3],
+        far: [usize; 3],
         octant: u32,
     }
+
+    const LO: [usize; 3] =
+        [offset_of!(WideNode<8>, lo_x), offset_of!(WideNode<8>, lo_y), offset_of!(WideNode<8>, lo_z)];
+    const HI: [usize; 3] =
+        [offset_of!(WideNode<8>, hi_x), offset_of!(WideNode<8>, hi_y), offset_of!(WideNode<8>, hi_z)];
 
     impl Slab8Avx2 {
         #[target_feature(enable = "avx2")]
@@ -235,11 +244,13 @@ mod avx2 {
             let (o, inv) = (ray.origin, ray.inv_direction);
             let far = inv * SLAB_EXIT_WIDEN;
             let negative = negative(ray);
+            let pick = |k: usize, near: bool| if negative[k] == near { HI[k] } else { LO[k] };
             Self {
                 origin: [_mm256_set1_ps(o.x), _mm256_set1_ps(o.y), _mm256_set1_ps(o.z)],
                 inv: [_mm256_set1_ps(inv.x), _mm256_set1_ps(inv.y), _mm256_set1_ps(inv.z)],
                 inv_far: [_mm256_set1_ps(far.x), _mm256_set1_ps(far.y), _mm256_set1_ps(far.z)],
-                negative,
+                near: [0, 1, 2].map(|k| pick(k, true)),
+                far: [0, 1, 2].map(|k| pick(k, false)),
                 octant: octant(negative),
             }
         }
@@ -248,9 +259,12 @@ mod avx2 {
         fn slab(&self, n: &WideNode<8>, t_min: f32, t_max: f32) -> (u32, [f32; 8], [f32; 8]) {
             let mut enter = _mm256_set1_ps(t_min);
             let mut exit = _mm256_set1_ps(t_max.min(f32::MAX));
-            for (k, (near, far)) in planes(n, self.negative).into_iter().enumerate() {
-                // SAFETY: each plane is eight f32 in the node.
-                let (near, far) = unsafe { (_mm256_loadu_ps(near.as_ptr()), _mm256_loadu_ps(far.as_ptr())) };
+            let node = (n as *const WideNode<8>).cast::<u8>();
+            for k in 0..3 {
+                // SAFETY: the offsets are those of two `[f32; 8]` fields of the node.
+                let (near, far) = unsafe {
+                    (_mm256_loadu_ps(node.add(self.near[k]).cast()), _mm256_loadu_ps(node.add(self.far[k]).cast()))
+                };
                 let t_near = _mm256_mul_ps(_mm256_sub_ps(near, self.origin[k]), self.inv[k]);
                 let t_far = _mm256_mul_ps(_mm256_sub_ps(far, self.origin[k]), self.inv_far[k]);
                 // maxps/minps keep the second operand for NaN, as glam's Vec4 does.
