@@ -225,17 +225,31 @@ mod avx2 {
         origin: [__m256; 3],
         inv: [__m256; 3],
         inv_far: [__m256; 3],
-        /// Byte offsets in a node of each axis's near and far planes for this ray, so that a
-        /// node's loads need no choice per axis.
-        near: [usize; 3],
-        far: [usize; 3],
+        /// Byte offsets in a node of the near and far plane of x, then y, then z, for the ray's
+        /// octant, so that a node's loads need no choice per axis.
+        planes: &'static [usize; 6],
         octant: u32,
     }
 
-    const LO: [usize; 3] =
-        [offset_of!(WideNode<8>, lo_x), offset_of!(WideNode<8>, lo_y), offset_of!(WideNode<8>, lo_z)];
-    const HI: [usize; 3] =
-        [offset_of!(WideNode<8>, hi_x), offset_of!(WideNode<8>, hi_y), offset_of!(WideNode<8>, hi_z)];
+    /// [`Slab8Avx2::planes`] of each octant (bit `k`: direction component `k` negative, whose
+    /// near plane is then the box maximum).
+    const PLANES: [[usize; 6]; 8] = {
+        let lo = [offset_of!(WideNode<8>, lo_x), offset_of!(WideNode<8>, lo_y), offset_of!(WideNode<8>, lo_z)];
+        let hi = [offset_of!(WideNode<8>, hi_x), offset_of!(WideNode<8>, hi_y), offset_of!(WideNode<8>, hi_z)];
+        let mut table = [[0; 6]; 8];
+        let mut octant = 0;
+        while octant < 8 {
+            let mut k = 0;
+            while k < 3 {
+                let negative = octant >> k & 1 == 1;
+                table[octant][2 * k] = if negative { hi[k] } else { lo[k] };
+                table[octant][2 * k + 1] = if negative { lo[k] } else { hi[k] };
+                k += 1;
+            }
+            octant += 1;
+        }
+        table
+    };
 
     impl Slab8Avx2 {
         #[target_feature(enable = "avx2")]
@@ -243,15 +257,13 @@ mod avx2 {
             // Component by component: indexing a Vec3 by a closure's argument stayed a match.
             let (o, inv) = (ray.origin, ray.inv_direction);
             let far = inv * SLAB_EXIT_WIDEN;
-            let negative = negative(ray);
-            let pick = |k: usize, near: bool| if negative[k] == near { HI[k] } else { LO[k] };
+            let octant = octant(negative(ray));
             Self {
                 origin: [_mm256_set1_ps(o.x), _mm256_set1_ps(o.y), _mm256_set1_ps(o.z)],
                 inv: [_mm256_set1_ps(inv.x), _mm256_set1_ps(inv.y), _mm256_set1_ps(inv.z)],
                 inv_far: [_mm256_set1_ps(far.x), _mm256_set1_ps(far.y), _mm256_set1_ps(far.z)],
-                near: [0, 1, 2].map(|k| pick(k, true)),
-                far: [0, 1, 2].map(|k| pick(k, false)),
-                octant: octant(negative),
+                planes: &PLANES[octant as usize],
+                octant,
             }
         }
 
@@ -262,9 +274,9 @@ mod avx2 {
             let node = (n as *const WideNode<8>).cast::<u8>();
             for k in 0..3 {
                 // SAFETY: the offsets are those of two `[f32; 8]` fields of the node.
-                let (near, far) = unsafe {
-                    (_mm256_loadu_ps(node.add(self.near[k]).cast()), _mm256_loadu_ps(node.add(self.far[k]).cast()))
-                };
+                let (near, far) = (self.planes[2 * k], self.planes[2 * k + 1]);
+                let (near, far) =
+                    unsafe { (_mm256_loadu_ps(node.add(near).cast()), _mm256_loadu_ps(node.add(far).cast())) };
                 let t_near = _mm256_mul_ps(_mm256_sub_ps(near, self.origin[k]), self.inv[k]);
                 let t_far = _mm256_mul_ps(_mm256_sub_ps(far, self.origin[k]), self.inv_far[k]);
                 // maxps/minps keep the second operand for NaN, as glam's Vec4 does.
