@@ -27,7 +27,7 @@ pub struct Watertight4 {
 /// the shear splatted across lanes.
 #[derive(Clone, Copy, Debug)]
 pub struct Watertight4Ray {
-    axes: [usize; 3],
+    axes: [Axis; 3],
     origin: [Vec4; 3],
     shear: [Vec4; 3],
     t_min: Vec4,
@@ -39,8 +39,18 @@ impl Watertight4Ray {
         let (axes, shear) = super::triangle::watertight_frame(ray.direction);
         let shear = shear.to_array().map(Vec4::splat);
         let o = ray.origin.to_array();
-        Self { axes, origin: axes.map(|k| Vec4::splat(o[k])), shear, t_min: Vec4::splat(ray.t_min) }
+        let origin = axes.map(|k| Vec4::splat(o[k]));
+        Self { axes: axes.map(|k| [Axis::X, Axis::Y, Axis::Z][k]), origin, shear, t_min: Vec4::splat(ray.t_min) }
     }
+}
+
+/// An axis as an index the compiler knows to be below 3, so that a leaf's vertex loads by the
+/// ray's axes need no bounds checks.
+#[derive(Clone, Copy, Debug)]
+enum Axis {
+    X,
+    Y,
+    Z,
 }
 
 /// What a four-lane test found: the lanes hit (bit `k` for lane `k`) and each lane's `t` and
@@ -100,9 +110,9 @@ impl Watertight4 {
         let p = &self.v[vertex];
         let [kx, ky, kz] = r.axes;
         [
-            Vec4::from_array(p[kx]) - r.origin[0],
-            Vec4::from_array(p[ky]) - r.origin[1],
-            Vec4::from_array(p[kz]) - r.origin[2],
+            Vec4::from_array(p[kx as usize]) - r.origin[0],
+            Vec4::from_array(p[ky as usize]) - r.origin[1],
+            Vec4::from_array(p[kz as usize]) - r.origin[2],
         ]
     }
 
