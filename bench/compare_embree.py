@@ -5,7 +5,8 @@ Usage (from the repository root; the script makes its own virtual environment in
     cargo build --release && python3 bench/compare_embree.py MESH [--threads 1,2] [--runs 5] [--builds-only]
 
 Embree is driven through the PyPI package `embreex` (Embree 4.4, build quality HIGH), whose
-`run` loops over rays in Cython calling rtcIntersect1 on one thread. For several threads the
+`run` loops over rays in Cython calling rtcIntersect1 (closest hit) or rtcOccluded1 (any hit,
+`query="OCCLUDED"`) on one thread. For several threads the
 script forks worker processes over a shared copy of the rays, each with its own scene (its
 build is not timed). rayscope's figures come from `rayscope bench --json` on the very rays
 written by `rayscope bench --write-workloads`; agreement is checked on `rayscope trace` output.
@@ -58,14 +59,22 @@ def trace(scene, o, d):
     return scene.run(o, d, output=1)
 
 
+def occluded(scene, o, d):
+    """rtcOccluded1 per ray: 0 where occluded, -1 where not."""
+    return scene.run(o, d, query="OCCLUDED")
+
+
+QUERIES = {"closest": trace, "any": occluded}
+
+
 def worker(args):
-    name, lo, hi = args
+    name, lo, hi, query = args
     global WORKER_SCENE
     if "WORKER_SCENE" not in globals():
         WORKER_SCENE, _ = make_scene(TRIS)
     o, d = RAYS[name]
     start = time.perf_counter()
-    trace(WORKER_SCENE, o[lo:hi], d[lo:hi])
+    QUERIES[query](WORKER_SCENE, o[lo:hi], d[lo:hi])
     return time.perf_counter() - start
 
 
@@ -100,13 +109,13 @@ def median(xs):
     return sorted(xs)[len(xs) // 2]
 
 
-def embree_seconds(scene, pool, threads, name, runs):
+def embree_seconds(scene, pool, threads, name, runs, query="closest"):
     o, d = RAYS[name]
     n = len(o)
     if threads == 1:
-        run = lambda: trace(scene, o, d)
+        run = lambda: QUERIES[query](scene, o, d)
     else:
-        chunks = [(name, k * n // threads, (k + 1) * n // threads) for k in range(threads)]
+        chunks = [(name, k * n // threads, (k + 1) * n // threads, query) for k in range(threads)]
         pool.map(worker, chunks)  # warms every worker's scene
         run = lambda: pool.map(worker, chunks)
     run()
@@ -207,23 +216,37 @@ def main():
         subprocess.run([exe, "trace", args.mesh, "--rays", str(work / f"{name}.rays"), "--out", str(hits)], check=True)
         ours = np.fromfile(hits, np.float32).reshape(-1, 4)
         same, ties, wrong = agreement(TRIS, o, d, ours, trace(scene, o, d))
-        print(f"  {name}: {len(o)} rays, agree {same}, ties/grazes {ties}, disagree {wrong}")
-        results["rows"].append({"workload": name, "rays": len(o), "agree": same, "ties_or_grazes": ties, "disagree": wrong})
+        # Any hit: only whether something is hit can be compared (each may stop at any hit).
+        any_hits = work / f"{name}.any.hits"
+        subprocess.run([exe, "trace", args.mesh, "--rays", str(work / f"{name}.rays"), "--out", str(any_hits), "--any-hit"],
+                       check=True)
+        ours_any = np.isfinite(np.fromfile(any_hits, np.float32).reshape(-1, 4)[:, 0])
+        any_differ = int((ours_any != (occluded(scene, o, d) != -1)).sum())
+        print(f"  {name}: {len(o)} rays, agree {same}, ties/grazes {ties}, disagree {wrong}; "
+              f"any hit: {any_differ} differ in hit or miss")
+        results["rows"].append({"workload": name, "rays": len(o), "agree": same, "ties_or_grazes": ties, "disagree": wrong,
+                                "any_hit_differ": any_differ})
 
     if not args.builds_only:
         print("  ratio = rayscope / Embree throughput")
-        print(f"  {'threads':>7} {'layout':<6} {'workload':<8} {'Embree Mrays/s':>15} {'rayscope Mrays/s':>17} {'ratio':>7}")
+        print(f"  {'threads':>7} {'layout':<6} {'workload':<8} {'Embree Mrays/s':>15} {'rayscope Mrays/s':>17} {'ratio':>7}"
+              f"   any hit: {'Embree':>7} {'rayscope':>9} {'ratio':>6}")
     for t in [] if args.builds_only else threads:
         emb = {name: len(RAYS[name][0]) / embree_seconds(scene, pool, t, name, args.runs) / 1e6 for name in names}
+        emb_any = {name: len(RAYS[name][0]) / embree_seconds(scene, pool, t, name, args.runs, "any") / 1e6 for name in names}
         for layout in args.layouts.split(","):
             bench = json.loads(subprocess.run([exe, "bench", args.mesh, "--json", "--threads", str(t), "--runs", str(args.runs),
                                                "--layout", layout, "--workload", "all"],
                                               check=True, capture_output=True, text=True).stdout)
             for name in names:
                 ours = bench["workloads"][name]["mrays_per_s"]
-                print(f"  {t:>7} {layout:<6} {name:<8} {emb[name]:>15.2f} {ours:>17.2f} {ours / emb[name]:>7.2f}")
+                ours_any = bench["workloads"][name]["any_hit_mrays_per_s"]
+                print(f"  {t:>7} {layout:<6} {name:<8} {emb[name]:>15.2f} {ours:>17.2f} {ours / emb[name]:>7.2f}"
+                      f"   {'':9}{emb_any[name]:>7.2f} {ours_any:>9.2f} {ours_any / emb_any[name]:>6.2f}")
                 results["rows"].append({"threads": t, "layout": layout, "workload": name, "embree_mrays_per_s": emb[name],
-                                        "rayscope_mrays_per_s": ours, "ratio": ours / emb[name]})
+                                        "rayscope_mrays_per_s": ours, "ratio": ours / emb[name],
+                                        "embree_any_mrays_per_s": emb_any[name], "rayscope_any_mrays_per_s": ours_any,
+                                        "any_ratio": ours_any / emb_any[name]})
 
     # Builds alternate between the two, round by round, so that a slow spell of the machine
     # (shared virtual CPUs drift by 15% and more) falls on both and not on one side's samples.
