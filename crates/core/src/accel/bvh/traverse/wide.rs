@@ -273,8 +273,8 @@ mod avx2 {
             let mut exit = _mm256_set1_ps(t_max.min(f32::MAX));
             let node = (n as *const WideNode<8>).cast::<u8>();
             for k in 0..3 {
-                // SAFETY: the offsets are those of two `[f32; 8]` fields of the node.
                 let (near, far) = (self.planes[2 * k], self.planes[2 * k + 1]);
+                // SAFETY: the offsets are those of two `[f32; 8]` fields of the node.
                 let (near, far) =
                     unsafe { (_mm256_loadu_ps(node.add(near).cast()), _mm256_loadu_ps(node.add(far).cast())) };
                 let t_near = _mm256_mul_ps(_mm256_sub_ps(near, self.origin[k]), self.inv[k]);
