@@ -45,8 +45,14 @@ pub trait Traversal: Send + Sync {
     /// structure overrides it where a batch can share what each ray's call would redo (a CPU
     /// feature check, the call itself and its prologue).
     fn ray_batch<const ANY: bool>(&self, rays: &[Ray], out: &mut [Option<Hit>]) {
-        each(rays, out, |r| self.ray_query::<_, ANY>(r, &mut NoCount));
+        ray_by_ray::<_, ANY>(self, rays, out);
     }
+}
+
+/// [`Traversal::ray_batch`] as the default has it, one ray at a time (for overrides that keep
+/// it for some of their layouts).
+pub(crate) fn ray_by_ray<T: Traversal + ?Sized, const ANY: bool>(t: &T, rays: &[Ray], out: &mut [Option<Hit>]) {
+    each(rays, out, |r| t.ray_query::<_, ANY>(r, &mut NoCount));
 }
 
 /// The query interface of every acceleration structure, usable as `dyn Accel`.
@@ -138,7 +144,7 @@ fn par_answers<I: Sync, O: Send>(inputs: &[I], out: &mut [O], answer: &(dyn Fn(&
 
 /// `query` of each input into the matching answer.
 #[inline(always)]
-pub(crate) fn each<I, O>(inputs: &[I], out: &mut [O], query: impl Fn(&I) -> O) {
+fn each<I, O>(inputs: &[I], out: &mut [O], query: impl Fn(&I) -> O) {
     for (i, o) in inputs.iter().zip(out) {
         *o = query(i);
     }

@@ -10,7 +10,7 @@ use glam::{BVec3A, Vec2, Vec3, Vec3A};
 use crate::Primitive;
 use crate::accel::bvh::accel::Wide;
 use crate::accel::bvh::{BvhAccel, BvhNode, MAX_DEPTH};
-use crate::accel::{AccelStats, Counter, Cull, Hit, NoCount, NodeRef, PointHit, Stop, Traversal};
+use crate::accel::{AccelStats, Counter, Cull, Hit, NodeRef, PointHit, Stop, Traversal};
 use crate::geometry::{self, Ray, SLAB_EXIT_WIDEN};
 
 /// Per-ray constants of the SIMD slab test: the same arithmetic as
@@ -206,7 +206,7 @@ impl<P: Primitive> Traversal for BvhAccel<P> {
     fn ray_batch<const ANY: bool>(&self, rays: &[Ray], out: &mut [Option<Hit>]) {
         match &self.wide {
             Wide::Eight(wide) => self.trace_wide8_batch::<ANY>(wide, rays, out),
-            _ => crate::accel::query::each(rays, out, |r| self.ray_query::<_, ANY>(r, &mut NoCount)),
+            _ => crate::accel::query::ray_by_ray::<_, ANY>(self, rays, out),
         }
     }
 

@@ -439,7 +439,7 @@ impl<P: Primitive> BvhAccel<P> {
             return unsafe { self.trace_wide8_batch_avx2::<ANY>(wide, rays, out) };
         }
         for (ray, o) in rays.iter().zip(out) {
-            *o = self.trace_wide_with::<NoCount, ANY, 8, _>(wide, ray, Slab8::new(ray), &mut NoCount);
+            *o = self.trace_wide8::<_, ANY>(wide, ray, &mut NoCount);
         }
     }
 
