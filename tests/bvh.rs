@@ -125,8 +125,8 @@ fn wide_layouts_hold_every_leaf_once_and_visit_fewer_nodes() {
     let eight = bvh.clone().with_layout(Layout::Bvh8);
     let (w4, w8) = (four.wide4().unwrap(), eight.wide8().unwrap());
     let leaf_slots = |counts: &mut dyn Iterator<Item = u32>| counts.filter(|&c| c > 0).count();
-    assert_eq!(leaf_slots(&mut w4.tree.nodes.iter().flat_map(|n| n.count)), leaves);
-    assert_eq!(leaf_slots(&mut w8.tree.nodes.iter().flat_map(|n| n.count)), leaves);
+    assert_eq!(leaf_slots(&mut w4.tree.nodes.iter().flat_map(|n| (0..4).map(|k| n.count(k)))), leaves);
+    assert_eq!(leaf_slots(&mut w8.tree.nodes.iter().flat_map(|n| (0..8).map(|k| n.count(k)))), leaves);
     assert!(w4.tree.nodes.len() < bvh.stats().nodes / 2);
     assert!(
         w8.tree.nodes.len() < w4.tree.nodes.len() * 2 / 3,

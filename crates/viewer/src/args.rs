@@ -51,7 +51,7 @@ pub struct AccelArgs {
     /// SAH cost of a primitive test.
     #[arg(long, default_value_t = 1.0)]
     pub c_isect: f32,
-    /// Largest leaf.
+    /// Largest leaf (1 to 255 primitives).
     #[arg(long, default_value_t = 8)]
     pub max_leaf: usize,
     /// Triangle test: watertight (Woop et al. 2013: no ray slips between triangles that share an edge) or mt (Möller–Trumbore 1997, the textbook test).

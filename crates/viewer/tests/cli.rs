@@ -630,6 +630,7 @@ fn misnamed_inputs_and_options_say_what_is_wrong() {
         (vec!["stats", "teapot", "--accel", "kd-magic"], "unknown structure 'kd-magic' (expected one of: bvh-sah"),
         (vec!["stats", "teapot", "--grid-density", "0"], "--grid-density: must be in (0, 64], got 0"),
         (vec!["stats", "teapot", "--octree-leaf", "0"], "--octree-leaf: must be at least 1"),
+        (vec!["stats", "teapot", "--max-leaf", "256"], "--max-leaf: must be between 1 and 255, got 256"),
     ] {
         let o = rayscope(&args);
         let err = String::from_utf8_lossy(&o.stderr);

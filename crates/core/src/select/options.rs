@@ -1,4 +1,4 @@
-use crate::accel::bvh::{BuildParams, Layout, MAX_BINS, PACKED_C_TRAV};
+use crate::accel::bvh::{BuildParams, Layout, MAX_BINS, MAX_LEAF, PACKED_C_TRAV};
 use crate::accel::grid::GridParams;
 use crate::accel::kdtree::KdParams;
 use crate::accel::octree::OctreeParams;
@@ -97,8 +97,8 @@ pub enum OptionError {
     #[error("must be between 2 and {MAX_BINS}, got {0}")]
     Bins(usize),
     /// BVH leaf size.
-    #[error("must be at least 1")]
-    MaxLeaf,
+    #[error("must be between 1 and {MAX_LEAF}, got {0}")]
+    MaxLeaf(usize),
     /// A cost of the SAH (`option`): traversal ≥ 0, intersection > 0, both finite.
     #[error("traversal cost must be >= 0 and intersection cost > 0 (both finite), got {0} and {1}")]
     Costs(&'static str, f32, f32),
@@ -124,7 +124,7 @@ impl OptionError {
     pub fn option(&self) -> &'static str {
         match self {
             OptionError::Bins(_) => "bins",
-            OptionError::MaxLeaf => "max-leaf",
+            OptionError::MaxLeaf(_) => "max-leaf",
             OptionError::Costs(which, ..) => which,
             OptionError::GridDensity(_) => "grid-density",
             OptionError::GridResolution(_) => "grid-res",
@@ -147,8 +147,8 @@ impl BuildOptions {
         if !(2..=MAX_BINS).contains(&b.bins) {
             return Err(OptionError::Bins(b.bins));
         }
-        if b.max_leaf_size == 0 {
-            return Err(OptionError::MaxLeaf);
+        if !(1..=MAX_LEAF).contains(&b.max_leaf_size) {
+            return Err(OptionError::MaxLeaf(b.max_leaf_size));
         }
         costs("c-trav/c-isect", b.c_trav, b.c_isect)?;
         costs("kd-c-trav/kd-c-isect", self.kd.c_trav, self.kd.c_isect)?;
@@ -191,5 +191,13 @@ mod tests {
         let mut o = BuildOptions::default();
         o.octree.max_depth = Some(17);
         assert_eq!(o.validate(), Err(OptionError::OctreeDepth(17)));
+        for leaf in [0, MAX_LEAF + 1] {
+            let mut o = BuildOptions::default();
+            o.bvh.max_leaf_size = leaf;
+            assert_eq!(o.validate(), Err(OptionError::MaxLeaf(leaf)));
+        }
+        let mut o = BuildOptions::default();
+        o.bvh.max_leaf_size = MAX_LEAF;
+        assert_eq!(o.validate(), Ok(()));
     }
 }

@@ -41,8 +41,8 @@ impl<const N: usize, K> WideView for PackedWide<N, K> {
             bounds: Aabb::new(Vec3::new(n.lo_x[k], n.lo_y[k], n.lo_z[k]), Vec3::new(n.hi_x[k], n.hi_y[k], n.hi_z[k])),
             used: n.used(k),
             // A leaf's first primitive, not its first pack.
-            child: if n.count[k] > 0 && n.used(k) { self.leaf_first(n.child[k]) } else { n.child[k] },
-            count: n.count[k],
+            child: if n.count(k) > 0 && n.used(k) { self.leaf_first(n.child[k]) } else { n.child[k] },
+            count: n.count(k),
         })
     }
 }

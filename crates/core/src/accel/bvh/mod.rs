@@ -22,7 +22,7 @@ mod validate;
 pub use layout::{cwbvh, leaf_packs, two_box, wide};
 
 pub use accel::{BvhAccel, Layout};
-pub use build::{BuildParams, Builder, MAX_BINS, PACKED_C_TRAV};
+pub use build::{BuildParams, Builder, MAX_BINS, MAX_LEAF, PACKED_C_TRAV};
 pub use cwbvh::{CW_LEAF_MAX, CW_STACK, CwBvh, CwBvhTooDeep, CwChild, CwNode};
 pub use layout::node::BvhNode;
 pub use leaf_packs::{LeafPack, PackedWide};

@@ -59,6 +59,11 @@ impl Builder {
 /// Most buckets per axis the binned builder takes.
 pub const MAX_BINS: usize = 64;
 
+/// Largest leaf any builder makes: the wide layouts keep a leaf's primitive count in one
+/// byte of the node (see [`crate::accel::bvh::WideNode::count`]), so their nodes fill four
+/// cache lines. A leaf of hundreds of primitives is a list, not a tree.
+pub const MAX_LEAF: usize = 255;
+
 /// Build settings shared by every builder.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct BuildParams {
@@ -74,7 +79,8 @@ pub struct BuildParams {
     /// centre extent (pbrt's and Wald's choice). Three times the binning work for a tree a
     /// few percent cheaper by the SAH.
     pub all_axes: bool,
-    /// Largest leaf: bigger nodes are split even when the SAH says a leaf is cheaper.
+    /// Largest leaf (1..=[`MAX_LEAF`]): bigger nodes are split even when the SAH says a leaf
+    /// is cheaper.
     pub max_leaf_size: usize,
     /// Primitives one leaf test takes at once: 1, or 4 for the packed leaves of the wide
     /// layouts (see [`super::leaf_packs`]), where a leaf of 1 to 4 costs one test. The SAH
@@ -158,6 +164,7 @@ pub fn build(boxes: &[Aabb], params: &BuildParams) -> Bvh {
 pub fn build_with(n: usize, bounds_of: impl Fn(usize) -> Aabb + Sync, params: &BuildParams) -> Bvh {
     assert!(n < (1 << 31), "at most 2^31 - 1 primitives");
     assert!((2..=MAX_BINS).contains(&params.bins), "bins must be in 2..={MAX_BINS}");
+    assert!((1..=MAX_LEAF).contains(&params.max_leaf_size), "max leaf size must be in 1..={MAX_LEAF}");
     let start = Instant::now();
     let to_ref = |i: usize| PrimRef::new(&bounds_of(i), i as u32);
     let mut refs: Vec<PrimRef> = if params.parallel {

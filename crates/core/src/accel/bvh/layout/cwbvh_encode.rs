@@ -113,7 +113,7 @@ fn wide_children(node: &Bvh8Node) -> Vec<(Aabb, Child)> {
                 [node.lo_x[k], node.lo_y[k], node.lo_z[k]].into(),
                 [node.hi_x[k], node.hi_y[k], node.hi_z[k]].into(),
             );
-            let (first, count) = (node.child[k], node.count[k]);
+            let (first, count) = (node.child[k], node.count(k));
             debug_assert!(count <= CW_LEAF_MAX, "leaves are cut to fit a slot");
             (b, if count == 0 { Child::Inner(first) } else { Child::Leaf { first, count } })
         })

@@ -70,7 +70,7 @@ impl<const N: usize, K> PackedWide<N, K> {
             .collect();
         tree.nodes.par_iter_mut().with_min_len(1024).for_each(|node| {
             for k in 0..N {
-                if node.count[k] > 0 {
+                if node.count(k) > 0 {
                     let leaf = leaves.binary_search_by_key(&node.child[k], |l| l.0).expect("a leaf of the tree");
                     node.child[k] = starts[leaf];
                 }

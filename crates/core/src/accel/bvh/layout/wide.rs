@@ -13,15 +13,17 @@ use crate::accel::bvh::{Bvh, BvhNode};
 
 /// One node: `N` child boxes by axis, and what each child is.
 ///
-/// `count[k] == 0` makes child `k` an inner node at index `child[k]`; `count[k] > 0` a leaf of
-/// `count[k]` primitives from `child[k]`. Unused slots have an empty box (`lo = +inf`,
-/// `hi = -inf`), which no ray enters, so traversal needs no validity mask.
+/// [`Self::count`]`(k) == 0` makes child `k` an inner node at index `child[k]`; a count above
+/// 0 a leaf of that many primitives from `child[k]`. Unused slots have an empty box
+/// (`lo = +inf`, `hi = -inf`), which no ray enters, so traversal needs no validity mask.
 ///
 /// `order` replaces a per-node sort of the entered children by distance: for each of the
 /// eight ray octants it lists the slots nearest first along that octant's diagonal (a
 /// precomputed ordering per octant, as in Fuetterling et al., "Accelerated Single Ray Tracing
-/// for Wide Vector Units", HPG 2017).
-#[repr(C, align(16))]
+/// for Wide Vector Units", HPG 2017). Its top bytes hold the leaf counts, so that an
+/// eight-wide node is exactly four cache lines (aligned to them), as Embree's BVH8 nodes
+/// are: a visit touches four lines, not five or six.
+#[repr(C, align(64))]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WideNode<const N: usize> {
     /// Box minimum x of the children.
@@ -38,20 +40,25 @@ pub struct WideNode<const N: usize> {
     pub hi_z: [f32; N],
     /// Inner-node index or first primitive.
     pub child: [u32; N],
-    /// Primitive count (0 for inner nodes).
-    pub count: [u32; N],
     /// Bits `3·o .. 3·o + 3` of `order[i]`: the slot visited `i`-th by a ray of octant `o`
     /// (bit `k` of `o` set when the direction's component `k` is negative); a permutation of
-    /// the slots for every octant, empty slots last.
+    /// the slots for every octant, empty slots last. Bits 24..32 of `order[k]`: the
+    /// primitive count of slot `k` (see [`Self::count`]).
     pub order: [u32; N],
 }
 
-/// A four-wide node (144 bytes).
+/// A four-wide node (128 bytes: two cache lines).
 pub type Bvh4Node = WideNode<4>;
-/// An eight-wide node (288 bytes: four and a half cache lines).
+/// An eight-wide node (256 bytes: four cache lines).
 pub type Bvh8Node = WideNode<8>;
 
-const _: () = assert!(size_of::<Bvh4Node>() == 144 && size_of::<Bvh8Node>() == 288);
+const _: () = assert!(size_of::<Bvh4Node>() == 128 && size_of::<Bvh8Node>() == 256);
+
+/// Where a slot's primitive count starts in its `order` word; the visiting orders take the
+/// 24 bits below.
+pub(in crate::accel::bvh) const COUNT_SHIFT: u32 = 24;
+
+const _: () = assert!(crate::accel::bvh::MAX_LEAF < 1 << (32 - COUNT_SHIFT));
 
 impl<const N: usize> WideNode<N> {
     const EMPTY: Self = Self {
@@ -62,9 +69,21 @@ impl<const N: usize> WideNode<N> {
         lo_z: [f32::INFINITY; N],
         hi_z: [f32::NEG_INFINITY; N],
         child: [0; N],
-        count: [0; N],
         order: [0; N],
     };
+
+    /// Primitive count of slot `k`: 0 for an inner node (and an empty slot).
+    #[inline(always)]
+    pub fn count(&self, k: usize) -> u32 {
+        self.order[k] >> COUNT_SHIFT
+    }
+
+    /// Make slot `k` a leaf of `count` primitives (at most [`crate::accel::bvh::MAX_LEAF`],
+    /// which every builder keeps to) or, with 0, an inner node.
+    fn set_count(&mut self, k: usize, count: u32) {
+        assert!(count as usize <= crate::accel::bvh::MAX_LEAF, "a leaf of {count} primitives");
+        self.order[k] = self.order[k] & ((1 << COUNT_SHIFT) - 1) | count << COUNT_SHIFT;
+    }
 
     /// True when slot `k` holds a child (its box is not the empty box).
     pub fn used(&self, k: usize) -> bool {
@@ -85,7 +104,9 @@ impl<const N: usize> WideNode<N> {
     /// Fill `order` from the boxes: per octant, the used slots by the centre's distance
     /// along the octant's diagonal, nearest first (ties by slot), then the empty ones.
     fn set_order(&mut self) {
-        self.order = [0; N];
+        for o in &mut self.order {
+            *o &= !((1 << COUNT_SHIFT) - 1);
+        }
         for octant in 0..8u32 {
             let sign = |k: u32| if octant >> k & 1 == 1 { -1.0f32 } else { 1.0 };
             let key = |k: usize| {
@@ -163,7 +184,7 @@ impl<const N: usize> Part<N> {
                 // slots keep their values.
                 for (o, mut n) in out.iter_mut().zip(nodes) {
                     for k in 0..N {
-                        if n.count[k] == 0 && n.child[k] > 0 {
+                        if n.count(k) == 0 && n.child[k] > 0 {
                             n.child[k] += base;
                         }
                     }
@@ -264,7 +285,7 @@ fn set_child<const N: usize>(wide: &mut WideNode<N>, slot: usize, node: &BvhNode
     wide.hi_y[slot] = node.max[1];
     wide.hi_z[slot] = node.max[2];
     wide.child[slot] = target;
-    wide.count[slot] = node.count;
+    wide.set_count(slot, node.count);
 }
 
 #[cfg(test)]
@@ -290,6 +311,20 @@ mod tests {
         let mut serial = Vec::new();
         collapse_serial(&bvh.nodes, 0, &mut serial);
         assert_eq!(parallel.nodes, serial);
+    }
+
+    /// The largest leaf a builder makes keeps its count beside the visiting orders: every
+    /// box equal, so the whole mesh is one leaf of `MAX_LEAF` primitives.
+    #[test]
+    fn the_largest_leaf_keeps_its_count_and_orders() {
+        let (tris, _) = scenes::all_boxes_equal(crate::accel::bvh::MAX_LEAF, 4).triangles();
+        let boxes: Vec<_> = tris.iter().map(crate::Primitive::bounds).collect();
+        let params = BuildParams { max_leaf_size: crate::accel::bvh::MAX_LEAF, ..BuildParams::default() };
+        let wide = Bvh8::collapse(&build::build(&boxes, &params));
+        let root = &wide.nodes[0];
+        assert_eq!(root.count(0) as usize, crate::accel::bvh::MAX_LEAF);
+        assert!((1..8).all(|k| root.count(k) == 0 && !root.used(k)));
+        assert!((0..8).all(|octant| root.ordered(octant, 0) == 0));
     }
 
     /// Every node's `order` is, for each octant, a permutation of its slots: used ones first,

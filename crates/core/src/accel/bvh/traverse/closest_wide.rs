@@ -100,7 +100,7 @@ impl<P: Primitive> BvhAccel<P> {
                     insert_nearest(
                         &mut near,
                         n,
-                        Entry { child: node.child[k], count: node.count[k], key: d2[k], slot },
+                        Entry { child: node.child[k], count: node.count(k), key: d2[k], slot },
                     );
                     n += 1;
                 }

@@ -37,7 +37,7 @@ pub(in crate::accel::bvh) trait WideSlab<const N: usize> {
             let k = n.ordered(octant, i);
             if mask >> k & 1 != 0 {
                 let slot = if slots { base + k as u32 } else { u32::MAX };
-                stack.push(Entry { child: n.child[k], count: n.count[k], key: enter[k], slot });
+                stack.push(Entry { child: n.child[k], count: n.count(k), key: enter[k], slot });
             }
         }
     }
@@ -199,6 +199,7 @@ mod avx2 {
     use std::mem::offset_of;
 
     use super::{Ray, SLAB_EXIT_WIDEN, STACK, WideNode, WideSlab, WideStack, negative, octant};
+    use crate::accel::bvh::wide::COUNT_SHIFT;
 
     /// For each mask of the positions (in visiting order) of entered children: those
     /// positions, last first, one per byte (the rest 0), to gather them with one permute.
@@ -324,7 +325,7 @@ mod avx2 {
                 let lanes = _mm256_permutevar8x32_epi32(lanes, pick);
                 let key = _mm256_permutevar8x32_ps(_mm256_loadu_ps(enter.as_ptr()), lanes);
                 let child = _mm256_permutevar8x32_epi32(_mm256_loadu_si256(n.child.as_ptr().cast()), lanes);
-                let count = _mm256_permutevar8x32_epi32(_mm256_loadu_si256(n.count.as_ptr().cast()), lanes);
+                let count = _mm256_permutevar8x32_epi32(_mm256_srli_epi32::<{ COUNT_SHIFT as i32 }>(order), lanes);
                 _mm256_storeu_ps(stack.key.as_mut_ptr().add(at).cast(), key);
                 _mm256_storeu_si256(stack.child.as_mut_ptr().add(at).cast(), child);
                 _mm256_storeu_si256(stack.count.as_mut_ptr().add(at).cast(), count);
@@ -520,7 +521,7 @@ impl<P: Primitive> BvhAccel<P> {
                     // One child entered: descend without touching the stack.
                     let k = mask.trailing_zeros() as usize;
                     let slot = if C::RECORDS { base + k as u32 } else { u32::MAX };
-                    current = Entry { child: node.child[k], count: node.count[k], key: enter[k], slot };
+                    current = Entry { child: node.child[k], count: node.count(k), key: enter[k], slot };
                     continue;
                 }
                 if mask != 0 {
