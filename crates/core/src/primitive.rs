@@ -6,6 +6,9 @@
 
 use glam::{Vec2, Vec3};
 
+#[cfg(target_arch = "x86_64")]
+use crate::geometry::Hits8;
+
 use crate::geometry::{
     Aabb, Closest4, Hits4, Ray, Sphere, Triangle, UnitFrame, Watertight4, Watertight4Ray, WatertightRay,
     WatertightTriangle, clip_triangle_bounds, triangle_box_overlap,
@@ -60,6 +63,19 @@ pub trait Pack<P>: Copy + Send + Sync + std::fmt::Debug + 'static {
     fn intersect(&self, data: &Self::RayData, t_max: f32) -> Hits4;
     /// Every lane's closest point to `p`, each as [`Primitive::closest_point`] gives it.
     fn closest_points(&self, p: Vec3) -> Closest4;
+    /// Two packs of one leaf at once, lanes 0..4 of `self` and 4..8 of `next`, each lane as
+    /// [`Self::intersect`] answers it (where AVX2 has eight lanes, one test instead of two).
+    /// The default tests the two one after the other.
+    ///
+    /// # Safety
+    /// The CPU has AVX2 (an implementation may use it).
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn intersect_pair(&self, next: &Self, data: &Self::RayData, t_max: f32) -> Hits8 {
+        let (a, b) = (self.intersect(data, t_max), next.intersect(data, t_max));
+        let join = |x: [f32; 4], y: [f32; 4]| std::array::from_fn(|k| if k < 4 { x[k] } else { y[k - 4] });
+        Hits8 { mask: a.mask | b.mask << 4, t: join(a.t, b.t), u: join(a.u, b.u), v: join(a.v, b.v) }
+    }
 }
 
 /// The pack of primitives without a packed test: holds nothing, never used to test.
@@ -98,6 +114,11 @@ impl Pack<WatertightTriangle> for Watertight4 {
     #[inline(always)]
     fn closest_points(&self, p: Vec3) -> Closest4 {
         Watertight4::closest_points(self, p)
+    }
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn intersect_pair(&self, next: &Self, data: &Watertight4Ray, t_max: f32) -> Hits8 {
+        crate::geometry::intersect_pair(self, next, data, t_max)
     }
 }
 

@@ -14,6 +14,8 @@ mod ray;
 mod sphere;
 mod triangle;
 mod watertight4;
+#[cfg(target_arch = "x86_64")]
+mod watertight8;
 
 pub use aabb::Aabb;
 pub use closest4::Closest4;
@@ -25,7 +27,9 @@ pub use plane::Plane;
 pub use ray::Ray;
 pub use sphere::Sphere;
 pub use triangle::{Triangle, WatertightRay, WatertightTriangle};
-pub use watertight4::{Hits4, LANES, Watertight4, Watertight4Ray};
+pub use watertight4::{Hits, Hits4, LANES, Watertight4, Watertight4Ray};
+#[cfg(target_arch = "x86_64")]
+pub use watertight8::{Hits8, intersect_pair};
 
 /// A conservative widening factor for slab-test exit distances: `1 + 2·γ(3)` with
 /// `γ(n) = n·ε / (1 - n·ε)`, as in pbrt-v4 (Pharr, Jakob & Humphreys, *Physically Based

@@ -27,10 +27,10 @@ pub struct Watertight4 {
 /// the shear splatted across lanes.
 #[derive(Clone, Copy, Debug)]
 pub struct Watertight4Ray {
-    axes: [Axis; 3],
-    origin: [Vec4; 3],
-    shear: [Vec4; 3],
-    t_min: Vec4,
+    pub(super) axes: [Axis; 3],
+    pub(super) origin: [Vec4; 3],
+    pub(super) shear: [Vec4; 3],
+    pub(super) t_min: Vec4,
 }
 
 impl Watertight4Ray {
@@ -47,34 +47,37 @@ impl Watertight4Ray {
 /// An axis as an index the compiler knows to be below 3, so that a leaf's vertex loads by the
 /// ray's axes need no bounds checks.
 #[derive(Clone, Copy, Debug)]
-enum Axis {
+pub(super) enum Axis {
     X,
     Y,
     Z,
 }
 
-/// What a four-lane test found: the lanes hit (bit `k` for lane `k`) and each lane's `t` and
-/// barycentric `(u, v)` (meaningful where hit).
+/// What a test of `L` lanes found: the lanes hit (bit `k` for lane `k`) and each lane's `t`
+/// and barycentric `(u, v)` (meaningful where hit).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Hits4 {
+pub struct Hits<const L: usize> {
     /// Lanes hit within the ray's range.
     pub mask: u32,
     /// Distance along the ray, per lane.
-    pub t: [f32; LANES],
+    pub t: [f32; L],
     /// Barycentric weight of the second vertex, per lane.
-    pub u: [f32; LANES],
+    pub u: [f32; L],
     /// Barycentric weight of the third vertex, per lane.
-    pub v: [f32; LANES],
+    pub v: [f32; L],
 }
 
-impl Hits4 {
+/// What one [`Watertight4`] test found.
+pub type Hits4 = Hits<LANES>;
+
+impl<const L: usize> Hits<L> {
     /// The lane of `mask` (non-empty) that a scalar loop over the lanes in order would keep as
     /// nearest: the smallest `t`, and of equal ones the last, since each later lane at the
     /// best `t` replaces the one before.
     #[inline(always)]
     pub fn nearest(&self, mask: u32) -> usize {
         let mut pick = mask.trailing_zeros() as usize;
-        for lane in pick + 1..LANES {
+        for lane in pick + 1..L {
             if mask & (1 << lane) != 0 && self.t[lane] <= self.t[pick] {
                 pick = lane;
             }
@@ -133,7 +136,8 @@ impl Watertight4 {
         let zero = Vec4::ZERO;
         let rounded_to_zero = (u.cmpeq(zero) | v.cmpeq(zero) | w.cmpeq(zero)).bitmask();
         if rounded_to_zero != 0 {
-            (u, v, w) = exact_lanes(rounded_to_zero, [ax, ay, bx, by, cx, cy], [u, v, w]);
+            let edges = [ax, ay, bx, by, cx, cy].map(|x| x.to_array());
+            [u, v, w] = exact_lanes(rounded_to_zero, edges, [u, v, w].map(|x| x.to_array())).map(Vec4::from_array);
         }
         let negative = u.cmplt(zero) | v.cmplt(zero) | w.cmplt(zero);
         let positive = u.cmpgt(zero) | v.cmpgt(zero) | w.cmpgt(zero);
@@ -160,15 +164,17 @@ impl Watertight4 {
 /// fallback, lane by lane).
 #[cold]
 #[inline(never)]
-fn exact_lanes(lanes: u32, [ax, ay, bx, by, cx, cy]: [Vec4; 6], uvw: [Vec4; 3]) -> (Vec4, Vec4, Vec4) {
-    let [mut u, mut v, mut w] = uvw.map(|x| x.to_array());
-    let [ax, ay, bx, by, cx, cy] = [ax, ay, bx, by, cx, cy].map(|x| x.to_array());
-    for k in (0..LANES).filter(|k| lanes & (1 << k) != 0) {
+pub(super) fn exact_lanes<const L: usize>(
+    lanes: u32,
+    [ax, ay, bx, by, cx, cy]: [[f32; L]; 6],
+    [mut u, mut v, mut w]: [[f32; L]; 3],
+) -> [[f32; L]; 3] {
+    for k in (0..L).filter(|k| lanes & (1 << k) != 0) {
         u[k] = cross_exact(cx[k], cy[k], bx[k], by[k]);
         v[k] = cross_exact(ax[k], ay[k], cx[k], cy[k]);
         w[k] = cross_exact(bx[k], by[k], ax[k], ay[k]);
     }
-    (Vec4::from_array(u), Vec4::from_array(v), Vec4::from_array(w))
+    [u, v, w]
 }
 
 #[cfg(test)]

@@ -13,7 +13,7 @@ use rayon::prelude::*;
 
 use crate::accel::Counter;
 use crate::accel::bvh::{Bvh, BvhAccel, WideBvh};
-use crate::geometry::LANES;
+use crate::geometry::{Hits, LANES};
 use crate::{Pack, Primitive};
 
 /// One pack and the primitive (in leaf order) of its lane 0.
@@ -96,7 +96,9 @@ impl<const N: usize, K> PackedWide<N, K> {
 impl<P: Primitive> BvhAccel<P> {
     /// Test a packed leaf of `count` primitives whose packs start at `pack`, updating the best
     /// hit; with `ANY`, true on the first hit. Per pack, the lane kept is the one a scalar
-    /// loop would keep ([`crate::geometry::Hits4::nearest`]; with `ANY`, the first hit).
+    /// loop would keep ([`crate::geometry::Hits::nearest`]; with `ANY`, the first hit). With
+    /// `pairs` (the CPU has AVX2), two packs of a leaf are tested at once, with the same
+    /// answers and counts: the pair's lanes are the leaf's primitives in order.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     pub(in crate::accel::bvh) fn test_packs<C: Counter, const ANY: bool>(
@@ -105,38 +107,31 @@ impl<P: Primitive> BvhAccel<P> {
         pack: u32,
         count: u32,
         data: &<P::Pack as Pack<P>>::RayData,
+        pairs: bool,
         best_t: &mut f32,
         best: &mut Option<(usize, Vec2)>,
         c: &mut C,
     ) -> bool {
-        let mut left = count as usize;
-        for lp in &packs[pack as usize..pack as usize + left.div_ceil(LANES)] {
-            let lanes = left.min(LANES);
-            left -= lanes;
-            let hits = lp.pack.intersect(data, *best_t);
-            let mask = hits.mask & ((1 << lanes) - 1);
-            // Report lane by lane what the scalar loop would: a hit only where it improves
-            // on the lanes before, and with `ANY` nothing after the first hit.
-            let lane = match mask {
-                0 => lanes,
-                _ if ANY => mask.trailing_zeros() as usize,
-                _ => hits.nearest(mask),
-            };
-            let mut running = *best_t;
-            for k in 0..if ANY { (lane + 1).min(lanes) } else { lanes } {
-                let improves = mask & (1 << k) != 0 && hits.t[k] <= running;
-                if improves {
-                    running = hits.t[k];
-                }
-                c.prim(lp.first + k as u32, improves.then_some(hits.t[k]));
-            }
-            if mask != 0 {
-                *best_t = hits.t[lane];
-                *best = Some((lp.first as usize + lane, Vec2::new(hits.u[lane], hits.v[lane])));
-                if ANY {
+        let (mut left, mut at) = (count as usize, pack as usize);
+        while left > 0 {
+            let lp = &packs[at];
+            #[cfg(target_arch = "x86_64")]
+            if pairs && left > LANES {
+                // SAFETY: `pairs` only where the CPU has AVX2.
+                let hits = unsafe { lp.pack.intersect_pair(&packs[at + 1].pack, data, *best_t) };
+                let lanes = left.min(2 * LANES);
+                if take_hit::<C, ANY, { 2 * LANES }>(&hits, lanes, lp.first, best_t, best, c) && ANY {
                     return true;
                 }
+                (left, at) = (left - lanes, at + 2);
+                continue;
             }
+            let _ = pairs;
+            let lanes = left.min(LANES);
+            if take_hit::<C, ANY, LANES>(&lp.pack.intersect(data, *best_t), lanes, lp.first, best_t, best, c) && ANY {
+                return true;
+            }
+            (left, at) = (left - lanes, at + 1);
         }
         false
     }
@@ -170,6 +165,39 @@ impl<P: Primitive> BvhAccel<P> {
             }
         }
     }
+}
+
+/// Report the first `lanes` lanes of a test whose lane 0 is primitive `first` as the scalar
+/// loop would (a hit only where it improves on the lanes before; with `ANY` nothing after the
+/// first hit) and keep the best; true when a lane hit.
+#[inline(always)]
+fn take_hit<C: Counter, const ANY: bool, const L: usize>(
+    hits: &Hits<L>,
+    lanes: usize,
+    first: u32,
+    best_t: &mut f32,
+    best: &mut Option<(usize, Vec2)>,
+    c: &mut C,
+) -> bool {
+    let mask = hits.mask & ((1 << lanes) - 1);
+    let lane = match mask {
+        0 => lanes,
+        _ if ANY => mask.trailing_zeros() as usize,
+        _ => hits.nearest(mask),
+    };
+    let mut running = *best_t;
+    for k in 0..if ANY { (lane + 1).min(lanes) } else { lanes } {
+        let improves = mask & (1 << k) != 0 && hits.t[k] <= running;
+        if improves {
+            running = hits.t[k];
+        }
+        c.prim(first + k as u32, improves.then_some(hits.t[k]));
+    }
+    if mask != 0 {
+        *best_t = hits.t[lane];
+        *best = Some((first as usize + lane, Vec2::new(hits.u[lane], hits.v[lane])));
+    }
+    mask != 0
 }
 
 #[cfg(test)]

@@ -21,6 +21,10 @@ use crate::{Pack, Primitive};
 /// lanes (origin in a face, zero direction component) drop out: `max` and `min` keep their
 /// second operand for NaN, and a NaN comparison is false.
 pub(in crate::accel::bvh) trait WideSlab<const N: usize> {
+    /// True where the CPU has AVX2 (the slab exists only then): leaves then test two packs at
+    /// once (see [`BvhAccel::test_packs`]).
+    const AVX2: bool = false;
+
     /// Entered mask, entry and exit distances.
     fn test(&self, n: &WideNode<N>, t_min: f32, t_max: f32) -> (u32, [f32; N], [f32; N]);
 
@@ -339,6 +343,8 @@ mod avx2 {
     }
 
     impl WideSlab<8> for Slab8Avx2 {
+        const AVX2: bool = true;
+
         #[inline(always)]
         fn test(&self, n: &WideNode<8>, t_min: f32, t_max: f32) -> (u32, [f32; 8], [f32; 8]) {
             // SAFETY: a Slab8Avx2 exists only where the CPU has AVX2 (`new` needs it).
@@ -497,7 +503,7 @@ impl<P: Primitive> BvhAccel<P> {
                 let (first, count) = (current.child, current.count);
                 let hit = if <P::Pack as Pack<P>>::PACKED {
                     let d = pack_data.get_or_insert_with(|| prepare_pack::<P>(ray));
-                    self.test_packs::<C, ANY>(&wide.packs, first, count, d, &mut best_t, &mut best, c)
+                    self.test_packs::<C, ANY>(&wide.packs, first, count, d, S::AVX2, &mut best_t, &mut best, c)
                 } else {
                     let d = data.get_or_insert_with(|| P::prepare(ray));
                     self.test_leaf::<C, ANY>(first, count, d, ray, &mut best_t, &mut best, c)

@@ -1,0 +1,167 @@
+//! Two [`Watertight4`] packs tested at once in AVX2's eight lanes: lanes 0..4 from the first
+//! pack, 4..8 from the second. Every step is that of [`Watertight4::intersect`], the same
+//! operations in the same order (no fused multiply-add), so each lane's answer is the
+//! four-lane test's, and so the scalar test's, bit for bit. The eight-wide BVH tests leaves of
+//! five to eight triangles this way: one test instead of two.
+
+use std::arch::x86_64::*;
+
+use super::watertight4::{Hits, LANES, Watertight4, Watertight4Ray, exact_lanes};
+
+/// What a test of two packs found (lane `k` of the second pack is lane `4 + k`).
+pub type Hits8 = Hits<{ 2 * LANES }>;
+
+/// Each axis's coordinate of one vertex of `a` (lanes 0..4) and `b` (4..8), relative to the
+/// ray origin, in the ray's permuted axes.
+#[target_feature(enable = "avx2")]
+fn relative(a: &Watertight4, b: &Watertight4, r: &Watertight4Ray, vertex: usize) -> [__m256; 3] {
+    let (pa, pb) = (&a.v[vertex], &b.v[vertex]);
+    let [kx, ky, kz] = r.axes;
+    let load = |axis: usize, origin: &glam::Vec4| {
+        // SAFETY: each half reads the four floats of one `[f32; 4]`; `Vec4` is four floats.
+        unsafe {
+            let lanes = _mm256_loadu2_m128(pb[axis].as_ptr(), pa[axis].as_ptr());
+            _mm256_sub_ps(lanes, _mm256_broadcast_ps(&*(origin as *const glam::Vec4).cast::<__m128>()))
+        }
+    };
+    [load(kx as usize, &r.origin[0]), load(ky as usize, &r.origin[1]), load(kz as usize, &r.origin[2])]
+}
+
+/// A per-ray constant of the four-lane test in all eight lanes.
+#[target_feature(enable = "avx2")]
+fn splat(x: &glam::Vec4) -> __m256 {
+    // SAFETY: `Vec4` is four floats.
+    unsafe { _mm256_broadcast_ps(&*(x as *const glam::Vec4).cast::<__m128>()) }
+}
+
+/// The eight lanes of `a` and `b` against the ray `r` was made for, hits kept in
+/// `[ray.t_min, t_max]`.
+///
+/// # Safety
+/// The CPU has AVX2 (a safe call from code compiled with it).
+#[target_feature(enable = "avx2")]
+pub fn intersect_pair(a: &Watertight4, b: &Watertight4, r: &Watertight4Ray, t_max: f32) -> Hits8 {
+    let (pa, pb, pc) = (relative(a, b, r, 0), relative(a, b, r, 1), relative(a, b, r, 2));
+    let [sx, sy, sz] = [splat(&r.shear[0]), splat(&r.shear[1]), splat(&r.shear[2])];
+    let shear = |p: &[__m256; 3], s: __m256, axis: usize| _mm256_sub_ps(p[axis], _mm256_mul_ps(s, p[2]));
+    let (ax, ay) = (shear(&pa, sx, 0), shear(&pa, sy, 1));
+    let (bx, by) = (shear(&pb, sx, 0), shear(&pb, sy, 1));
+    let (cx, cy) = (shear(&pc, sx, 0), shear(&pc, sy, 1));
+    let cross = |p: __m256, q: __m256, r: __m256, s: __m256| _mm256_sub_ps(_mm256_mul_ps(p, q), _mm256_mul_ps(r, s));
+    let mut u = cross(cx, by, cy, bx);
+    let mut v = cross(ax, cy, ay, cx);
+    let mut w = cross(bx, ay, by, ax);
+    let zero = _mm256_setzero_ps();
+    let is_zero = |x: __m256| _mm256_cmp_ps::<_CMP_EQ_OQ>(x, zero);
+    let rounded_to_zero = _mm256_movemask_ps(_mm256_or_ps(_mm256_or_ps(is_zero(u), is_zero(v)), is_zero(w))) as u32;
+    if rounded_to_zero != 0 {
+        let edges = [ax, ay, bx, by, cx, cy].map(to_array);
+        [u, v, w] = exact_lanes(rounded_to_zero, edges, [u, v, w].map(to_array)).map(from_array);
+    }
+    let below = |x: __m256| _mm256_cmp_ps::<_CMP_LT_OQ>(x, zero);
+    let above = |x: __m256| _mm256_cmp_ps::<_CMP_GT_OQ>(x, zero);
+    let negative = _mm256_or_ps(_mm256_or_ps(below(u), below(v)), below(w));
+    let positive = _mm256_or_ps(_mm256_or_ps(above(u), above(v)), above(w));
+    let det = _mm256_add_ps(_mm256_add_ps(u, v), w);
+    let (az, bz, cz) = (_mm256_mul_ps(sz, pa[2]), _mm256_mul_ps(sz, pb[2]), _mm256_mul_ps(sz, pc[2]));
+    let t_scaled = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(u, az), _mm256_mul_ps(v, bz)), _mm256_mul_ps(w, cz));
+    let inv_det = _mm256_div_ps(_mm256_set1_ps(1.0), det);
+    let t = _mm256_mul_ps(t_scaled, inv_det);
+    // Vec4's `cmpne` is the unordered compare: NaN counts as "not equal" there too.
+    let inside = _mm256_andnot_ps(_mm256_and_ps(negative, positive), _mm256_cmp_ps::<_CMP_NEQ_UQ>(det, zero));
+    let abs_t = _mm256_and_ps(t, _mm256_castsi256_ps(_mm256_set1_epi32(i32::MAX)));
+    let in_range = _mm256_and_ps(
+        _mm256_and_ps(
+            _mm256_cmp_ps::<_CMP_GE_OQ>(t, splat(&r.t_min)),
+            _mm256_cmp_ps::<_CMP_LE_OQ>(t, _mm256_set1_ps(t_max)),
+        ),
+        _mm256_cmp_ps::<_CMP_LT_OQ>(abs_t, _mm256_set1_ps(f32::INFINITY)),
+    );
+    Hits {
+        mask: _mm256_movemask_ps(_mm256_and_ps(inside, in_range)) as u32,
+        t: to_array(t),
+        u: to_array(_mm256_mul_ps(v, inv_det)),
+        v: to_array(_mm256_mul_ps(w, inv_det)),
+    }
+}
+
+/// The lanes of `x` (a reinterpretation: the same 32 bytes).
+#[inline(always)]
+fn to_array(x: __m256) -> [f32; 8] {
+    // SAFETY: `__m256` is eight floats.
+    unsafe { std::mem::transmute(x) }
+}
+
+/// Eight floats as a vector (a reinterpretation: the same 32 bytes).
+#[inline(always)]
+fn from_array(x: [f32; 8]) -> __m256 {
+    // SAFETY: as in `to_array`.
+    unsafe { std::mem::transmute(x) }
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::Vec3;
+
+    use super::*;
+    use crate::geometry::{Ray, Triangle};
+
+    /// Each lane of the pair is the four-lane test's lane, bit for bit: random triangles and
+    /// rays, a fan hit through its shared edges and vertex (the exact fallback), rays along
+    /// the axes with ±0.0 components, degenerate, NaN and unused lanes, both range limits.
+    #[test]
+    fn each_lane_is_the_four_lane_test() {
+        if !std::is_x86_feature_detected!("avx2") {
+            eprintln!("no AVX2 on this CPU: the pair test is never used here");
+            return;
+        }
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut f = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0
+        };
+        let mut v = || Vec3::new(f(), f(), f());
+        let mut tris: Vec<Triangle> = (0..3000).map(|_| Triangle::new(v(), v(), v())).collect();
+        let ring = |k: f32| Vec3::new((k * 0.9).cos(), (k * 0.9).sin(), 0.3);
+        for k in 0..7 {
+            tris.push(Triangle::new(Vec3::new(0.0, 0.0, 0.3), ring(k as f32), ring(k as f32 + 1.0)));
+        }
+        tris.push(Triangle::new(Vec3::ZERO, Vec3::X, Vec3::X * 2.0));
+        tris.push(Triangle::new(Vec3::NAN, Vec3::X, Vec3::Y));
+        let mut rays: Vec<Ray> = (0..200).map(|_| Ray::new(v() * 2.0, v())).collect();
+        for axis in 0..3 {
+            for (sign, zero) in [(1.0, 0.0), (-1.0, -0.0)] {
+                let mut d = Vec3::splat(zero);
+                d[axis] = sign;
+                rays.push(Ray::new(Vec3::new(0.0, 0.0, 0.3) - d, d));
+                rays.push(Ray::new(ring(1.0) - d, d));
+            }
+        }
+        let mut hits = 0;
+        for (j, ray) in rays.iter().enumerate() {
+            let r = Watertight4Ray::new(ray);
+            // Groups of 5 to 8: the second pack partly empty, as in a leaf of that size.
+            for (i, group) in tris.chunks(5 + j % 4).filter(|g| g.len() > LANES).enumerate() {
+                let t_max = if i % 3 == 0 { 0.5 } else { f32::INFINITY };
+                let (a, b) = (Watertight4::new(&group[..LANES]), Watertight4::new(&group[LANES..]));
+                // SAFETY: AVX2 checked above.
+                let pair = unsafe { intersect_pair(&a, &b, &r, t_max) };
+                for (k, four) in [a.intersect(&r, t_max), b.intersect(&r, t_max)].iter().enumerate() {
+                    assert_eq!((pair.mask >> (LANES * k)) & 0xf, four.mask, "{group:?} {ray:?}");
+                    for lane in (0..LANES).filter(|l| four.mask & (1 << l) != 0) {
+                        hits += 1;
+                        let l8 = LANES * k + lane;
+                        let bits = |h: [f32; 3]| h.map(f32::to_bits);
+                        assert_eq!(
+                            bits([pair.t[l8], pair.u[l8], pair.v[l8]]),
+                            bits([four.t[lane], four.u[lane], four.v[lane]])
+                        );
+                    }
+                }
+            }
+        }
+        assert!(hits > 500, "the rays hit something ({hits})");
+    }
+}
