@@ -178,7 +178,7 @@ pub(super) fn exact_lanes<const L: usize>(
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use glam::Vec3;
 
     use super::*;
@@ -198,15 +198,12 @@ mod tests {
         }
     }
 
-    /// Every lane answers as the scalar test does, bit for bit: random triangles and rays,
-    /// triangles sharing edges and vertices hit through them (the exact fallback), rays along
-    /// the axes with ±0.0 components, degenerate and NaN lanes.
-    #[test]
-    fn each_lane_is_the_scalar_test() {
+    /// Random triangles and rays, plus the hard cases: a fan around the z axis (shared edges
+    /// and a shared vertex, hit through them: the exact fallback), a line and a point (zero
+    /// area), a triangle with a NaN corner, and rays along the axes with ±0.0 components.
+    pub(in crate::geometry) fn hard_cases() -> (Vec<Triangle>, Vec<Ray>) {
         let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
         let mut tris: Vec<Triangle> = (0..4000).map(|_| Triangle::new(rng.v(), rng.v(), rng.v())).collect();
-        // A fan around the origin (shared edges and a shared vertex on the z axis), a line and
-        // a point (zero area), and a triangle with a NaN corner.
         let ring = |k: f32| Vec3::new((k * 0.9).cos(), (k * 0.9).sin(), 0.3);
         for k in 0..7 {
             tris.push(Triangle::new(Vec3::new(0.0, 0.0, 0.3), ring(k as f32), ring(k as f32 + 1.0)));
@@ -224,6 +221,13 @@ mod tests {
             }
         }
         rays.push(Ray::new(Vec3::new(0.0, 0.0, -1.0), Vec3::Z));
+        (tris, rays)
+    }
+
+    /// Every lane answers as the scalar test does, bit for bit, on [`hard_cases`].
+    #[test]
+    fn each_lane_is_the_scalar_test() {
+        let (tris, rays) = hard_cases();
         let mut hits = 0;
         for ray in &rays {
             let (scalar, packed) = (WatertightRay::new(ray), Watertight4Ray::new(ray));

@@ -101,48 +101,21 @@ fn from_array(x: [f32; 8]) -> __m256 {
 
 #[cfg(test)]
 mod tests {
-    use glam::Vec3;
-
     use super::*;
-    use crate::geometry::{Ray, Triangle};
 
-    /// Each lane of the pair is the four-lane test's lane, bit for bit: random triangles and
-    /// rays, a fan hit through its shared edges and vertex (the exact fallback), rays along
-    /// the axes with ±0.0 components, degenerate, NaN and unused lanes, both range limits.
+    /// Each lane of the pair is the four-lane test's lane, bit for bit, on the four-lane
+    /// test's hard cases, in groups of five to eight (the second pack partly unused, as in a
+    /// leaf of that size), both range limits.
     #[test]
     fn each_lane_is_the_four_lane_test() {
         if !std::is_x86_feature_detected!("avx2") {
             eprintln!("no AVX2 on this CPU: the pair test is never used here");
             return;
         }
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut f = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0
-        };
-        let mut v = || Vec3::new(f(), f(), f());
-        let mut tris: Vec<Triangle> = (0..3000).map(|_| Triangle::new(v(), v(), v())).collect();
-        let ring = |k: f32| Vec3::new((k * 0.9).cos(), (k * 0.9).sin(), 0.3);
-        for k in 0..7 {
-            tris.push(Triangle::new(Vec3::new(0.0, 0.0, 0.3), ring(k as f32), ring(k as f32 + 1.0)));
-        }
-        tris.push(Triangle::new(Vec3::ZERO, Vec3::X, Vec3::X * 2.0));
-        tris.push(Triangle::new(Vec3::NAN, Vec3::X, Vec3::Y));
-        let mut rays: Vec<Ray> = (0..200).map(|_| Ray::new(v() * 2.0, v())).collect();
-        for axis in 0..3 {
-            for (sign, zero) in [(1.0, 0.0), (-1.0, -0.0)] {
-                let mut d = Vec3::splat(zero);
-                d[axis] = sign;
-                rays.push(Ray::new(Vec3::new(0.0, 0.0, 0.3) - d, d));
-                rays.push(Ray::new(ring(1.0) - d, d));
-            }
-        }
+        let (tris, rays) = crate::geometry::watertight4::tests::hard_cases();
         let mut hits = 0;
         for (j, ray) in rays.iter().enumerate() {
             let r = Watertight4Ray::new(ray);
-            // Groups of 5 to 8: the second pack partly empty, as in a leaf of that size.
             for (i, group) in tris.chunks(5 + j % 4).filter(|g| g.len() > LANES).enumerate() {
                 let t_max = if i % 3 == 0 { 0.5 } else { f32::INFINITY };
                 let (a, b) = (Watertight4::new(&group[..LANES]), Watertight4::new(&group[LANES..]));
