@@ -2,7 +2,7 @@
 """Compare rayscope with Embree 4 on the same rays, in one run.
 
 Usage (from the repository root; the script makes its own virtual environment in .venv):
-    cargo build --release && python3 bench/compare_embree.py MESH [--threads 1,2] [--runs 5] [--builds-only]
+    cargo build --release && python3 bench/compare_embree.py MESH [--threads 1,2] [--runs 5] [--rounds 3] [--builds-only]
 
 Embree is driven through the PyPI package `embreex` (Embree 4.4, build quality HIGH), whose
 `run` loops over rays in Cython calling rtcIntersect1 (closest hit) or rtcOccluded1 (any hit,
@@ -10,7 +10,8 @@ Embree is driven through the PyPI package `embreex` (Embree 4.4, build quality H
 script forks worker processes over a shared copy of the rays, each with its own scene (its
 build is not timed). rayscope's figures come from `rayscope bench --json` on the very rays
 written by `rayscope bench --write-workloads`; agreement is checked on `rayscope trace` output.
-Build times alternate between Embree and rayscope round by round (see `--build-rounds`).
+Traversal and build times alternate between Embree and rayscope round by round (`--rounds`,
+`--build-rounds`), so that the machine's slow spells fall on both.
 """
 import argparse
 import json
@@ -186,6 +187,7 @@ def main():
     ap.add_argument("--rayscope", default=str(ROOT / "target/release/rayscope"))
     ap.add_argument("--threads", default=f"1,{os.cpu_count()}")
     ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--rounds", type=int, default=3, help="alternating Embree/rayscope traversal rounds")
     ap.add_argument("--build-rounds", type=int, default=5, help="alternating Embree/rayscope build rounds")
     ap.add_argument("--builds-only", action="store_true", help="skip agreement and traversal; time the builds")
     ap.add_argument("--layouts", default="bvh2,bvh4", help="rayscope BVH layouts to time")
@@ -227,26 +229,42 @@ def main():
         results["rows"].append({"workload": name, "rays": len(o), "agree": same, "ties_or_grazes": ties, "disagree": wrong,
                                 "any_hit_differ": any_differ})
 
+    # Traversal alternates too: each round times Embree, then rayscope, so that the machine's
+    # slow spells (single runs of Embree moved by 40% within minutes) fall on both; the ratio
+    # is the median of the rounds' ratios, with their range.
+    layouts = args.layouts.split(",")
     if not args.builds_only:
-        print("  ratio = rayscope / Embree throughput")
-        print(f"  {'threads':>7} {'layout':<6} {'workload':<8} {'Embree Mrays/s':>15} {'rayscope Mrays/s':>17} {'ratio':>7}"
-              f"   any hit: {'Embree':>7} {'rayscope':>9} {'ratio':>6}")
+        print(f"  ratio = rayscope / Embree throughput, median over {args.rounds} alternating rounds (range)")
+        print(f"  {'threads':>7} {'layout':<6} {'workload':<8} {'Embree':>8} {'rayscope':>9} {'ratio':>6} {'range':>10}"
+              f"   any hit: {'Embree':>7} {'rayscope':>9} {'ratio':>6} {'range':>10}")
     for t in [] if args.builds_only else threads:
-        emb = {name: len(RAYS[name][0]) / embree_seconds(scene, pool, t, name, args.runs) / 1e6 for name in names}
-        emb_any = {name: len(RAYS[name][0]) / embree_seconds(scene, pool, t, name, args.runs, "any") / 1e6 for name in names}
-        for layout in args.layouts.split(","):
-            bench = json.loads(subprocess.run([exe, "bench", args.mesh, "--json", "--threads", str(t), "--runs", str(args.runs),
-                                               "--layout", layout, "--workload", "all"],
-                                              check=True, capture_output=True, text=True).stdout)
+        samples = {}
+        for _ in range(args.rounds):
+            emb = {name: len(RAYS[name][0]) / embree_seconds(scene, pool, t, name, args.runs) / 1e6 for name in names}
+            emb_any = {name: len(RAYS[name][0]) / embree_seconds(scene, pool, t, name, args.runs, "any") / 1e6
+                       for name in names}
+            for layout in layouts:
+                bench = json.loads(subprocess.run([exe, "bench", args.mesh, "--json", "--threads", str(t), "--runs",
+                                                   str(args.runs), "--layout", layout, "--workload", "all"],
+                                                  check=True, capture_output=True, text=True).stdout)
+                for name in names:
+                    w = bench["workloads"][name]
+                    samples.setdefault((layout, name), []).append(
+                        (emb[name], w["mrays_per_s"], emb_any[name], w["any_hit_mrays_per_s"]))
+        for layout in layouts:
             for name in names:
-                ours = bench["workloads"][name]["mrays_per_s"]
-                ours_any = bench["workloads"][name]["any_hit_mrays_per_s"]
-                print(f"  {t:>7} {layout:<6} {name:<8} {emb[name]:>15.2f} {ours:>17.2f} {ours / emb[name]:>7.2f}"
-                      f"   {'':9}{emb_any[name]:>7.2f} {ours_any:>9.2f} {ours_any / emb_any[name]:>6.2f}")
-                results["rows"].append({"threads": t, "layout": layout, "workload": name, "embree_mrays_per_s": emb[name],
-                                        "rayscope_mrays_per_s": ours, "ratio": ours / emb[name],
-                                        "embree_any_mrays_per_s": emb_any[name], "rayscope_any_mrays_per_s": ours_any,
-                                        "any_ratio": ours_any / emb_any[name]})
+                rows = samples[(layout, name)]
+                e, o, ea, oa = (median([r[k] for r in rows]) for k in range(4))
+                ratios, any_ratios = [r[1] / r[0] for r in rows], [r[3] / r[2] for r in rows]
+                span = lambda xs: f"{min(xs):.2f}-{max(xs):.2f}"
+                print(f"  {t:>7} {layout:<6} {name:<8} {e:>8.2f} {o:>9.2f} {median(ratios):>6.2f} {span(ratios):>10}"
+                      f"   {'':9}{ea:>7.2f} {oa:>9.2f} {median(any_ratios):>6.2f} {span(any_ratios):>10}")
+                results["rows"].append({"threads": t, "layout": layout, "workload": name, "embree_mrays_per_s": e,
+                                        "rayscope_mrays_per_s": o, "ratio": median(ratios),
+                                        "ratio_min": min(ratios), "ratio_max": max(ratios),
+                                        "embree_any_mrays_per_s": ea, "rayscope_any_mrays_per_s": oa,
+                                        "any_ratio": median(any_ratios),
+                                        "any_ratio_min": min(any_ratios), "any_ratio_max": max(any_ratios)})
 
     # Builds alternate between the two, round by round, so that a slow spell of the machine
     # (shared virtual CPUs drift by 15% and more) falls on both and not on one side's samples.
@@ -254,7 +272,7 @@ def main():
           f"(each the median of {args.runs} builds); > 1: rayscope faster")
     print(f"  {'threads':>7} {'layout':<6} {'Embree ms':>10} {'rayscope ms':>12} {'ratio':>6} {'ratio range':>12}")
     for t in threads:
-        for layout in args.layouts.split(","):
+        for layout in layouts:
             rounds = []
             for _ in range(args.build_rounds):
                 e = embree_build_ms(work / "triangles.f32", t, args.runs)
