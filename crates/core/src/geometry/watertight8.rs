@@ -18,11 +18,9 @@ fn relative(a: &Watertight4, b: &Watertight4, r: &Watertight4Ray, vertex: usize)
     let (pa, pb) = (&a.v[vertex], &b.v[vertex]);
     let [kx, ky, kz] = r.axes;
     let load = |axis: usize, origin: &glam::Vec4| {
-        // SAFETY: each half reads the four floats of one `[f32; 4]`; `Vec4` is four floats.
-        unsafe {
-            let lanes = _mm256_loadu2_m128(pb[axis].as_ptr(), pa[axis].as_ptr());
-            _mm256_sub_ps(lanes, _mm256_broadcast_ps(&*(origin as *const glam::Vec4).cast::<__m128>()))
-        }
+        // SAFETY: each half reads the four floats of one `[f32; 4]`.
+        let lanes = unsafe { _mm256_loadu2_m128(pb[axis].as_ptr(), pa[axis].as_ptr()) };
+        _mm256_sub_ps(lanes, splat(origin))
     };
     [load(kx as usize, &r.origin[0]), load(ky as usize, &r.origin[1]), load(kz as usize, &r.origin[2])]
 }

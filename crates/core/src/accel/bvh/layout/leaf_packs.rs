@@ -112,6 +112,8 @@ impl<P: Primitive> BvhAccel<P> {
         best: &mut Option<(usize, Vec2)>,
         c: &mut C,
     ) -> bool {
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = pairs; // only x86-64 has the pair test
         let (mut left, mut at) = (count as usize, pack as usize);
         while left > 0 {
             let lp = &packs[at];
@@ -126,7 +128,6 @@ impl<P: Primitive> BvhAccel<P> {
                 (left, at) = (left - lanes, at + 2);
                 continue;
             }
-            let _ = pairs;
             let lanes = left.min(LANES);
             if take_hit::<C, ANY, LANES>(&lp.pack.intersect(data, *best_t), lanes, lp.first, best_t, best, c) && ANY {
                 return true;

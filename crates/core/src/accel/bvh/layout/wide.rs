@@ -55,8 +55,11 @@ pub type Bvh8Node = WideNode<8>;
 const _: () = assert!(size_of::<Bvh4Node>() == 128 && size_of::<Bvh8Node>() == 256);
 
 /// Where a slot's primitive count starts in its `order` word; the visiting orders take the
-/// 24 bits below.
+/// 24 bits below ([`ORDER_BITS`]).
 pub(in crate::accel::bvh) const COUNT_SHIFT: u32 = 24;
+
+/// The visiting-order bits of an `order` word.
+const ORDER_BITS: u32 = (1 << COUNT_SHIFT) - 1;
 
 const _: () = assert!(crate::accel::bvh::MAX_LEAF < 1 << (32 - COUNT_SHIFT));
 
@@ -82,7 +85,7 @@ impl<const N: usize> WideNode<N> {
     /// which every builder keeps to) or, with 0, an inner node.
     fn set_count(&mut self, k: usize, count: u32) {
         assert!(count as usize <= crate::accel::bvh::MAX_LEAF, "a leaf of {count} primitives");
-        self.order[k] = self.order[k] & ((1 << COUNT_SHIFT) - 1) | count << COUNT_SHIFT;
+        self.order[k] = self.order[k] & ORDER_BITS | count << COUNT_SHIFT;
     }
 
     /// True when slot `k` holds a child (its box is not the empty box).
@@ -105,7 +108,7 @@ impl<const N: usize> WideNode<N> {
     /// along the octant's diagonal, nearest first (ties by slot), then the empty ones.
     fn set_order(&mut self) {
         for o in &mut self.order {
-            *o &= !((1 << COUNT_SHIFT) - 1);
+            *o &= !ORDER_BITS;
         }
         for octant in 0..8u32 {
             let sign = |k: u32| if octant >> k & 1 == 1 { -1.0f32 } else { 1.0 };
