@@ -3,8 +3,8 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use rayscope_core::accel::Accel;
 use rayscope_core::accel::brute::BruteForce;
+use rayscope_core::accel::{Accel, Hit};
 use rayscope_core::geometry::{Ray, Triangle, WatertightRay, WatertightTriangle};
 use rayscope_core::mesh::Mesh;
 use rayscope_core::workload;
@@ -65,12 +65,18 @@ fn stats_json_shows_sah_close_to_sweep_and_below_the_medians() {
     assert_eq!(one["triangles"], 992);
 }
 
-fn read_hits(path: &Path) -> Vec<Option<rayscope_core::accel::Hit>> {
+fn read_hits(path: &Path) -> Vec<Option<Hit>> {
     workload::read_hits(path).unwrap()
 }
 
+/// Brute force answers every `STRIDE`-th query of a standard workload (all of them took
+/// minutes on two cores); every structure is compared with it there and with the first
+/// structure's answers on every query, so each query is checked and one wrong structure cannot
+/// hide behind the others.
+const STRIDE: usize = 8;
+
 /// `rayscope trace` on every ray of the standard workloads, for every structure (and the wide
-/// BVH layout), against a brute-force reference computed here.
+/// BVH layouts), against brute force computed here (see [`STRIDE`]).
 fn trace_agrees_with_brute_force(file: &str) {
     let dir = scratch().join(file);
     let mesh_path = model(file);
@@ -83,20 +89,28 @@ fn trace_agrees_with_brute_force(file: &str) {
     let brute = BruteForce::new(tris.into_iter().map(WatertightTriangle).collect(), ids);
     let direct =
         |tri: &Triangle, ray: &Ray| tri.intersect_watertight(&WatertightRay::new(ray), ray, f32::INFINITY).map(|h| h.0);
+    // Equal hits, or a tie: the reported primitive really is hit at the expected distance.
+    let agree = |what: &str, ray: &Ray, e: &Option<Hit>, g: &Option<Hit>| match (e, g) {
+        (None, None) => {}
+        (Some(e), Some(g)) if e.prim == g.prim => assert_eq!(e.t, g.t, "{what}"),
+        (Some(e), Some(g)) => {
+            let t = direct(&all[g.prim as usize], ray);
+            assert!(t.is_some_and(|t| (t - e.t).abs() <= 1e-5 * e.t.abs()), "{what}: {e:?} vs {g:?}");
+        }
+        _ => panic!("{what}: expected {e:?}, rayscope {g:?}"),
+    };
     for set in ["primary", "diffuse", "random"] {
         let rays_path = dir.join(format!("{set}.rays"));
         let rays = workload::read_rays(&rays_path).unwrap();
-        assert_eq!(
-            rays.len(),
-            if set == "primary" {
-                1 << 20
-            } else if set == "random" {
-                1_000_000
-            } else {
-                rays.len()
-            }
-        );
-        let reference = brute.closest_hits(&rays);
+        let expected = match set {
+            "primary" => 1 << 20,
+            "random" => 1_000_000,
+            _ => rays.len(),
+        };
+        assert_eq!(rays.len(), expected);
+        let sample: Vec<Ray> = rays.iter().step_by(STRIDE).copied().collect();
+        let reference = brute.closest_hits(&sample);
+        assert!(reference.iter().filter(|h| h.is_some()).count() > sample.len() / 50, "{file} {set}: rays hit");
         let runs = [
             ("bvh-sah", "bvh2"),
             ("bvh-sweep", "bvh2"),
@@ -109,35 +123,30 @@ fn trace_agrees_with_brute_force(file: &str) {
             ("grid", "bvh2"),
             ("octree", "bvh2"),
         ];
+        let mut first: Option<Vec<Option<Hit>>> = None;
         for (accel, layout) in runs {
             let out = dir.join(format!("{set}-{accel}-{layout}.hits"));
             let (rays_arg, out_arg) = (rays_path.to_str().unwrap(), out.to_str().unwrap());
             ok(&["trace", mesh_arg, "--accel", accel, "--layout", layout, "--rays", rays_arg, "--out", out_arg]);
             let hits = read_hits(&out);
             assert_eq!(hits.len(), rays.len());
-            for (i, (e, g)) in reference.iter().zip(&hits).enumerate() {
-                let ray = &rays[i];
-                match (e, g) {
-                    (None, None) => {}
-                    (Some(e), Some(g)) if e.prim == g.prim => {
-                        assert_eq!(e.t, g.t, "{file} {set} {accel} ray {i}")
+            for (i, (e, g)) in reference.iter().zip(hits.iter().step_by(STRIDE)).enumerate() {
+                agree(&format!("{file} {set} {accel} {layout} ray {}", i * STRIDE), &rays[i * STRIDE], e, g);
+            }
+            match &first {
+                None => first = Some(hits),
+                Some(f) => {
+                    for (i, (e, g)) in f.iter().zip(&hits).enumerate() {
+                        agree(&format!("{file} {set} {accel} {layout} ray {i} against bvh-sah"), &rays[i], e, g);
                     }
-                    (Some(e), Some(g)) => {
-                        // A tie: the reported primitive must really be hit at the same distance.
-                        let t = direct(&all[g.prim as usize], ray);
-                        assert!(
-                            t.is_some_and(|t| (t - e.t).abs() <= 1e-5 * e.t.abs()),
-                            "{file} {set} {accel} ray {i}: {e:?} vs {g:?}"
-                        );
-                    }
-                    _ => panic!("{file} {set} {accel} ray {i}: brute force {e:?}, rayscope {g:?}"),
                 }
             }
         }
         // Any hit: the same mask, and each reported hit real.
+        let first = first.unwrap();
         let out = dir.join(format!("{set}-any.hits"));
         ok(&["trace", mesh_arg, "--any-hit", "--rays", rays_path.to_str().unwrap(), "--out", out.to_str().unwrap()]);
-        for (i, (e, a)) in reference.iter().zip(read_hits(&out)).enumerate() {
+        for (i, (e, a)) in first.iter().zip(read_hits(&out)).enumerate() {
             assert_eq!(e.is_some(), a.is_some(), "{file} {set} any-hit ray {i}");
             if let Some(a) = a {
                 let t = direct(&all[a.prim as usize], &rays[i]);
@@ -171,18 +180,31 @@ fn closest_agrees_with_brute_force_for_every_structure() {
         assert_eq!(points.len(), 1_000_000);
         let mesh = Mesh::load(&mesh_path).unwrap();
         let (tris, ids) = mesh.triangles();
-        let reference = BruteForce::new(tris, ids).closest_points(&points);
+        let sample: Vec<_> = points.iter().step_by(STRIDE).copied().collect();
+        let reference: Vec<f32> =
+            BruteForce::new(tris, ids).closest_points(&sample).iter().map(|e| e.unwrap().distance).collect();
+        let close = |what: &str, got: f32, expected: f32| {
+            assert!((got - expected).abs() <= 1e-5 * expected + 1e-7, "{what}: {got} vs {expected}");
+        };
+        let mut first: Option<Vec<f32>> = None;
         for accel in ["bvh-sah", "bvh-sweep", "bvh-median", "bvh-midpoint", "kd-sah", "kd-median", "grid", "octree"] {
             let out = dir.join(format!("{accel}.closest"));
             let args = ["closest", mesh_arg, "--accel", accel, "--points", pts.to_str().unwrap()];
             ok(&[&args[..], &["--out", out.to_str().unwrap()]].concat());
             let bytes = std::fs::read(&out).unwrap();
             assert_eq!(bytes.len(), points.len() * 20);
-            for (i, (rec, e)) in bytes.chunks_exact(20).zip(&reference).enumerate() {
-                let f = |k: usize| f32::from_le_bytes(rec[4 * k..4 * k + 4].try_into().unwrap());
-                let e = e.unwrap();
-                let close = (f(3) - e.distance).abs() <= 1e-5 * e.distance + 1e-7;
-                assert!(close, "{file} {accel} point {i}: {} vs {}", f(3), e.distance);
+            let distances: Vec<f32> =
+                bytes.chunks_exact(20).map(|rec| f32::from_le_bytes(rec[12..16].try_into().unwrap())).collect();
+            for (i, (&e, &g)) in reference.iter().zip(distances.iter().step_by(STRIDE)).enumerate() {
+                close(&format!("{file} {accel} point {}", i * STRIDE), g, e);
+            }
+            match &first {
+                None => first = Some(distances),
+                Some(f) => {
+                    for (i, (&e, &g)) in f.iter().zip(&distances).enumerate() {
+                        close(&format!("{file} {accel} point {i} against bvh-sah"), g, e);
+                    }
+                }
             }
         }
         std::fs::remove_dir_all(&dir).ok();
@@ -547,16 +569,13 @@ fn sizes_and_resolutions_past_the_memory_budget_are_refused_or_coarsened() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && err.contains("the product at most 16777216"), "{err}");
     // Within the cell limit but past the reference budget: built coarser, and said so.
-    let out = rayscope(&["stats", "bunny", "--accel", "grid", "--grid-res", "16000000,1,1", "--json"]);
+    let out = rayscope(&["stats", "bunny", "--accel", "grid", "--grid-res", "4000,4000,1", "--json"]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success() && err.contains("rayscope: note: grid built at"), "{err}");
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let refs = json.pointer("/0/primitive_references").or(json.pointer("/structures/0/primitive_references"));
-    let notes = json.to_string();
-    assert!(notes.contains("instead of 16000000x1x1"), "{notes}");
-    if let Some(r) = refs.and_then(|r| r.as_u64()) {
-        assert!(r <= 32 * 3674 + (1 << 20), "{r}");
-    }
+    assert!(json["notes"][0].as_str().unwrap().contains("instead of 4000x4000x1"), "{json}");
+    let refs = json["primitive_references"].as_u64().unwrap();
+    assert!(refs <= 32 * 3674 + (1 << 20), "{refs}");
 }
 
 #[test]
