@@ -12,7 +12,7 @@ use rayscope_core::mesh::scenes;
 use rayscope_core::render::{Frame, PixelCamera};
 use rayscope_core::select::{BuildOptions, Kind, Structure, TriangleTest};
 use rayscope_core::workload::{self, Camera};
-use rayscope_gpu::{Backend, GpuAccel, GpuContext, GpuLayout, layout, shaders};
+use rayscope_gpu::{Backend, GpuAccel, GpuContext, GpuLayout, bindings, layout, shaders};
 use rayscope_tests::{Test, bundled, compare_hits, gpu_twin_options, troublesome_rays, troublesome_scenes};
 
 pub(super) fn context() -> GpuContext {
@@ -57,7 +57,8 @@ fn shared_structs_match_their_wgsl_twins() {
 
 /// The constants and group-0 bindings the kernels share with Rust are declared alike: each of
 /// `layout::rust_constants()` has the same value in every kernel that declares it (and some
-/// kernel declares it), and every kernel's group-0 variables are those of `layout::GROUP0`.
+/// kernel declares it), and each kernel's group-0 variables are exactly its kind's
+/// `bindings::group0` (same numbers, names and kinds of buffer, none missing, none extra).
 #[test]
 fn shared_constants_and_bindings_match_their_wgsl_twins() {
     let modules: Vec<(String, naga::Module)> = (shaders::kernels().into_iter())
@@ -85,18 +86,33 @@ fn shared_constants_and_bindings_match_their_wgsl_twins() {
         }
         assert!(seen > 0, "no kernel declares {name}");
     }
-    for (kernel, module) in &modules {
-        for (_, var) in module.global_variables.iter() {
-            let Some(binding) = var.binding.as_ref().filter(|b| b.group == 0) else { continue };
-            let name = var.name.as_deref().unwrap_or("?");
-            let entry = layout::GROUP0.iter().find(|(b, _, _)| *b == binding.binding);
-            let (_, names, uniform) =
-                entry.unwrap_or_else(|| panic!("{kernel}: {name} at binding {}", binding.binding));
-            assert!(names.contains(&name), "{kernel}: binding {} is {name}, Rust expects {names:?}", binding.binding);
-            let is_uniform = var.space == naga::AddressSpace::Uniform;
-            assert_eq!(is_uniform, *uniform, "{kernel}: {name} uniform {is_uniform}");
+    let mut checked = std::collections::HashSet::new();
+    for kind in shaders::STRUCTURES {
+        for layout in GpuLayout::ALL {
+            for entry in shaders::ENTRIES {
+                for test in TriangleTest::ALL {
+                    let Some((kernel, source)) = shaders::kernel(kind, layout, entry, test) else { continue };
+                    let module = shaders::validate(&kernel, &source).unwrap();
+                    let mut declared: Vec<(u32, String, bool)> = (module.global_variables.iter())
+                        .filter_map(|(_, var)| {
+                            let binding = var.binding.as_ref().filter(|b| b.group == 0)?.binding;
+                            let uniform = var.space == naga::AddressSpace::Uniform;
+                            Some((binding, var.name.clone().unwrap_or_default(), uniform))
+                        })
+                        .collect();
+                    declared.sort();
+                    let rust: Vec<_> = bindings::group0(kind, layout)
+                        .iter()
+                        .map(|b| (b.binding, b.name.to_string(), b.uniform))
+                        .collect();
+                    assert_eq!(declared, rust, "{kernel}: group 0 in WGSL and in Rust");
+                    checked.insert(kernel);
+                }
+            }
         }
     }
+    let every: std::collections::HashSet<_> = shaders::kernels().into_iter().map(|(name, _)| name).collect();
+    assert_eq!(checked, every, "every kernel's group 0 was checked");
 }
 
 pub(super) fn compare(what: &str, cpu: &dyn Accel, gpu: &GpuAccel, ctx: &GpuContext, all: &[Triangle], rays: &[Ray]) {

@@ -46,12 +46,13 @@ impl GpuAccel {
             other => other,
         })?;
         let device = &ctx.device;
-        let bindings: Vec<wgpu::BindGroupEntry> = (structure.buffers.iter().enumerate())
-            .map(|(i, b)| wgpu::BindGroupEntry { binding: i as u32, resource: b.as_entire_binding() })
+        let list = crate::bindings::group0(structure.kind, structure.layout);
+        let bindings: Vec<wgpu::BindGroupEntry> = (list.iter().zip(&structure.buffers))
+            .map(|(b, buffer)| wgpu::BindGroupEntry { binding: b.binding, resource: buffer.as_entire_binding() })
             .collect();
         let group0 = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("structure"),
-            layout: ctx.kernels.group0(device),
+            layout: &ctx.kernels.group0(device, structure.kind, structure.layout)?,
             entries: &bindings,
         });
         let mut pipelines = HashMap::new();

@@ -4,8 +4,9 @@
 //! so rebuilding one (the viewer does it on every parameter change) costs no shader work.
 
 use std::collections::HashMap;
-use std::sync::{Arc, Mutex, OnceLock};
+use std::sync::{Arc, Mutex};
 
+use crate::bindings;
 use crate::context::GpuError;
 use crate::shaders::{self, Entry, Family, GpuLayout, TriangleTest};
 
@@ -19,10 +20,10 @@ pub(crate) struct Kernel {
 /// the kind has no such entry.
 type Kernels = HashMap<(Family, GpuLayout, Entry, TriangleTest), Option<Arc<Kernel>>>;
 
-/// The kernels compiled on one device, and the group-0 layout every structure binds.
+/// The kernels compiled on one device, and the group-0 layout of each structure kind.
 #[derive(Default)]
 pub(crate) struct KernelCache {
-    group0: OnceLock<wgpu::BindGroupLayout>,
+    group0: Mutex<HashMap<(Family, GpuLayout), wgpu::BindGroupLayout>>,
     kernels: Mutex<Kernels>,
     /// Pipelines compiled so far (tests check that a second upload compiles nothing).
     compiled: std::sync::atomic::AtomicUsize,
@@ -53,16 +54,26 @@ fn group1_entries(e: Entry) -> [wgpu::BindGroupLayoutEntry; 4] {
 }
 
 impl KernelCache {
-    /// Group 0: the structure's four storage buffers and its `StructureInfo` uniform.
-    pub fn group0(&self, device: &wgpu::Device) -> &wgpu::BindGroupLayout {
-        self.group0.get_or_init(|| {
-            let entries =
-                crate::layout::GROUP0.map(|(b, _, uniform)| entry(b, if uniform { UNIFORM } else { storage(true) }));
+    /// Group 0 of `kind` in `layout`: the structure's buffers as [`bindings::group0`] lists
+    /// them, made once per device and kind.
+    pub fn group0(
+        &self,
+        device: &wgpu::Device,
+        kind: Family,
+        layout: GpuLayout,
+    ) -> Result<wgpu::BindGroupLayout, GpuError> {
+        let key = (kind, bindings::layout_of(kind, layout));
+        let mut layouts = self.group0.lock().map_err(|_| GpuError::Device("kernel cache poisoned".into()))?;
+        let made = layouts.entry(key).or_insert_with(|| {
+            let entries: Vec<_> = (bindings::group0(key.0, key.1).iter())
+                .map(|b| entry(b.binding, if b.uniform { UNIFORM } else { storage(true) }))
+                .collect();
             device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("structure"),
                 entries: &entries,
             })
-        })
+        });
+        Ok(made.clone())
     }
 
     /// How many pipelines this device has compiled.
@@ -83,20 +94,30 @@ impl KernelCache {
     ) -> Result<Option<Arc<Kernel>>, GpuError> {
         // Closest points test no ray: one kernel for both tests; only the BVH has layouts.
         let test = if e == Entry::Points { TriangleTest::default() } else { test };
-        let key = (kind, if kind == Family::Bvh { layout } else { GpuLayout::Bvh2 }, e, test);
+        let key = (kind, bindings::layout_of(kind, layout), e, test);
         let mut kernels = self.kernels.lock().map_err(|_| GpuError::Device("kernel cache poisoned".into()))?;
         if let Some(k) = kernels.get(&key) {
             return Ok(k.clone());
         }
         let kernel = match shaders::kernel(key.0, key.1, key.2, key.3) {
-            Some((name, source)) => Some(Arc::new(self.compile(device, &name, source, e)?)),
+            Some((name, source)) => {
+                let group0 = self.group0(device, key.0, key.1)?;
+                Some(Arc::new(self.compile(device, &name, source, e, &group0)?))
+            }
             None => None,
         };
         kernels.insert(key, kernel.clone());
         Ok(kernel)
     }
 
-    fn compile(&self, device: &wgpu::Device, name: &str, source: String, e: Entry) -> Result<Kernel, GpuError> {
+    fn compile(
+        &self,
+        device: &wgpu::Device,
+        name: &str,
+        source: String,
+        e: Entry,
+        group0: &wgpu::BindGroupLayout,
+    ) -> Result<Kernel, GpuError> {
         shaders::validate(name, &source).map_err(GpuError::Shader)?;
         let group1 = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some(name),
@@ -104,7 +125,7 @@ impl KernelCache {
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some(name),
-            bind_group_layouts: &[Some(self.group0(device)), Some(&group1)],
+            bind_group_layouts: &[Some(group0), Some(&group1)],
             immediate_size: 0,
         });
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);

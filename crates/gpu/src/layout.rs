@@ -336,14 +336,3 @@ pub fn rust_constants() -> Vec<(&'static str, ConstValue)> {
         ("SLAB_EXIT_WIDEN", F32(rayscope_core::geometry::SLAB_EXIT_WIDEN)),
     ]
 }
-
-/// Group 0, which every structure binds: `(binding, WGSL variable names, uniform)`. The
-/// kernels' bind-group layout is made from it and the test checks every kernel's group-0
-/// variables against it. Binding 2 is each structure's node array, under its own name.
-pub const GROUP0: [(u32, &[&str], bool); 5] = [
-    (0, &["triangles"], false),
-    (1, &["ids"], false),
-    (2, &["nodes", "two_box_nodes", "cw_nodes", "kd_nodes", "cell_start", "oct_nodes"], false),
-    (3, &["refs"], false),
-    (4, &["info"], true),
-];

@@ -88,7 +88,7 @@ pub const FILES: [(&str, &str); 14] = [
 /// point and a triangle test, or `None` where that combination does not exist (closest points
 /// are a kernel of the binary BVH layout only, and test no ray).
 pub fn kernel(kind: Family, layout: GpuLayout, entry: Entry, test: TriangleTest) -> Option<(String, String)> {
-    let layout = if kind == Family::Bvh { layout } else { GpuLayout::Bvh2 };
+    let layout = crate::bindings::layout_of(kind, layout);
     let (structure, parts): (&str, &[&str]) = match (kind, layout) {
         (Family::Bvh, GpuLayout::Bvh2) => ("bvh", &[BVH]),
         (Family::Bvh, GpuLayout::Bvh2x) => ("bvh2x", &[BVH2X]),

@@ -1,7 +1,8 @@
-//! Each CPU structure flattened into the five group-0 bindings every kernel shares:
-//! triangles (in the order the structure indexes them), their mesh ids, nodes (or grid cell
-//! offsets), leaf references, and a [`StructureInfo`] uniform. A BVH's nodes go up in the
-//! device layout asked for ([`GpuLayout`]).
+//! Each CPU structure flattened into the group-0 buffers its kind's kernels bind
+//! ([`crate::bindings::group0`]): triangles (in the order the structure indexes them), their
+//! mesh ids, nodes (or grid cell offsets), leaf references for the space partitions, and a
+//! [`StructureInfo`] uniform. A BVH's nodes go up in the device layout asked for
+//! ([`GpuLayout`]).
 
 use rayscope_core::Primitive;
 use std::borrow::Cow;
@@ -21,8 +22,8 @@ pub struct GpuStructure {
     pub kind: Family,
     /// How its nodes lie in device memory (always [`GpuLayout::Bvh2`] but for a BVH).
     pub layout: GpuLayout,
-    /// Bindings 0–4 of group 0, in order.
-    pub buffers: [wgpu::Buffer; 5],
+    /// Group 0's buffers, in the order of [`crate::bindings::group0`] for `kind` and `layout`.
+    pub buffers: Vec<wgpu::Buffer>,
     /// Bytes uploaded.
     pub bytes: u64,
 }
@@ -51,7 +52,6 @@ impl GpuStructure {
     ) -> Result<Self, GpuError> {
         let mut used = GpuLayout::Bvh2;
         let tris = |prims: &[P]| prims.iter().map(|&p| GpuTriangle::from(&p.into())).collect::<Vec<_>>();
-        let none: &[u32] = &[];
         let mut triangles = None;
         let (kind, triangles, ids, nodes, refs, info) = match s {
             StructureOf::Bvh(b) => {
@@ -79,7 +79,7 @@ impl GpuStructure {
                     }
                 };
                 used = layout;
-                (Family::Bvh, triangles.take().unwrap_or_else(|| tris(b.primitives())), ids, nodes, none, i)
+                (Family::Bvh, triangles.take().unwrap_or_else(|| tris(b.primitives())), ids, nodes, None, i)
             }
             StructureOf::KdTree(k) => {
                 let nodes = storage(ctx, "k-d tree nodes", k.nodes(), KdNode::default())?;
@@ -88,7 +88,7 @@ impl GpuStructure {
                     tris(k.primitives()),
                     k.ids().into(),
                     nodes,
-                    k.refs(),
+                    Some(k.refs()),
                     info(k.bounds(), k.nodes().len()),
                 )
             }
@@ -98,21 +98,31 @@ impl GpuStructure {
                 i.res = g.resolution().to_array();
                 i.cell_size = g.cell_size().to_array();
                 i.inv_cell_size = g.inv_cell_size().to_array();
-                (Family::Grid, tris(g.primitives()), g.ids().into(), nodes, g.cell_refs(), i)
+                (Family::Grid, tris(g.primitives()), g.ids().into(), nodes, Some(g.cell_refs()), i)
             }
             StructureOf::Octree(o) => {
                 let bounds = o.nodes().first().map_or(Aabb::EMPTY, |n| n.bounds());
                 let nodes = storage(ctx, "octree nodes", o.nodes(), OctNode::default())?;
-                (Family::Octree, tris(o.primitives()), o.ids().into(), nodes, o.refs(), info(bounds, o.nodes().len()))
+                (
+                    Family::Octree,
+                    tris(o.primitives()),
+                    o.ids().into(),
+                    nodes,
+                    Some(o.refs()),
+                    info(bounds, o.nodes().len()),
+                )
             }
         };
-        let buffers = [
+        let mut buffers = vec![
             storage(ctx, "triangles", &triangles, GpuTriangle::default())?,
             storage(ctx, "primitive ids", &ids, 0u32)?,
             nodes,
-            storage(ctx, "leaf references", refs, 0u32)?,
-            uniform(ctx, "structure info", &info),
         ];
+        if let Some(refs) = refs {
+            buffers.push(storage(ctx, "leaf references", refs, 0u32)?);
+        }
+        buffers.push(uniform(ctx, "structure info", &info));
+        debug_assert_eq!(buffers.len(), crate::bindings::group0(kind, used).len(), "{kind:?} {used:?}");
         let bytes = buffers.iter().map(|b| b.size()).sum();
         Ok(Self { kind, layout: used, buffers, bytes })
     }
