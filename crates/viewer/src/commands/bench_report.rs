@@ -219,7 +219,8 @@ pub fn table(reports: &[Report]) -> String {
         }
         let points =
             if r.workloads.points.is_some() { "Mq/s for points: closest-point queries per second; " } else { "" };
-        let _ = writeln!(s, "  ({points}median of {} runs after a warm-up; {})", r.runs, r.timing);
+        let runs = if r.runs == 1 { "one run".to_string() } else { format!("median of {} runs", r.runs) };
+        let _ = writeln!(s, "  ({points}{runs} after a warm-up; {})", r.timing);
     }
     s
 }
