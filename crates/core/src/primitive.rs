@@ -7,7 +7,7 @@
 use glam::{Vec2, Vec3};
 
 #[cfg(target_arch = "x86_64")]
-use crate::geometry::Hits8;
+use crate::geometry::{Closest8, Hits8};
 
 use crate::geometry::{
     Aabb, Closest4, Hits4, Ray, Sphere, Triangle, UnitFrame, Watertight4, Watertight4Ray, WatertightRay,
@@ -76,6 +76,18 @@ pub trait Pack<P>: Copy + Send + Sync + std::fmt::Debug + 'static {
         let join = |x: [f32; 4], y: [f32; 4]| std::array::from_fn(|k| if k < 4 { x[k] } else { y[k - 4] });
         Hits8 { mask: a.mask | b.mask << 4, t: join(a.t, b.t), u: join(a.u, b.u), v: join(a.v, b.v) }
     }
+    /// Closest points on two packs of one leaf at once, lanes as in [`Self::intersect_pair`],
+    /// each as [`Self::closest_points`] gives it. The default tests the two one after the other.
+    ///
+    /// # Safety
+    /// The CPU has AVX2 (an implementation may use it).
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn closest_points_pair(&self, next: &Self, p: Vec3) -> Closest8 {
+        let (a, b) = (self.closest_points(p), next.closest_points(p));
+        let join = |x: [f32; 4], y: [f32; 4]| std::array::from_fn(|k| if k < 4 { x[k] } else { y[k - 4] });
+        Closest8 { d2: join(a.d2, b.d2), point: std::array::from_fn(|axis| join(a.point[axis], b.point[axis])) }
+    }
 }
 
 /// The pack of primitives without a packed test: holds nothing, never used to test.
@@ -119,6 +131,11 @@ impl Pack<WatertightTriangle> for Watertight4 {
     #[target_feature(enable = "avx2")]
     unsafe fn intersect_pair(&self, next: &Self, data: &Watertight4Ray, t_max: f32) -> Hits8 {
         crate::geometry::intersect_pair(self, next, data, t_max)
+    }
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn closest_points_pair(&self, next: &Self, p: Vec3) -> Closest8 {
+        crate::geometry::closest_points_pair(self, next, p)
     }
 }
 

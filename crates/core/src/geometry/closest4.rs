@@ -9,17 +9,20 @@ use glam::{BVec4A, Vec3, Vec4};
 
 use super::watertight4::{LANES, Watertight4};
 
-/// What [`Watertight4::closest_points`] found, lane by lane.
+/// What a closest-point test of `L` lanes found, lane by lane.
 #[derive(Clone, Copy, Debug)]
-pub struct Closest4 {
+pub struct Closest<const L: usize> {
     /// Squared distance from the query point to each lane's closest point (saturated at
     /// `f32::MAX`, as [`super::distance_squared`]; meaningless in unused lanes).
-    pub d2: [f32; LANES],
+    pub d2: [f32; L],
     /// The closest points, coordinate by coordinate: `point[axis][lane]`.
-    pub point: [[f32; LANES]; 3],
+    pub point: [[f32; L]; 3],
 }
 
-impl Closest4 {
+/// What [`Watertight4::closest_points`] found.
+pub type Closest4 = Closest<LANES>;
+
+impl<const L: usize> Closest<L> {
     /// Lane `lane`'s closest point.
     #[inline(always)]
     pub fn point(&self, lane: usize) -> Vec3 {
@@ -102,15 +105,13 @@ impl Watertight4 {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::geometry::{Triangle, distance_squared};
 
-    /// Every lane is the scalar answer, bit for bit: random triangles and points (all seven
-    /// regions occur), integer grids (ties at region boundaries), zero-area triangles (a segment,
-    /// a point), points on vertices and edges.
-    #[test]
-    fn each_lane_is_the_scalar_closest_point() {
+    /// Random triangles and points (all seven regions occur), integer grids (ties at region
+    /// boundaries), zero-area triangles (a segment, a point), points on vertices and edges.
+    pub(in crate::geometry) fn cases() -> (Vec<Triangle>, Vec<Vec3>) {
         let mut s = 0x2545_f491_4f6c_dd1du64;
         let mut f = move || {
             s ^= s << 13;
@@ -132,6 +133,13 @@ mod tests {
         let mut points: Vec<Vec3> = (0..150).map(|_| v(false)).collect();
         points.extend((0..150).map(|_| v(true) * 0.5));
         points.extend([Vec3::ZERO, Vec3::X, Vec3::ONE, Vec3::new(0.5, 0.0, 0.0), Vec3::new(0.25, 0.25, 0.0)]);
+        (tris, points)
+    }
+
+    /// Every lane is the scalar answer, bit for bit, on [`cases`].
+    #[test]
+    fn each_lane_is_the_scalar_closest_point() {
+        let (tris, points) = cases();
         let mut regions = std::collections::HashSet::new();
         for p in &points {
             for group in tris.chunks(LANES) {

@@ -5,6 +5,8 @@
 
 mod aabb;
 mod closest4;
+#[cfg(target_arch = "x86_64")]
+mod closest8;
 mod exact;
 mod frame;
 mod mt_terms;
@@ -18,7 +20,9 @@ mod watertight4;
 mod watertight8;
 
 pub use aabb::Aabb;
-pub use closest4::Closest4;
+pub use closest4::{Closest, Closest4};
+#[cfg(target_arch = "x86_64")]
+pub use closest8::{Closest8, closest_points_pair};
 pub use exact::cross_exact;
 pub use frame::{UnitFrame, distance, distance_squared};
 pub use mt_terms::{MtTerms, MtVerdict};

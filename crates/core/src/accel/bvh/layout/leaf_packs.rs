@@ -13,7 +13,7 @@ use rayon::prelude::*;
 
 use crate::accel::Counter;
 use crate::accel::bvh::{Bvh, BvhAccel, WideBvh};
-use crate::geometry::{Hits, LANES};
+use crate::geometry::{Closest, Hits, LANES};
 use crate::{Pack, Primitive};
 
 /// One pack and the primitive (in leaf order) of its lane 0.
@@ -139,7 +139,8 @@ impl<P: Primitive> BvhAccel<P> {
 
     /// Closest points on a packed leaf of `count` primitives whose packs start at `pack`,
     /// updating the best; the lane kept is the one a scalar loop keeps (the first of equal
-    /// distances), and every lane is counted.
+    /// distances), and every lane is counted. With `pairs` (the CPU has AVX2), two packs at
+    /// once, with the same answers and counts, as in [`Self::test_packs`].
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     pub(in crate::accel::bvh) fn closest_in_packs<C: Counter>(
@@ -148,22 +149,48 @@ impl<P: Primitive> BvhAccel<P> {
         pack: u32,
         count: u32,
         p: Vec3,
+        pairs: bool,
         best_d2: &mut f32,
         best: &mut Option<(usize, Vec3)>,
         c: &mut C,
     ) {
-        let mut left = count as usize;
-        for lp in &packs[pack as usize..pack as usize + left.div_ceil(LANES)] {
-            let lanes = left.min(LANES);
-            left -= lanes;
-            let found = lp.pack.closest_points(p);
-            for k in 0..lanes {
-                c.prim_distance(lp.first + k as u32, found.d2[k]);
-                if found.d2[k] < *best_d2 {
-                    *best_d2 = found.d2[k];
-                    *best = Some((lp.first as usize + k, found.point(k)));
-                }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = pairs; // only x86-64 has the pair test
+        let (mut left, mut at) = (count as usize, pack as usize);
+        while left > 0 {
+            let lp = &packs[at];
+            #[cfg(target_arch = "x86_64")]
+            if pairs && left > LANES {
+                // SAFETY: `pairs` only where the CPU has AVX2.
+                let found = unsafe { lp.pack.closest_points_pair(&packs[at + 1].pack, p) };
+                let lanes = left.min(2 * LANES);
+                take_nearest(&found, lanes, lp.first, best_d2, best, c);
+                (left, at) = (left - lanes, at + 2);
+                continue;
             }
+            let lanes = left.min(LANES);
+            take_nearest(&lp.pack.closest_points(p), lanes, lp.first, best_d2, best, c);
+            (left, at) = (left - lanes, at + 1);
+        }
+    }
+}
+
+/// Count the first `lanes` lanes of a closest-point test whose lane 0 is primitive `first`
+/// and keep the nearest that improves on the best (the first of equal distances).
+#[inline(always)]
+fn take_nearest<C: Counter, const L: usize>(
+    found: &Closest<L>,
+    lanes: usize,
+    first: u32,
+    best_d2: &mut f32,
+    best: &mut Option<(usize, Vec3)>,
+    c: &mut C,
+) {
+    for k in 0..lanes {
+        c.prim_distance(first + k as u32, found.d2[k]);
+        if found.d2[k] < *best_d2 {
+            *best_d2 = found.d2[k];
+            *best = Some((first as usize + k, found.point(k)));
         }
     }
 }

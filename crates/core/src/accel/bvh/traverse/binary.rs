@@ -214,7 +214,7 @@ impl<P: Primitive> Traversal for BvhAccel<P> {
     /// squared distance found so far.
     fn closest_point_with<C: Counter>(&self, p: Vec3, c: &mut C) -> Option<PointHit> {
         match &self.wide {
-            Wide::Four(wide) => return self.closest_point_wide(wide, p, c),
+            Wide::Four(wide) => return self.closest_point_wide(wide, p, false, c),
             Wide::Eight(wide) => return self.closest_point_wide8(wide, p, c),
             Wide::None => {}
         }
