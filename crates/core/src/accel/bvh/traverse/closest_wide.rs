@@ -94,7 +94,7 @@ impl<P: Primitive> BvhAccel<P> {
                 let base = N as u32 * current.child;
                 // The children nearer than the best so far (one vector compare).
                 let mut open = used & (0..N).fold(0, |m, k| m | ((d2[k] < best_d2) as u32) << k);
-                // (The counters' calls, in lane order; nothing is left of them uncounted.)
+                // The counters' calls, in lane order (compiled away when nothing counts).
                 for k in (0..N).filter(|k| used >> k & 1 != 0) {
                     c.box_distance(slot_ref::<N>(base + k as u32), d2[k]);
                     if open >> k & 1 == 0 {
