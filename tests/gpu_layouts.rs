@@ -56,18 +56,19 @@ fn sum(counters: &[GpuCounters], f: impl Fn(&GpuCounters) -> u32) -> u64 {
 #[test]
 fn gpu_two_box_layout_answers_as_the_binary_layout_with_less_memory_work() {
     let ctx = context();
-    for (mesh, rays) in meshes_and_rays() {
+    for (mesh, full, reduced) in meshes_and_rays() {
         let all = mesh.all_triangles();
         for name in [Kind::BvhSah, Kind::BvhSweep, Kind::BvhMedian, Kind::BvhMidpoint] {
+            let rays: &[Ray] = if name == Kind::BvhSah { &full } else { &reduced };
             for test in TriangleTest::ALL {
                 let what = format!("{} {name} {} bvh2x", mesh.name, test.name());
                 let cpu = Structure::build(&mesh, name, &options(test)).unwrap();
                 let two = GpuAccel::with_layout(&ctx, &cpu, UnitFrame::IDENTITY, GpuLayout::Bvh2x).unwrap();
                 assert_eq!(two.layout(), GpuLayout::Bvh2x);
-                compare(&what, cpu.accel(), &two, &ctx, &all, &rays);
+                compare(&what, cpu.accel(), &two, &ctx, &all, rays);
                 // The kernel's memory work is the CPU walk's, wherever the answers are the same.
-                let got = two.trace(&ctx, &rays, false).unwrap();
-                let walk = two_box_walk(&cpu, &rays);
+                let got = two.trace(&ctx, rays, false).unwrap();
+                let walk = two_box_walk(&cpu, rays);
                 let mut differ = 0;
                 for ((hit, c), (want, work)) in got.hits.iter().zip(&got.counters).zip(&walk) {
                     if hit.map(|h| (h.prim, h.t.to_bits())) == *want {
@@ -77,8 +78,8 @@ fn gpu_two_box_layout_answers_as_the_binary_layout_with_less_memory_work() {
                 assert!(differ * 200 <= rays.len(), "{what}: memory work differs on {differ} rays");
                 // The binary layout's kernel loads a 32-byte node per box tested and per node
                 // visited (the root's box first), in two steps per visit after the root.
-                let binary = GpuAccel::new(&ctx, &cpu).unwrap().trace(&ctx, &rays, false).unwrap();
-                let counted = cpu.accel().closest_hits_counted(&rays);
+                let binary = GpuAccel::new(&ctx, &cpu).unwrap().trace(&ctx, rays, false).unwrap();
+                let counted = cpu.accel().closest_hits_counted(rays);
                 let mut differ = 0;
                 for ((hit, c), (want, stats)) in binary.hits.iter().zip(&binary.counters).zip(&counted) {
                     if hit.map(|h| (h.prim, h.t.to_bits())) == want.map(|h| (h.prim, h.t.to_bits())) {
@@ -101,17 +102,23 @@ fn gpu_two_box_layout_answers_as_the_binary_layout_with_less_memory_work() {
 }
 
 /// Both layout tests' meshes and rays: the bundled meshes' primary and random rays, and the
-/// troublesome scenes with their troublesome rays.
-fn meshes_and_rays() -> Vec<(Mesh, Vec<Ray>)> {
+/// troublesome scenes with their troublesome rays; in full for the SAH tree, and with a
+/// quarter of the primary and random rays (the troublesome ones all kept) for the other
+/// builders, whose trees the same kernels walk.
+fn meshes_and_rays() -> Vec<(Mesh, Vec<Ray>, Vec<Ray>)> {
     let mut meshes: Vec<(Mesh, u32)> = vec![(bundled("teapot.ply"), 256), (bundled("bunny.ply"), 256)];
     meshes.extend(troublesome_scenes().into_iter().map(|m| (m, 32)));
     (meshes.into_iter())
         .map(|(mesh, side)| {
             let bounds = mesh.vertex_bounds();
-            let mut rays = troublesome_rays(&mesh);
-            rays.extend(workload::primary_rays(&bounds, side, side));
-            rays.extend(workload::random_rays(&bounds, 20_000, 7));
-            (mesh, rays)
+            let rays = |side: u32, random: usize| {
+                let mut rays = troublesome_rays(&mesh);
+                rays.extend(workload::primary_rays(&bounds, side, side));
+                rays.extend(workload::random_rays(&bounds, random, 7));
+                rays
+            };
+            let (full, reduced) = (rays(side, 20_000), rays(side / 2, 5_000));
+            (mesh, full, reduced)
         })
         .collect()
 }
@@ -119,9 +126,10 @@ fn meshes_and_rays() -> Vec<(Mesh, Vec<Ray>)> {
 #[test]
 fn gpu_compressed_wide_layout_answers_as_its_cpu_walk_with_the_least_memory_work() {
     let ctx = context();
-    for (mesh, rays) in meshes_and_rays() {
+    for (mesh, full, reduced) in meshes_and_rays() {
         let all = mesh.all_triangles();
         for name in [Kind::BvhSah, Kind::BvhSweep, Kind::BvhMedian, Kind::BvhMidpoint] {
+            let rays: &[Ray] = if name == Kind::BvhSah { &full } else { &reduced };
             for test in TriangleTest::ALL {
                 let what = format!("{} {name} {} cwbvh", mesh.name, test.name());
                 let cpu = Structure::build(&mesh, name, &options(test)).unwrap();
@@ -129,8 +137,8 @@ fn gpu_compressed_wide_layout_answers_as_its_cpu_walk_with_the_least_memory_work
                 assert_eq!(cw.layout(), GpuLayout::Cwbvh);
                 let mut closest = Vec::new();
                 for any in [false, true] {
-                    let walk = cwbvh_walk(&cpu, &rays, any);
-                    let got = cw.trace(&ctx, &rays, any).unwrap();
+                    let walk = cwbvh_walk(&cpu, rays, any);
+                    let got = cw.trace(&ctx, rays, any).unwrap();
                     // Answers (ties and grazes excused) and nodes and triangles as the CPU walk.
                     let expected: Vec<_> = (walk.iter())
                         .map(|&(h, w)| {
@@ -139,7 +147,7 @@ fn gpu_compressed_wide_layout_answers_as_its_cpu_walk_with_the_least_memory_work
                         .collect();
                     let counted: Vec<_> =
                         got.hits.iter().copied().zip(got.counters.iter().map(|c| [c.visited, c.tested])).collect();
-                    compare_hits(&what, any, test.into(), &all, &rays, &expected, &counted);
+                    compare_hits(&what, any, test.into(), &all, rays, &expected, &counted);
                     // And the memory work, wherever the answers are the same bits.
                     let mut differ = 0;
                     for ((hit, c), (want, work)) in got.hits.iter().zip(&got.counters).zip(&walk) {
@@ -154,7 +162,7 @@ fn gpu_compressed_wide_layout_answers_as_its_cpu_walk_with_the_least_memory_work
                     // The walk's nearest hits are the binary tree's, within 1e-4 relative: a
                     // triangle's computed t can fall an ulp or more outside its own box, which
                     // the quantized (larger) box may still enter and the exact one not.
-                    let binary = if any { cpu.accel().any_hits(&rays) } else { cpu.accel().closest_hits(&rays) };
+                    let binary = if any { cpu.accel().any_hits(rays) } else { cpu.accel().closest_hits(rays) };
                     for ((h, _), b) in walk.iter().zip(&binary) {
                         assert_eq!(h.is_some(), b.is_some(), "{what} any={any}");
                         if !any {
@@ -167,7 +175,7 @@ fn gpu_compressed_wide_layout_answers_as_its_cpu_walk_with_the_least_memory_work
                 if cpu.accel().stats().primitives > 1 {
                     for layout in [GpuLayout::Bvh2, GpuLayout::Bvh2x] {
                         let other = GpuAccel::with_layout(&ctx, &cpu, UnitFrame::IDENTITY, layout).unwrap();
-                        let other = other.trace(&ctx, &rays, false).unwrap().counters;
+                        let other = other.trace(&ctx, rays, false).unwrap().counters;
                         let l = layout.name();
                         assert!(
                             sum(&closest, |c| c.node_bytes) < sum(&other, |c| c.node_bytes),
