@@ -11,6 +11,7 @@ use glam::Vec3;
 
 use super::closest4::Closest;
 use super::watertight4::{LANES, Watertight4};
+use super::watertight8::to_array;
 
 /// What a closest-point test of two packs found (lane `k` of the second pack is lane `4 + k`).
 pub type Closest8 = Closest<{ 2 * LANES }>;
@@ -59,14 +60,6 @@ fn le(x: __m256, y: __m256) -> __m256 {
 #[target_feature(enable = "avx2")]
 fn and3(x: __m256, y: __m256, z: __m256) -> __m256 {
     _mm256_and_ps(_mm256_and_ps(x, y), z)
-}
-
-#[target_feature(enable = "avx2")]
-fn to_array(x: __m256) -> [f32; 8] {
-    let mut out = [0.0; 8];
-    // SAFETY: eight floats.
-    unsafe { _mm256_storeu_ps(out.as_mut_ptr(), x) };
-    out
 }
 
 /// The closest point of each lane's triangle of `a` and `b` to `p`, and its squared distance.

@@ -85,7 +85,7 @@ pub fn intersect_pair(a: &Watertight4, b: &Watertight4, r: &Watertight4Ray, t_ma
 
 /// The lanes of `x` (a reinterpretation: the same 32 bytes).
 #[inline(always)]
-fn to_array(x: __m256) -> [f32; 8] {
+pub(super) fn to_array(x: __m256) -> [f32; 8] {
     // SAFETY: `__m256` is eight floats.
     unsafe { std::mem::transmute(x) }
 }
