@@ -35,13 +35,21 @@ fn window(ui: &egui::Ui) -> egui::Ui {
 }
 
 /// Draw a frame (which asks the render worker for the image), wait until the worker's frame
-/// is in, and draw it.
+/// is in, and draw it; again if drawing it asked for another (a panel that grew with the new
+/// frame's figures resizes the image area), so that what a test reads or snapshots next is
+/// the finished frame of the last request, not whatever the worker had done by then.
 pub(super) fn frames(h: &mut Harness<'static, ViewerApp>) {
     h.run();
-    let ctx = h.ctx.clone();
-    h.state_mut().finish_render(&ctx, std::time::Duration::from_secs(120));
-    assert!(h.state().frames_current(), "the worker delivered the frame asked for");
-    h.run();
+    for _ in 0..8 {
+        let ctx = h.ctx.clone();
+        h.state_mut().finish_render(&ctx, std::time::Duration::from_secs(120));
+        assert!(h.state().frames_current(), "the worker delivered the frame asked for");
+        h.run();
+        if h.state().frames_current() {
+            return;
+        }
+    }
+    panic!("each frame drawn asked for another");
 }
 
 /// The middle of the image area (between the side panels): the bunny's body.
