@@ -576,6 +576,12 @@ fn sizes_and_resolutions_past_the_memory_budget_are_refused_or_coarsened() {
     assert!(json["notes"][0].as_str().unwrap().contains("instead of 4000x4000x1"), "{json}");
     let refs = json["primitive_references"].as_u64().unwrap();
     assert!(refs <= 32 * 3674 + (1 << 20), "{refs}");
+    assert_eq!(json["probe"]["rays"], 65536, "an ordinary grid's probe traces every ray");
+    // A degenerate grid (10140 x 1 x 1: every ray skips some 80,000 repeated references) stops
+    // its probe at the work budget instead of tracing for 40 s, and says so.
+    let out = rayscope(&["stats", "bunny", "--accel", "grid", "--grid-res", "16000000,1,1"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success() && text.contains("grid: per-ray figures over 4096 of the 65536 probe rays"), "{text}");
 }
 
 #[test]

@@ -247,6 +247,21 @@ impl WorkTotals {
         t
     }
 
+    /// Add another set of totals to these.
+    pub fn add(&mut self, other: &Self) {
+        self.queries += other.queries;
+        self.nodes_visited += other.nodes_visited;
+        self.boxes_tested += other.boxes_tested;
+        self.prims_tested += other.prims_tested;
+        self.cells_walked += other.cells_walked;
+        self.duplicates_skipped += other.duplicates_skipped;
+    }
+
+    /// Every counted step: nodes, boxes, primitives, cells and skipped repeats.
+    pub fn steps(&self) -> u64 {
+        self.nodes_visited + self.boxes_tested + self.prims_tested + self.cells_walked + self.duplicates_skipped
+    }
+
     /// `total / queries` (0 for no queries).
     pub fn mean(&self, total: u64) -> f64 {
         if self.queries == 0 { 0.0 } else { total as f64 / self.queries as f64 }

@@ -17,6 +17,13 @@ use crate::mesh_source;
 
 /// Side of the short primary workload whose per-ray counters the table reports.
 const PROBE_SIZE: u32 = 256;
+/// The probe is traced in this many spread subsets (every 16th ray from a first one), ...
+const PROBE_SUBSETS: usize = 16;
+/// ... and stops after the subset whose counted steps (nodes, boxes, primitives, cells,
+/// skipped repeats) pass this: the bundled meshes' probes count at most 3.3 million, a degenerate
+/// grid of 10,140 x 1 x 1 cells over the bunny some 80,000 skipped repeats per ray (40 s for
+/// the whole probe). The means are then over the rays traced, and the output says how many.
+const PROBE_BUDGET: u64 = 100_000_000;
 
 /// Run `rayscope stats`.
 pub fn run(args: &StatsArgs) -> Result<(), String> {
@@ -78,6 +85,7 @@ fn collect(mesh: &Mesh, args: &AccelArgs) -> Result<Vec<Value>, String> {
                 "leaf_size_histogram": s.leaf_size_histogram,
                 "probe": {
                     "workload": format!("primary {PROBE_SIZE}x{PROBE_SIZE}"),
+                    "rays": work.queries,
                     "nodes_per_ray": work.mean(work.nodes_visited),
                     "boxes_per_ray": work.mean(work.boxes_tested),
                     "prims_per_ray": work.mean(work.prims_tested),
@@ -89,8 +97,18 @@ fn collect(mesh: &Mesh, args: &AccelArgs) -> Result<Vec<Value>, String> {
         .collect()
 }
 
+/// The probe's work, subset by subset until [`PROBE_BUDGET`] is passed (integer totals: the
+/// same figures as one pass over all rays when it is not).
 fn probe_counters(accel: &dyn Accel, rays: &[rayscope_core::geometry::Ray]) -> WorkTotals {
-    WorkTotals::of(accel.closest_hits_counted(rays).iter().map(|(_, s)| s))
+    let mut total = WorkTotals::default();
+    for first in 0..PROBE_SUBSETS {
+        let subset: Vec<_> = rays.iter().skip(first).step_by(PROBE_SUBSETS).copied().collect();
+        total.add(&WorkTotals::of(accel.closest_hits_counted(&subset).iter().map(|(_, s)| s)));
+        if total.steps() > PROBE_BUDGET {
+            break;
+        }
+    }
+    total
 }
 
 fn print_table(mesh: &Mesh, rows: &[Value], options: &BuildOptions) -> Result<(), String> {
@@ -145,6 +163,14 @@ fn print_table(mesh: &Mesh, rows: &[Value], options: &BuildOptions) -> Result<()
             f(&p["cells_per_ray"]),
             f(&p["prims_per_ray"]),
             f(&p["duplicates_skipped_per_ray"]),
+        );
+    }
+    let all = u64::from(PROBE_SIZE * PROBE_SIZE);
+    for r in rows.iter().filter(|r| r["probe"]["rays"].as_u64().is_some_and(|n| n < all)) {
+        let (name, n) = (r["accel"].as_str().unwrap_or("?"), r["probe"]["rays"].as_u64().unwrap_or(0));
+        let _ = writeln!(
+            s,
+            "({name}: per-ray figures over {n} of the {all} probe rays, spread over the image: its work budget ran out)"
         );
     }
     let (b, kd) = (&options.bvh, &options.kd);
