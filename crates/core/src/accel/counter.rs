@@ -214,6 +214,21 @@ impl Counter for NoCount {
     fn stop(&mut self, _: Stop) {}
 }
 
+/// More queries added to the totals (how [`WorkTotals::of`] sums, and how a caller adds a
+/// batch at a time).
+impl<'a> Extend<&'a QueryStats> for WorkTotals {
+    fn extend<I: IntoIterator<Item = &'a QueryStats>>(&mut self, stats: I) {
+        for s in stats {
+            self.queries += 1;
+            self.nodes_visited += s.nodes_visited as u64;
+            self.boxes_tested += s.boxes_tested as u64;
+            self.prims_tested += s.prims_tested as u64;
+            self.cells_walked += s.cells_walked as u64;
+            self.duplicates_skipped += s.duplicates_skipped as u64;
+        }
+    }
+}
+
 /// Work summed over many queries, in 64 bits (per-query counts are 32-bit; a million
 /// brute-force queries on a large mesh overflow that).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
@@ -236,25 +251,8 @@ impl WorkTotals {
     /// Totals of these per-query counts.
     pub fn of<'a>(stats: impl IntoIterator<Item = &'a QueryStats>) -> Self {
         let mut t = Self::default();
-        for s in stats {
-            t.queries += 1;
-            t.nodes_visited += s.nodes_visited as u64;
-            t.boxes_tested += s.boxes_tested as u64;
-            t.prims_tested += s.prims_tested as u64;
-            t.cells_walked += s.cells_walked as u64;
-            t.duplicates_skipped += s.duplicates_skipped as u64;
-        }
+        t.extend(stats);
         t
-    }
-
-    /// Add another set of totals to these.
-    pub fn add(&mut self, other: &Self) {
-        self.queries += other.queries;
-        self.nodes_visited += other.nodes_visited;
-        self.boxes_tested += other.boxes_tested;
-        self.prims_tested += other.prims_tested;
-        self.cells_walked += other.cells_walked;
-        self.duplicates_skipped += other.duplicates_skipped;
     }
 
     /// Every counted step: nodes, boxes, primitives, cells and skipped repeats.

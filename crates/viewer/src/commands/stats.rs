@@ -103,7 +103,7 @@ fn probe_counters(accel: &dyn Accel, rays: &[rayscope_core::geometry::Ray]) -> W
     let mut total = WorkTotals::default();
     for first in 0..PROBE_SUBSETS {
         let subset: Vec<_> = rays.iter().skip(first).step_by(PROBE_SUBSETS).copied().collect();
-        total.add(&WorkTotals::of(accel.closest_hits_counted(&subset).iter().map(|(_, s)| s)));
+        total.extend(accel.closest_hits_counted(&subset).iter().map(|(_, s)| s));
         if total.steps() > PROBE_BUDGET {
             break;
         }
