@@ -129,6 +129,7 @@ impl Pack<WatertightTriangle> for Watertight4 {
     }
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
+    #[inline] // into the traversal loop, as the test it calls (see there)
     unsafe fn intersect_pair(&self, next: &Self, data: &Watertight4Ray, t_max: f32) -> Hits8 {
         crate::geometry::intersect_pair(self, next, data, t_max)
     }

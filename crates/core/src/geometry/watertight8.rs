@@ -37,7 +37,11 @@ fn splat(x: &glam::Vec4) -> __m256 {
 ///
 /// # Safety
 /// The CPU has AVX2 (a safe call from code compiled with it).
+///
+/// Inlined into the eight-wide traversal: out of line, the call clobbers every vector
+/// register, and inlining it was 5-10% faster on primary and diffuse rays (dragon, Zen 3).
 #[target_feature(enable = "avx2")]
+#[inline]
 pub fn intersect_pair(a: &Watertight4, b: &Watertight4, r: &Watertight4Ray, t_max: f32) -> Hits8 {
     let (pa, pb, pc) = (relative(a, b, r, 0), relative(a, b, r, 1), relative(a, b, r, 2));
     let [sx, sy, sz] = [splat(&r.shear[0]), splat(&r.shear[1]), splat(&r.shear[2])];
