@@ -35,7 +35,17 @@ pub(in crate::accel::bvh) trait WideSlab<const N: usize> {
     /// octant reversed, so that the first to visit ends on top; with their slots
     /// (`base + lane`) when `slots`.
     #[inline(always)]
-    fn push(&self, n: &WideNode<N>, base: u32, mask: u32, enter: &[f32; N], stack: &mut WideStack, slots: bool) {
+    #[allow(clippy::too_many_arguments)]
+    fn push(
+        &self,
+        n: &WideNode<N>,
+        base: u32,
+        mask: u32,
+        enter: &[f32; N],
+        _exit: &[f32; N],
+        stack: &mut WideStack,
+        slots: bool,
+    ) {
         let octant = self.octant();
         for i in (0..N).rev() {
             let k = n.ordered(octant, i);
@@ -298,43 +308,46 @@ mod avx2 {
             (mask, e, x)
         }
 
-        /// The portable `push`, with permutes: the slots in visiting order from the node's
-        /// `order`, the entered ones among them picked last first through [`LAST_FIRST`],
-        /// and their fields gathered and stored eight lanes at a time.
+        /// The portable `push`, with permutes: the node's fields put in visiting order by its
+        /// `order`, the entered ones among them (the slab's compare, in that order) picked
+        /// last first through [`LAST_FIRST`], and stored eight lanes at a time. The order
+        /// permutes do not wait for the compare, so only one permute lies between the
+        /// table lookup and the stores the next pop reads.
         #[target_feature(enable = "avx2")]
+        #[allow(clippy::too_many_arguments)]
         fn push_avx2(
             &self,
             n: &WideNode<8>,
             base: u32,
             mask: u32,
             enter: &[f32; 8],
+            exit: &[f32; 8],
             stack: &mut WideStack,
             slots: bool,
         ) {
             let at = stack.len;
             assert!(at + 8 <= STACK, "the stack holds seven entries per level");
-            // SAFETY: the loads read eight values of the node or of `enter`; the stores write
-            // eight entries from `at`, within the stack (checked above).
+            // SAFETY: the loads read eight values of the node or of `enter` and `exit`; the
+            // stores write eight entries from `at`, within the stack (checked above).
             unsafe {
                 let order = _mm256_loadu_si256(n.order.as_ptr().cast());
                 let lanes = _mm256_and_si256(
                     _mm256_srlv_epi32(order, _mm256_set1_epi32(3 * self.octant as i32)),
                     _mm256_set1_epi32(7),
                 );
-                // Bit i: the child visited i-th was entered.
-                let bits = _mm256_sllv_epi32(_mm256_set1_epi32(1), lanes);
-                let entered = _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(mask as i32), bits), bits);
-                let positions = _mm256_movemask_ps(_mm256_castsi256_ps(entered)) as usize;
-                let pick = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(LAST_FIRST[positions] as i64));
-                let lanes = _mm256_permutevar8x32_epi32(lanes, pick);
-                let key = _mm256_permutevar8x32_ps(_mm256_loadu_ps(enter.as_ptr()), lanes);
+                let enter = _mm256_loadu_ps(enter.as_ptr());
+                // Lane i: the child visited i-th was entered (the slab's own compare).
+                let entered = _mm256_cmp_ps::<_CMP_LE_OQ>(enter, _mm256_loadu_ps(exit.as_ptr()));
+                let positions = _mm256_movemask_ps(_mm256_permutevar8x32_ps(entered, lanes)) as usize;
+                let key = _mm256_permutevar8x32_ps(enter, lanes);
                 let child = _mm256_permutevar8x32_epi32(_mm256_loadu_si256(n.child.as_ptr().cast()), lanes);
                 let count = _mm256_permutevar8x32_epi32(_mm256_srli_epi32::<{ COUNT_SHIFT as i32 }>(order), lanes);
-                _mm256_storeu_ps(stack.key.as_mut_ptr().add(at).cast(), key);
-                _mm256_storeu_si256(stack.child.as_mut_ptr().add(at).cast(), child);
-                _mm256_storeu_si256(stack.count.as_mut_ptr().add(at).cast(), count);
+                let pick = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(LAST_FIRST[positions] as i64));
+                _mm256_storeu_ps(stack.key.as_mut_ptr().add(at).cast(), _mm256_permutevar8x32_ps(key, pick));
+                _mm256_storeu_si256(stack.child.as_mut_ptr().add(at).cast(), _mm256_permutevar8x32_epi32(child, pick));
+                _mm256_storeu_si256(stack.count.as_mut_ptr().add(at).cast(), _mm256_permutevar8x32_epi32(count, pick));
                 if slots {
-                    let slot = _mm256_add_epi32(_mm256_set1_epi32(base as i32), lanes);
+                    let slot = _mm256_add_epi32(_mm256_set1_epi32(base as i32), _mm256_permutevar8x32_epi32(lanes, pick));
                     _mm256_storeu_si256(stack.slot.as_mut_ptr().add(at).cast(), slot);
                 }
             }
@@ -356,9 +369,18 @@ mod avx2 {
         }
 
         #[inline(always)]
-        fn push(&self, n: &WideNode<8>, base: u32, mask: u32, enter: &[f32; 8], stack: &mut WideStack, slots: bool) {
+        fn push(
+            &self,
+            n: &WideNode<8>,
+            base: u32,
+            mask: u32,
+            enter: &[f32; 8],
+            exit: &[f32; 8],
+            stack: &mut WideStack,
+            slots: bool,
+        ) {
             // SAFETY: as in `test`.
-            unsafe { self.push_avx2(n, base, mask, enter, stack, slots) }
+            unsafe { self.push_avx2(n, base, mask, enter, exit, stack, slots) }
         }
     }
 }
@@ -404,6 +426,16 @@ pub(in crate::accel::bvh) fn slot_ref<const N: usize>(slot: u32) -> NodeRef {
     }
 }
 
+/// Whether the CPU runs the AVX2 traversal: AVX2, and the POPCNT and BMI1 instructions that
+/// every AVX2 CPU has (without them, LLVM counts a node's entered children with a chain of
+/// multiplies and shifts).
+#[cfg(target_arch = "x86_64")]
+fn has_avx2() -> bool {
+    std::is_x86_feature_detected!("avx2")
+        && std::is_x86_feature_detected!("popcnt")
+        && std::is_x86_feature_detected!("bmi1")
+}
+
 impl<P: Primitive> BvhAccel<P> {
     /// Closest or any hit on the eight-wide layout, with AVX2 where the CPU has it.
     pub(in crate::accel::bvh) fn trace_wide8<C: Counter, const ANY: bool>(
@@ -413,8 +445,8 @@ impl<P: Primitive> BvhAccel<P> {
         c: &mut C,
     ) -> Option<Hit> {
         #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2, checked just now.
+        if has_avx2() {
+            // SAFETY: the CPU has the features, checked just now.
             return unsafe { self.trace_wide8_avx2::<C, ANY>(wide, ray, c) };
         }
         self.trace_wide_with::<C, ANY, 8, _>(wide, ray, Slab8::new(ray), c)
@@ -422,7 +454,7 @@ impl<P: Primitive> BvhAccel<P> {
 
     /// The eight-wide loop compiled with AVX2 (the leaf tests inline into it too).
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,popcnt,bmi1")]
     fn trace_wide8_avx2<C: Counter, const ANY: bool>(
         &self,
         wide: &PackedWide<8, P::Pack>,
@@ -441,8 +473,8 @@ impl<P: Primitive> BvhAccel<P> {
         out: &mut [Option<Hit>],
     ) {
         #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2, checked just now.
+        if has_avx2() {
+            // SAFETY: the CPU has the features, checked just now.
             return unsafe { self.trace_wide8_batch_avx2::<ANY>(wide, rays, out) };
         }
         for (ray, o) in rays.iter().zip(out) {
@@ -452,7 +484,7 @@ impl<P: Primitive> BvhAccel<P> {
 
     /// The batch loop compiled with AVX2, each ray's walk inlined into it.
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,popcnt,bmi1")]
     fn trace_wide8_batch_avx2<const ANY: bool>(
         &self,
         wide: &PackedWide<8, P::Pack>,
@@ -534,7 +566,7 @@ impl<P: Primitive> BvhAccel<P> {
                     // Several: push them in the octant's order, the first to visit on top,
                     // prefetch those left on the stack, and descend into the first.
                     let bottom = stack.len;
-                    slab.push(node, base, mask, &enter, &mut stack, C::RECORDS);
+                    slab.push(node, base, mask, &enter, &exit, &mut stack, C::RECORDS);
                     for i in bottom..stack.len - 1 {
                         // SAFETY: written by the push just now.
                         let (child, count) = unsafe { (stack.child[i].assume_init(), stack.count[i].assume_init()) };
@@ -600,7 +632,7 @@ mod tests {
     #[test]
     fn avx2_and_portable_eight_wide_traversals_agree() {
         #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") {
+        if has_avx2() {
             let (tris, ids) = scenes::soup(3000, 0.3, 4).triangles();
             let watertight: Vec<_> = tris.iter().map(|&t| WatertightTriangle(t)).collect();
             assert!(avx2_agrees_with_portable(&watertight, &ids), "watertight leaves are packed");
