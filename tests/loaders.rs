@@ -11,7 +11,8 @@ fn model(name: &str) -> PathBuf {
 }
 
 fn scratch(name: &str, bytes: &[u8]) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rayscope-loaders-{}", std::process::id()));
+    // In the target folder's scratch space (removed by `cargo clean`), not the system's.
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("loaders-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join(name);
     std::fs::write(&path, bytes).unwrap();

@@ -97,7 +97,7 @@ fn renders_match_the_golden_images() {
         let golden = load_png(&path).unwrap_or_else(|e| panic!("{e} (UPDATE_GOLDEN=1 writes it)"));
         let bad = differing(&pic, &golden, 8);
         if bad * 200 > pic.pixels.len() {
-            let actual = std::env::temp_dir().join(path.file_name().unwrap());
+            let actual = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(path.file_name().unwrap());
             save_png(&pic, &actual).unwrap();
             failures.push(format!("{}: {bad} pixels differ (this render: {})", path.display(), actual.display()));
         }
@@ -117,7 +117,7 @@ fn heatmap_png_carries_its_legend() {
     let gpu = GpuAccel::new(&ctx, &cpu).unwrap();
     let heat = HeatOptions::default();
     let (pic, _, _) = render(&ctx, &gpu, &all, scale(&mesh), &camera, Mode::HeatNodes, &heat).unwrap();
-    let path = std::env::temp_dir().join("rayscope-legend-test.png");
+    let path = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("legend-test.png");
     save_png(&pic, &path).unwrap();
     let png = load_png(&path).unwrap();
     assert_eq!((png.width, png.height), (256, 160 + LEGEND_HEIGHT));
