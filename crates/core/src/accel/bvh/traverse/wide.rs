@@ -16,6 +16,10 @@ use crate::accel::{Counter, Cull, Hit, NoCount, NodeRef, Stop};
 use crate::geometry::{Ray, SLAB_EXIT_WIDEN};
 use crate::{Pack, Primitive};
 
+/// What a node's slab test found: the mask of child boxes entered, and each one's entry and
+/// exit distance.
+pub(in crate::accel::bvh) type Entered<const N: usize> = (u32, [f32; N], [f32; N]);
+
 /// A ray's slab test against the `N` child boxes of a wide node: the mask of boxes entered and
 /// the entry and exit distance of each, clipped to `[t_min, t_max]`. As in the scalar test, NaN
 /// lanes (origin in a face, zero direction component) drop out: `max` and `min` keep their
@@ -26,26 +30,17 @@ pub(in crate::accel::bvh) trait WideSlab<const N: usize> {
     const AVX2: bool = false;
 
     /// Entered mask, entry and exit distances.
-    fn test(&self, n: &WideNode<N>, t_min: f32, t_max: f32) -> (u32, [f32; N], [f32; N]);
+    fn test(&self, n: &WideNode<N>, t_min: f32, t_max: f32) -> Entered<N>;
 
     /// The ray's octant (bit `k`: direction component `k` negative).
     fn octant(&self) -> u32;
 
-    /// Push the children of `n` in `mask` onto `stack`, in the node's order for the ray's
-    /// octant reversed, so that the first to visit ends on top; with their slots
+    /// Push the children of `n` that `found` (this ray's test of `n`) entered onto `stack`,
+    /// in the node's order for the ray's octant reversed, so that the first to visit ends on top; with their slots
     /// (`base + lane`) when `slots`.
     #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    fn push(
-        &self,
-        n: &WideNode<N>,
-        base: u32,
-        mask: u32,
-        enter: &[f32; N],
-        _exit: &[f32; N],
-        stack: &mut WideStack,
-        slots: bool,
-    ) {
+    fn push(&self, n: &WideNode<N>, base: u32, found: &Entered<N>, stack: &mut WideStack, slots: bool) {
+        let (mask, enter, _) = found;
         let octant = self.octant();
         for i in (0..N).rev() {
             let k = n.ordered(octant, i);
@@ -151,7 +146,7 @@ impl Slab4 {
 
 impl WideSlab<4> for Slab4 {
     #[inline(always)]
-    fn test(&self, n: &WideNode<4>, t_min: f32, t_max: f32) -> (u32, [f32; 4], [f32; 4]) {
+    fn test(&self, n: &WideNode<4>, t_min: f32, t_max: f32) -> Entered<4> {
         let mut enter = Vec4::splat(t_min);
         // Finite clip: see `Aabb::slab_interval`.
         let mut exit = Vec4::splat(t_max.min(f32::MAX));
@@ -187,7 +182,7 @@ impl Slab8 {
 
 impl WideSlab<8> for Slab8 {
     #[inline(always)]
-    fn test(&self, n: &WideNode<8>, t_min: f32, t_max: f32) -> (u32, [f32; 8], [f32; 8]) {
+    fn test(&self, n: &WideNode<8>, t_min: f32, t_max: f32) -> Entered<8> {
         let mut enter = [t_min; 8];
         let mut exit = [t_max.min(f32::MAX); 8];
         for (k, (near, far)) in planes(n, self.negative).into_iter().enumerate() {
@@ -371,7 +366,8 @@ impl<P: Primitive> BvhAccel<P> {
                 }
             } else {
                 let node = &nodes[current.child as usize];
-                let (mask, enter, exit) = slab.test(node, t_min, best_t);
+                let found = slab.test(node, t_min, best_t);
+                let (mask, enter, exit) = found;
                 let base = N as u32 * current.child;
                 for lane in 0..N {
                     let node = NodeRef::WideSlot { node: current.child, lane: lane as u8 };
@@ -391,7 +387,7 @@ impl<P: Primitive> BvhAccel<P> {
                     // Several: push them in the octant's order, the first to visit on top,
                     // prefetch those left on the stack, and descend into the first.
                     let bottom = stack.len;
-                    slab.push(node, base, mask, &enter, &exit, &mut stack, C::RECORDS);
+                    slab.push(node, base, &found, &mut stack, C::RECORDS);
                     for i in bottom..stack.len - 1 {
                         // SAFETY: written by the push just now.
                         let (child, count) = unsafe { (stack.child[i].assume_init(), stack.count[i].assume_init()) };

@@ -6,7 +6,7 @@
 use std::arch::x86_64::*;
 use std::mem::offset_of;
 
-use super::{Ray, SLAB_EXIT_WIDEN, STACK, WideNode, WideSlab, WideStack, negative, octant};
+use super::{Entered, Ray, SLAB_EXIT_WIDEN, STACK, WideNode, WideSlab, WideStack, negative, octant};
 use crate::accel::bvh::wide::COUNT_SHIFT;
 
 /// For each mask of the positions (in visiting order) of entered children: those
@@ -77,7 +77,7 @@ impl Slab8Avx2 {
     }
 
     #[target_feature(enable = "avx2")]
-    fn slab(&self, n: &WideNode<8>, t_min: f32, t_max: f32) -> (u32, [f32; 8], [f32; 8]) {
+    fn slab(&self, n: &WideNode<8>, t_min: f32, t_max: f32) -> Entered<8> {
         let mut enter = _mm256_set1_ps(t_min);
         let mut exit = _mm256_set1_ps(t_max.min(f32::MAX));
         let node = (n as *const WideNode<8>).cast::<u8>();
@@ -108,17 +108,8 @@ impl Slab8Avx2 {
     /// permutes do not wait for the compare, so only one permute lies between the
     /// table lookup and the stores the next pop reads.
     #[target_feature(enable = "avx2")]
-    #[allow(clippy::too_many_arguments)]
-    fn push_avx2(
-        &self,
-        n: &WideNode<8>,
-        base: u32,
-        mask: u32,
-        enter: &[f32; 8],
-        exit: &[f32; 8],
-        stack: &mut WideStack,
-        slots: bool,
-    ) {
+    fn push_avx2(&self, n: &WideNode<8>, base: u32, found: &Entered<8>, stack: &mut WideStack, slots: bool) {
+        let (mask, enter, exit) = found;
         let at = stack.len;
         assert!(at + 8 <= STACK, "the stack holds seven entries per level");
         // SAFETY: the loads read eight values of the node or of `enter` and `exit`; the
@@ -153,7 +144,7 @@ impl WideSlab<8> for Slab8Avx2 {
     const AVX2: bool = true;
 
     #[inline(always)]
-    fn test(&self, n: &WideNode<8>, t_min: f32, t_max: f32) -> (u32, [f32; 8], [f32; 8]) {
+    fn test(&self, n: &WideNode<8>, t_min: f32, t_max: f32) -> Entered<8> {
         // SAFETY: a Slab8Avx2 exists only where the CPU has AVX2 (`new` needs it).
         unsafe { self.slab(n, t_min, t_max) }
     }
@@ -163,17 +154,8 @@ impl WideSlab<8> for Slab8Avx2 {
     }
 
     #[inline(always)]
-    fn push(
-        &self,
-        n: &WideNode<8>,
-        base: u32,
-        mask: u32,
-        enter: &[f32; 8],
-        exit: &[f32; 8],
-        stack: &mut WideStack,
-        slots: bool,
-    ) {
+    fn push(&self, n: &WideNode<8>, base: u32, found: &Entered<8>, stack: &mut WideStack, slots: bool) {
         // SAFETY: as in `test`.
-        unsafe { self.push_avx2(n, base, mask, enter, exit, stack, slots) }
+        unsafe { self.push_avx2(n, base, found, stack, slots) }
     }
 }
