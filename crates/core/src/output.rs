@@ -162,7 +162,12 @@ mod tests {
         assert!(check_output(d.path(), &[]).unwrap_err().to_string().contains("is a folder"));
         let alias = d.path().join(".").join("mesh.ply");
         assert!(check_output(&alias, &[&input]).unwrap_err().to_string().contains("is also an input"));
-        assert!(check_output(&d.path().join("no/such/dir/out.png"), &[]).unwrap_err().to_string().contains("does not exist"));
+        assert!(
+            check_output(&d.path().join("no/such/dir/out.png"), &[])
+                .unwrap_err()
+                .to_string()
+                .contains("does not exist")
+        );
         check_output(&d.path().join("fine.png"), &[&input]).unwrap();
         assert!(!d.path().join("fine.png").exists(), "a check writes nothing");
         assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 1);

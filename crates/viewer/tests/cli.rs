@@ -29,8 +29,11 @@ fn model(name: &str) -> PathBuf {
 /// This test thread's folder for outputs, in the target folder's scratch space (Cargo's
 /// `CARGO_TARGET_TMPDIR`), not the system's: `cargo clean` removes it.
 fn scratch() -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
-        .join(format!("cli-{}-{:?}", std::process::id(), std::thread::current().id()));
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!(
+        "cli-{}-{:?}",
+        std::process::id(),
+        std::thread::current().id()
+    ));
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
