@@ -115,8 +115,9 @@ mod tests {
 
     #[test]
     fn a_failed_write_leaves_the_old_file_and_no_temporary() {
-        let d = dir("failed");
-        let target = d.path().join("keep.bin");
+        let folder = dir("failed");
+        let d = folder.path();
+        let target = d.join("keep.bin");
         std::fs::write(&target, b"old contents").unwrap();
         let err = write_whole(&target, |w: &mut dyn Write| {
             w.write_all(b"half")?;
@@ -124,16 +125,17 @@ mod tests {
         });
         assert!(err.unwrap_err().to_string().contains("keep.bin: write failed: disk full"));
         assert_eq!(std::fs::read(&target).unwrap(), b"old contents");
-        assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 1, "no temporary left behind");
+        assert_eq!(std::fs::read_dir(d).unwrap().count(), 1, "no temporary left behind");
         write_whole(&target, |w: &mut dyn Write| w.write_all(b"new")).unwrap();
         assert_eq!(std::fs::read(&target).unwrap(), b"new");
-        assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 1);
+        assert_eq!(std::fs::read_dir(d).unwrap().count(), 1);
     }
 
     #[test]
     fn concurrent_writers_leave_one_whole_file() {
-        let d = dir("concurrent");
-        let target = d.path().join("out.bin");
+        let folder = dir("concurrent");
+        let d = folder.path();
+        let target = d.join("out.bin");
         let threads: Vec<_> = (0..8u8)
             .map(|k| {
                 let target = target.clone();
@@ -156,20 +158,16 @@ mod tests {
 
     #[test]
     fn outputs_that_are_folders_inputs_or_nowhere_are_refused() {
-        let d = dir("check");
-        let input = d.path().join("mesh.ply");
+        let folder = dir("check");
+        let d = folder.path();
+        let input = d.join("mesh.ply");
         std::fs::write(&input, b"ply").unwrap();
-        assert!(check_output(d.path(), &[]).unwrap_err().to_string().contains("is a folder"));
-        let alias = d.path().join(".").join("mesh.ply");
+        assert!(check_output(d, &[]).unwrap_err().to_string().contains("is a folder"));
+        let alias = d.join(".").join("mesh.ply");
         assert!(check_output(&alias, &[&input]).unwrap_err().to_string().contains("is also an input"));
-        assert!(
-            check_output(&d.path().join("no/such/dir/out.png"), &[])
-                .unwrap_err()
-                .to_string()
-                .contains("does not exist")
-        );
-        check_output(&d.path().join("fine.png"), &[&input]).unwrap();
-        assert!(!d.path().join("fine.png").exists(), "a check writes nothing");
-        assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 1);
+        assert!(check_output(&d.join("no/such/dir/out.png"), &[]).unwrap_err().to_string().contains("does not exist"));
+        check_output(&d.join("fine.png"), &[&input]).unwrap();
+        assert!(!d.join("fine.png").exists(), "a check writes nothing");
+        assert_eq!(std::fs::read_dir(d).unwrap().count(), 1);
     }
 }

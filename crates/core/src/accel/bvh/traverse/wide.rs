@@ -36,8 +36,8 @@ pub(in crate::accel::bvh) trait WideSlab<const N: usize> {
     fn octant(&self) -> u32;
 
     /// Push the children of `n` that `found` (this ray's test of `n`) entered onto `stack`,
-    /// in the node's order for the ray's octant reversed, so that the first to visit ends on top; with their slots
-    /// (`base + lane`) when `slots`.
+    /// in the node's order for the ray's octant reversed, so that the first to visit ends on
+    /// top; with their slots (`base + lane`) when `slots`.
     #[inline(always)]
     fn push(&self, n: &WideNode<N>, base: u32, found: &Entered<N>, stack: &mut WideStack, slots: bool) {
         let (mask, enter, _) = found;
