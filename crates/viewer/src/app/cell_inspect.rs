@@ -137,7 +137,11 @@ pub fn panel(ui: &mut Ui, built: &Built, node: NodeRef) {
                 below.len(),
                 counts.join(" ")
             ));
-            ui.small("an octant is cut in eight again while it holds more than the leaf size and the depth allows");
+            ui.small(
+                "an octant is cut in eight again while it holds more than the leaf size and the depth allows; \
+                 along an axis where the cut would separate nothing (a flat mesh's normal) the halves stay \
+                 one child and the other is left empty",
+            );
         }
         Some(NodeKind::Leaf(n)) => {
             let slots = inspect.leaf_slots(node);

@@ -23,12 +23,37 @@ fn padded(b: &Aabb) -> Aabb {
     Aabb::new(b.min - pad, b.max + pad)
 }
 
+/// Fold the axes along which a split separates nothing: for axis bit `a`, when every octant
+/// `k` without `a` lists exactly what its partner `k | a` lists, `k` takes both halves' box and
+/// all of them, and `k | a` stays empty (it keeps its octant's box). Returns the folded bits.
+///
+/// Without this a flat mesh (every triangle on the midplane of its normal axis) lists each
+/// triangle in both halves at every level: references and the walk of a ray in the plane grow
+/// as 2^depth (a 16x16 quad grid: 389 references per triangle, 2,700 nodes per ray).
+fn fold_inseparable_axes(lists: &mut [Vec<u32>; 8], boxes: &mut [Aabb; 8]) -> u8 {
+    let mut folded = 0u8;
+    for bit in [1usize, 2, 4] {
+        if (0..8).filter(|k| k & bit == 0).all(|k| lists[k] == lists[k | bit]) {
+            for k in (0..8).filter(|k| k & bit == 0) {
+                if !lists[k].is_empty() {
+                    lists[k | bit].clear();
+                    boxes[k] = boxes[k].union(boxes[k | bit]);
+                }
+            }
+            folded |= bit as u8;
+        }
+    }
+    folded
+}
+
 impl<P: Primitive> Octree<P> {
     /// Build over `prims`, reported with the ids `ids` (same length).
     ///
     /// Besides the leaf size and depth limit, a node stays a leaf when splitting would leave two
     /// or more children with all of its primitives (no separation: many triangles crossing one
-    /// point, or identical boxes), which keeps such inputs from multiplying references.
+    /// point, or identical boxes), which keeps such inputs from multiplying references. An axis
+    /// along which the split separates nothing (a flat mesh's normal axis) is folded, see
+    /// [`fold_inseparable_axes`].
     pub fn build(prims: &[P], ids: &[u32], params: &OctreeParams) -> Self {
         assert_eq!(prims.len(), ids.len(), "one id per primitive");
         let start = Instant::now();
@@ -75,27 +100,33 @@ impl<P: Primitive> Octree<P> {
         if splittable && self.duplicates > budget {
             self.stopped_by_budget += 1;
         }
-        let children: Option<Vec<Vec<u32>>> = (splittable && self.duplicates <= budget).then(|| {
-            (0..8)
-                .map(|k| {
-                    let b = padded(&octant(&bounds, k));
-                    items.iter().copied().filter(|&i| self.prims[i as usize].overlaps(&b)).collect()
-                })
-                .collect()
+        let children = (splittable && self.duplicates <= budget).then(|| {
+            let mut lists: [Vec<u32>; 8] = Default::default();
+            let mut boxes = [Aabb::EMPTY; 8];
+            for (k, (list, b)) in lists.iter_mut().zip(&mut boxes).enumerate() {
+                *b = octant(&bounds, k);
+                let test = padded(b);
+                list.extend(items.iter().copied().filter(|&i| self.prims[i as usize].overlaps(&test)));
+            }
+            let folded = fold_inseparable_axes(&mut lists, &mut boxes);
+            (lists, boxes, folded)
         });
         match children {
             // Two children with every primitive means the split only duplicates (triangles
-            // crossing one point, identical boxes): stop. One such child is progress, since
-            // its box is an eighth of this one (a cluster inside one octant).
-            Some(children) if children.iter().filter(|c| c.len() == items.len()).count() < 2 => {
-                self.duplicates += children.iter().map(Vec::len).sum::<usize>().saturating_sub(items.len()) as u64;
+            // crossing one point, identical boxes): stop, as when no axis separates anything.
+            // One such child is progress, since its box is at most half of this one (a cluster
+            // inside one octant, or a flat mesh's node folded along its normal).
+            Some((lists, boxes, folded))
+                if folded != 0b111 && lists.iter().filter(|c| c.len() == items.len()).count() < 2 =>
+            {
+                self.duplicates += lists.iter().map(Vec::len).sum::<usize>().saturating_sub(items.len()) as u64;
                 let first = self.nodes.len();
                 self.nodes.extend([OctNode::default(); 8]);
                 let node = &mut self.nodes[at];
                 node.index = first as u32;
                 node.count = OctNode::INNER;
-                for (k, child) in children.into_iter().enumerate() {
-                    self.build_node(first + k, octant(&bounds, k), child, depth + 1, leaf_size, max_depth);
+                for (k, (child, b)) in lists.into_iter().zip(boxes).enumerate() {
+                    self.build_node(first + k, b, child, depth + 1, leaf_size, max_depth);
                 }
             }
             _ => {
@@ -141,5 +172,27 @@ mod tests {
         let soup = scenes::soup(2000, 0.05, 22);
         let (tris, ids) = soup.triangles();
         assert_eq!(Octree::build(&tris, &ids, &OctreeParams::default()).stopped_by_budget, 0);
+    }
+
+    #[test]
+    fn a_flat_mesh_is_not_split_along_its_normal() {
+        // 512 triangles in the plane y = 0: splitting y separates nothing, so it is folded and
+        // each triangle is listed in a dozen leaves (its grid-aligned edges lie on the cut
+        // planes), not in 389 as when every level doubled them.
+        let flat = scenes::flat_grid(16);
+        let (tris, ids) = flat.triangles();
+        let tree = Octree::build(&tris, &ids, &OctreeParams::default());
+        let stats = tree.stats();
+        assert!(stats.primitive_references <= 16 * tris.len(), "{} references", stats.primitive_references);
+        let brute = BruteForce::new(tris.clone(), ids.clone());
+        let c = flat.vertex_bounds().centroid();
+        for d in [glam::Vec3::X, glam::Vec3::NEG_Z, glam::Vec3::new(1.0, 0.0, 0.3), glam::Vec3::new(0.3, 1.0, 0.2)] {
+            let ray = Ray::new(c - 10.0 * d, d);
+            let (hit, work) = tree.closest_hits_counted(std::slice::from_ref(&ray)).remove(0);
+            assert_eq!(hit.map(|h| h.t), brute.closest_hit(&ray).map(|h| h.t), "{d}");
+            // A ray in the plane (here along a grid line, touching the cells on both sides)
+            // walked 2,729 nodes before the fold, 249 after.
+            assert!(work.nodes_visited < 400, "{d}: {work:?}");
+        }
     }
 }

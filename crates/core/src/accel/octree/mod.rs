@@ -1,6 +1,7 @@
 //! Adaptive octree: a node splits at its centre into eight children while it holds more than a
 //! leaf's worth of primitives and is above the depth limit; each primitive goes to every child
-//! it really overlaps (triangle–box test). Rays visit children in the order they enter them
+//! it really overlaps (triangle–box test); an axis whose cut separates nothing is not cut (its
+//! two halves stay one child: flat meshes). Rays visit children in the order they enter them
 //! (child-entry sorting; the ordering of Revelles, Ureña & Lastra, "An Efficient Parametric
 //! Algorithm for Octree Traversal", WSCG 2000, obtained by sorting entry distances), so the first
 //! leaf whose hit lies inside it ends the search.
