@@ -138,9 +138,8 @@ pub fn panel(ui: &mut Ui, built: &Built, node: NodeRef) {
                 counts.join(" ")
             ));
             ui.small(
-                "an octant is cut in eight again while it holds more than the leaf size and the depth allows; \
-                 along an axis where the cut would separate nothing (a flat mesh's normal) the halves stay \
-                 one child and the other is left empty",
+                "an octant is cut in eight again while it holds more than the leaf size and the depth allows \
+                 (not along an axis where the cut would separate nothing, as a flat mesh's normal)",
             );
         }
         Some(NodeKind::Leaf(n)) => {
