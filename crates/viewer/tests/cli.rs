@@ -172,6 +172,9 @@ fn trace_agrees_with_brute_force_on_the_bunny_workloads() {
     trace_agrees_with_brute_force("bunny.ply");
 }
 
+/// Closest-point queries per structure in [`closest_agrees_with_brute_force_for_every_structure`].
+const QUERIES: usize = 250_000;
+
 #[test]
 fn closest_agrees_with_brute_force_for_every_structure() {
     for file in ["teapot.ply", "bunny.glb"] {
@@ -180,9 +183,13 @@ fn closest_agrees_with_brute_force_for_every_structure() {
         let mesh_path = model(file);
         let mesh_arg = mesh_path.to_str().unwrap();
         ok(&["bench", mesh_arg, "--workload", "points", "--write-workloads", dir.to_str().unwrap()]);
-        let pts = dir.join("points.points");
-        let points = workload::read_points(&pts).unwrap();
+        let points = workload::read_points(&dir.join("points.points")).unwrap();
         assert_eq!(points.len(), 1_000_000);
+        // The structures answer its first quarter (eight of them at a million queries each took
+        // 40 s of the two cores, the spatial subdivisions 5 to 7 times the BVH's time).
+        let points = &points[..QUERIES];
+        let pts = dir.join("quarter.points");
+        workload::write_points(&pts, points).unwrap();
         let mesh = Mesh::load(&mesh_path).unwrap();
         let (tris, ids) = mesh.triangles();
         let sample: Vec<_> = points.iter().step_by(STRIDE).copied().collect();
@@ -722,7 +729,8 @@ fn gpu_commands_are_quiet_and_refuse_oversized_meshes_before_building() {
 /// Every `rayscope` command in the README's code blocks runs as written and succeeds, in a
 /// folder holding the files the README's own lines make or name (`model.glb`, `q.points`, the
 /// `assets/` models). Optional `[...]` parts are left out; viewer commands that would wait for
-/// the window to close get `--screenshot` to exit after two frames.
+/// the window to close get `--screenshot` to exit after two frames, and `--bench-orbit` orbits
+/// for 2 s whatever the README asks (it is a timed run: the command is the same, only shorter).
 #[test]
 fn every_readme_command_runs() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
@@ -753,6 +761,9 @@ fn every_readme_command_runs() {
         let exits = ["--screenshot", "--bench-orbit", "--list-lessons"];
         if args[0] == "view" && !args.iter().any(|a| exits.contains(&a.as_str())) {
             args.extend(["--screenshot".into(), format!("view-{i}.png"), "--frames".into(), "2".into()]);
+        }
+        if let Some(at) = args.iter().position(|a| a == "--bench-orbit") {
+            args[at + 1] = "2".into();
         }
         let out = Command::new(env!("CARGO_BIN_EXE_rayscope"))
             .args(&args)
