@@ -53,7 +53,7 @@ impl<P: Primitive> Octree<P> {
     /// or more children with all of its primitives (no separation: many triangles crossing one
     /// point, or identical boxes), which keeps such inputs from multiplying references. An axis
     /// along which the split separates nothing (a flat mesh's normal axis) is folded, see
-    /// [`fold_inseparable_axes`].
+    /// `fold_inseparable_axes`.
     pub fn build(prims: &[P], ids: &[u32], params: &OctreeParams) -> Self {
         assert_eq!(prims.len(), ids.len(), "one id per primitive");
         let start = Instant::now();
