@@ -25,11 +25,13 @@ impl<P: Primitive> Grid<P> {
             let inner = (k > 0).then(|| (start.saturating_sub(UVec3::splat(k - 1)), (start + k - 1).min(last)));
             for z in lo.z..=hi.z {
                 for y in lo.y..=hi.y {
-                    for x in lo.x..=hi.x {
+                    // Where this row crosses the previous block, its cells were searched: only
+                    // the cells either side of it are new (the same cells, in the same order,
+                    // as walking the whole row and skipping those, without the walk).
+                    let searched = inner.filter(|(a, b)| (a.y..=b.y).contains(&y) && (a.z..=b.z).contains(&z));
+                    let (before, after) = searched.map_or((hi.x + 1, hi.x + 1), |(a, b)| (a.x, b.x + 1));
+                    for x in (lo.x..before).chain(after..hi.x + 1) {
                         let cell = UVec3::new(x, y, z);
-                        if inner.is_some_and(|(a, b)| cell.cmpge(a).all() && cell.cmple(b).all()) {
-                            continue;
-                        }
                         let d2 = self.cell_box(cell).distance_squared(p);
                         let node = NodeRef::Cell(cell.to_array());
                         c.box_distance(node, d2);
