@@ -135,7 +135,14 @@ impl<P: Primitive> Traversal for KdTree<P> {
             let (mut below, mut above) = (b, b);
             below.max[axis] = split;
             above.min[axis] = split;
-            let (db, da) = (below.distance_squared(p), above.distance_squared(p));
+            // The child on the point's side is exactly as far as this node (its term along
+            // `axis` is the same, to the bit): only the other child's distance is new.
+            let (db, da) =
+                if p[axis] <= split { (d2, above.distance_squared(p)) } else { (below.distance_squared(p), d2) };
+            debug_assert_eq!((db.to_bits(), da.to_bits()), {
+                let (b, a) = (below.distance_squared(p), above.distance_squared(p));
+                (b.to_bits(), a.to_bits())
+            });
             c.box_distance(NodeRef::Kd(index as u32 + 1), db);
             c.box_distance(NodeRef::Kd(node.above() as u32), da);
             // Push the farther first so the nearer is searched first.
