@@ -3,8 +3,9 @@
 //! Rays: at an inner node the eight children are slab-tested and the ones hit are visited
 //! nearest entry first, each pushed with its entry distance; a node entered beyond the best hit
 //! is skipped. Children do not overlap (but for the empty half of a folded axis), so once a
-//! leaf yields a hit inside it every remaining node starts beyond it and the walk ends: the "hit inside the node" rule, without discarding
-//! hits that lie in later cells. Points: nearest-first by box distance.
+//! leaf yields a hit inside it every remaining node starts beyond it and the walk ends: the
+//! "hit inside the node" rule, without discarding hits that lie in later cells. Points:
+//! nearest-first by box distance.
 
 use glam::Vec3;
 
