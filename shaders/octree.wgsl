@@ -1,6 +1,6 @@
 // Closest hit and any hit on the octree (crates/core/src/accel/octree/traverse.rs, step for
-// step): the children an inner node's ray crosses are visited nearest entry first; a node
-// entered beyond the best hit is skipped. Needs candidates.wgsl.
+// step): the children an inner node's ray crosses are visited nearest entry first (empty
+// leaves never); a node entered beyond the best hit is skipped. Needs candidates.wgsl.
 
 @group(0) @binding(2) var<storage, read> oct_nodes: array<OctNode>;
 
@@ -41,10 +41,11 @@ fn trace_ray(ray: Ray, any_hit: bool) -> Hit {
                 // equal entries the lower octant is pushed first, as the CPU's insertion sort does.
                 var hit = 0u;
                 for (var c = 0u; c < 8u; c++) {
-                    let child = node.index + c;
-                    let s = slab(oct_nodes[child].min, oct_nodes[child].max, o, d, inv, ray.t_min, best_t);
+                    let child = oct_nodes[node.index + c];
+                    let s = slab(child.min, child.max, o, d, inv, ray.t_min, best_t);
                     keys[c] = s.x;
-                    hit |= select(0u, 1u << c, s.x <= s.y);
+                    // Empty leaves are never entered (as on the CPU).
+                    hit |= select(0u, 1u << c, s.x <= s.y && child.count != 0u);
                 }
                 let n = countOneBits(hit);
                 for (var k = 0u; k < n; k++) {

@@ -155,7 +155,11 @@ pub fn panel(ui: &mut Ui, built: &Built, node: NodeRef) {
                 if matches!(node, NodeRef::Cell(_)) { "cells" } else { "leaves" }
             ));
             if n == 0 {
-                ui.small("empty: a ray crosses it for the cost of a step, testing nothing");
+                ui.small(if matches!(node, NodeRef::Cell(_)) {
+                    "empty: a ray crosses it for the cost of a step, testing nothing"
+                } else {
+                    "empty: rays skip it (its parent does not test its box)"
+                });
             }
         }
         _ => {}
