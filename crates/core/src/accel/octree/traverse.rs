@@ -2,11 +2,14 @@
 //!
 //! Rays: at an inner node the eight children are slab-tested and the ones hit are visited
 //! nearest entry first, each pushed with its entry distance; a node entered beyond the best hit
-//! is skipped. Empty leaves are neither tested nor visited: a surface leaves most octants of
-//! a fine level empty (on the bunny's primary rays, 5.8 -> 3.9 nodes per ray). Children do not overlap (but for the empty half of a folded axis), so once a
+//! is skipped. Children do not overlap (but for the empty half of a folded axis), so once a
 //! leaf yields a hit inside it every remaining node starts beyond it and the walk ends: the
 //! "hit inside the node" rule, without discarding hits that lie in later cells. Points:
 //! nearest-first by box distance.
+//!
+//! Empty leaves are neither tested nor visited, by rays or points: a surface leaves most
+//! octants of a fine level empty (the bunny's primary rays visited 5.8 nodes each with them,
+//! 3.9 without).
 
 use glam::Vec3;
 
