@@ -371,13 +371,13 @@ fn render_writes_every_mode_on_the_gpu_and_the_cpu() {
         let base = ["render", "bunny", "--mode", mode, "--size", "96x64", "--accel", "kd-sah"];
         let said = ok(&[&base[..], &["--out", gpu.to_str().unwrap()]].concat());
         assert!(!said.contains("cpu)") && said.contains("Vulkan"), "{said}");
-        // The size said is the file's, the legend named where there is one.
-        let size =
-            if mode.starts_with("heat") { "96x104 (with a 40-pixel legend below the 96x64 image)" } else { "96x64 " };
+        // The size said is the file's, the legend named where there is one (heatmaps, depth).
+        let banded = mode.starts_with("heat") || mode == "depth";
+        let size = if banded { "96x104 (with a 40-pixel legend below the 96x64 image)" } else { "96x64 " };
         assert!(said.contains(size), "{said}");
         ok(&[&base[..], &["--cpu", "--out", cpu.to_str().unwrap()]].concat());
         let (g, c) = (png(&gpu), png(&cpu));
-        let legend = if mode.starts_with("heat") { 40 } else { 0 };
+        let legend = if banded { 40 } else { 0 };
         assert_eq!((g.0, g.1), (96, 64 + legend), "{mode}");
         let differ = g.2.iter().zip(&c.2).filter(|(a, b)| a.iter().zip(b.iter()).any(|(x, y)| x.abs_diff(*y) > 1));
         assert!(differ.count() <= 6, "{mode}: GPU and CPU images differ");

@@ -5,7 +5,7 @@
 use glam::Vec3;
 use rayon::prelude::*;
 
-use super::legend::draw_legend;
+use super::legend::{draw_depth_legend, draw_legend, heat_caption};
 use super::{Frame, Picture, Surfaces, light_direction};
 
 /// What an image shows.
@@ -27,9 +27,15 @@ pub enum Mode {
 }
 
 impl Mode {
-    /// True for the heatmaps (which carry a legend).
+    /// True for the heatmaps.
     pub fn is_heatmap(self) -> bool {
         matches!(self, Mode::HeatNodes | Mode::HeatPrims | Mode::HeatCost)
+    }
+
+    /// True for the modes whose pictures carry a legend band below the image (the heatmaps
+    /// and depth).
+    pub fn has_legend(self) -> bool {
+        self.is_heatmap() || self == Mode::Depth
     }
 
     /// True when the mode needs shadow rays.
@@ -131,8 +137,8 @@ pub fn heat_max(values: &[f32], scale: HeatScale) -> f32 {
     .max(1e-6)
 }
 
-/// Shade a frame. `triangles` is indexed by mesh primitive id. Heatmaps get a legend band of
-/// [`super::LEGEND_HEIGHT`] pixels below the image.
+/// Shade a frame. `triangles` is indexed by mesh primitive id. Heatmaps and depth images get
+/// a legend band of [`super::LEGEND_HEIGHT`] pixels below the image.
 pub fn shade<S: Surfaces + ?Sized>(frame: &Frame, triangles: &S, mode: Mode, heat: &HeatOptions) -> Picture {
     let cam = &frame.camera;
     let (w, h) = (cam.width, cam.height);
@@ -150,18 +156,13 @@ pub fn shade<S: Surfaces + ?Sized>(frame: &Frame, triangles: &S, mode: Mode, hea
             Mode::HeatPrims => "prims/px",
             _ => "cost/px",
         };
-        let how = match heat.scale {
-            HeatScale::Percentile(p) => format!("p{p}"),
-            HeatScale::Fixed(_) => "fixed".into(),
-            HeatScale::Shared(_) => "shared".into(),
-        };
         let mean = values.iter().sum::<f32>() / values.len().max(1) as f32;
-        draw_legend(&mut pic, h, heat.colormap, max, &format!("{what} mean {} {how}", fmt_number(mean)));
+        draw_legend(&mut pic, h, heat.colormap, max, &heat_caption(what, mean, heat.scale, w));
         return pic;
     }
     // In parallel: a 715x720 frame took 8–25 ms to shade on one thread. The depth range is a
     // min/max, the same in any order, so the picture is the serial one.
-    let mut pic = Picture::new(w, h);
+    let mut pic = Picture::new(w, if mode.has_legend() { h + super::LEGEND_HEIGHT } else { h });
     let distance = |i: usize, t: f32| t * cam.ray(i as u32 % w, i as u32 / w).direction.length();
     let (near, far) = if mode == Mode::Depth {
         (frame.samples.par_iter().enumerate())
@@ -183,8 +184,7 @@ pub fn shade<S: Surfaces + ?Sized>(frame: &Frame, triangles: &S, mode: Mode, hea
             Mode::Normals => rgb(n * 0.5 + 0.5),
             Mode::Depth => {
                 let d = distance(i, hit.t);
-                let k = if far > near { (far - d) / (far - near) } else { 1.0 };
-                rgb(Vec3::splat(0.15 + 0.85 * k))
+                depth_grey(if far > near { (far - d) / (far - near) } else { 1.0 })
             }
             _ => {
                 let v = -ray.direction.normalize();
@@ -195,7 +195,15 @@ pub fn shade<S: Surfaces + ?Sized>(frame: &Frame, triangles: &S, mode: Mode, hea
             }
         };
     });
+    if mode == Mode::Depth {
+        draw_depth_legend(&mut pic, h, (far >= near).then_some((near, far)));
+    }
     pic
+}
+
+/// The grey of a depth image: `k` 1 at the nearest hit (light), 0 at the farthest.
+pub fn depth_grey(k: f32) -> [u8; 4] {
+    rgb(Vec3::splat(0.15 + 0.85 * k))
 }
 
 fn rgb(c: Vec3) -> [u8; 4] {

@@ -31,7 +31,7 @@ impl ViewerApp {
             vec![rect]
         };
         let ppp = ui.ctx().pixels_per_point();
-        let legend = if self.applied.mode.is_heatmap() { LEGEND_HEIGHT as f32 } else { 0.0 };
+        let legend = if self.applied.mode.has_legend() { LEGEND_HEIGHT as f32 } else { 0.0 };
         let size = [((rects[0].width() * ppp) as u32).max(1), ((rects[0].height() * ppp - legend).max(1.0)) as u32];
         self.request_frames(ui.ctx(), size);
         let painter = ui.painter_at(rect);
