@@ -289,6 +289,18 @@ fn switching_structure_and_mode_rebuilds_and_rerenders() {
     let r = h.state().main.rendered.as_ref().unwrap();
     assert_eq!(r.picture.height, r.frame.camera.height + rayscope_core::render::LEGEND_HEIGHT, "legend band");
     h.snapshot("viewer_grid_heat_nodes");
+    // Depth images carry a band too (the distances of the grey ramp); shaded ones do not.
+    for (label, mode, band) in [("depth", Mode::Depth, true), ("shaded", Mode::Shaded, false)] {
+        h.get_by_label("mode").click();
+        h.run_steps(2);
+        // The open list's entry (a button; "depth" also names a statistic).
+        h.get_by_role_and_label(egui::accesskit::Role::Button, label).click();
+        settle(&mut h);
+        assert_eq!(h.state().settings.mode, mode);
+        let r = h.state().main.rendered.as_ref().unwrap();
+        let rows = if band { rayscope_core::render::LEGEND_HEIGHT } else { 0 };
+        assert_eq!(r.picture.height, r.frame.camera.height + rows, "{label}");
+    }
 }
 
 #[test]
