@@ -1,11 +1,12 @@
 //! Images of a mesh through a structure, without a GPU: the pinhole camera both renderers
 //! use, the traced frame (hits and per-pixel work), shading into pixels (shaded, normals,
-//! depth, cost heatmaps with a legend). The GPU crate fills the same [`Frame`] on the device.
+//! depth, cost heatmaps; depth and the heatmaps with a legend band). The GPU crate fills the
+//! same [`Frame`] on the device.
 //!
 //! - [`camera`]: [`PixelCamera`], the f32 ray formula shared with the GPU kernel.
 //! - [`frame`]: [`Frame`], tracing on the CPU, shadow rays.
 //! - [`shade`](mod@shade): modes, colour maps, scales.
-//! - [`legend`]: the heatmap legend band and its bitmap text.
+//! - [`legend`]: the legend band of heatmaps and depth images, and its bitmap text.
 
 pub mod camera;
 pub mod frame;
