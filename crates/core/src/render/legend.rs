@@ -32,7 +32,7 @@ pub fn draw_depth_legend(pic: &mut Picture, top: u32, range: Option<(f32, f32)>)
         return;
     };
     let caption =
-        fit(pic.width, &["distance from the eye, near (light) to far (dark)", "distance from the eye", "distance"]);
+        *fit(pic.width, &["distance from the eye, near (light) to far (dark)", "distance from the eye", "distance"]);
     let labels = [near, (near + far) / 2.0, far].map(fmt_number);
     draw_band(pic, top, caption, |f| depth_grey(1.0 - f), &labels);
 }
@@ -56,14 +56,13 @@ pub fn heat_caption(what: &str, mean: f32, scale: HeatScale, width: u32) -> Stri
             vec![format!("{what} mean {m}; scale shared by both"), format!("{what} mean {m} shared")]
         }
     };
-    let refs: Vec<&str> = variants.iter().map(String::as_str).collect();
-    fit(width, &refs).to_string()
+    fit(width, &variants).clone()
 }
 
-/// The first of `variants` that fits a band `width` pixels wide, else the last.
-fn fit<'a>(width: u32, variants: &[&'a str]) -> &'a str {
+/// The first of `variants` (not empty) that fits a band `width` pixels wide, else the last.
+fn fit<S: AsRef<str>>(width: u32, variants: &[S]) -> &S {
     let room = width.saturating_sub(2 * BAR_MARGIN) as usize / 8;
-    variants.iter().find(|v| v.len() <= room).or(variants.last()).copied().unwrap_or("")
+    variants.iter().find(|v| v.as_ref().len() <= room).unwrap_or(&variants[variants.len() - 1])
 }
 
 /// `99` as "99th", `1` as "1st", `92.5` as "92.5th".

@@ -63,6 +63,11 @@ impl OctNode {
         self.count != Self::INNER
     }
 
+    /// True for a leaf that lists nothing (which queries skip).
+    pub fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+
     /// The node's box.
     pub fn bounds(&self) -> Aabb {
         Aabb::new(Vec3::from_array(self.min), Vec3::from_array(self.max))

@@ -77,8 +77,8 @@ impl<P: Primitive> Octree<P> {
             let best_t = found.best_t;
             let hits = (node.index..node.index + 8).filter_map(|child| {
                 let n = &self.nodes[child as usize];
-                if n.count == 0 {
-                    return None; // an empty leaf: nothing to find there
+                if n.is_empty() {
+                    return None; // nothing to find there
                 }
                 let b = n.bounds();
                 let (enter, exit) = b.slab_interval(ray.origin, ray.inv_direction, ray.t_min, best_t);
@@ -129,7 +129,7 @@ impl<P: Primitive> Traversal for Octree<P> {
             let best_d2 = found.best_d2;
             let near = (node.index..node.index + 8).filter_map(|child| {
                 let n = &self.nodes[child as usize];
-                if n.count == 0 {
+                if n.is_empty() {
                     return None;
                 }
                 let d2 = n.bounds().distance_squared(p);
@@ -189,8 +189,8 @@ mod tests {
     fn empty_leaves_are_never_touched() {
         let (tris, ids) = scenes::sphere(24, 48, 1.0, 0.1, 5).triangles();
         let tree = Octree::build(&tris, &ids, &OctreeParams::default());
-        let empty = |node: &NodeRef| matches!(node, NodeRef::Octree(i) if tree.nodes[*i as usize].count == 0);
-        assert!(tree.nodes.iter().filter(|n| n.count == 0).count() > 100, "the scene must have empty leaves");
+        let empty = |node: &NodeRef| matches!(node, NodeRef::Octree(i) if tree.nodes[*i as usize].is_empty());
+        assert!(tree.nodes.iter().filter(|n| n.is_empty()).count() > 100, "the scene must have empty leaves");
         let brute = BruteForce::new(tris.clone(), ids.clone());
         let (mut hits, mut steps) = (0, 0);
         for k in 0..300 {
