@@ -10,7 +10,7 @@ use glam::{Vec2, Vec3};
 use crate::geometry::{Closest8, Hits8};
 
 use crate::geometry::{
-    Aabb, Closest4, Hits4, Ray, Sphere, Triangle, UnitFrame, Watertight4, Watertight4Ray, WatertightRay,
+    Aabb, Closest4, Hits4, Mt4, Mt4Ray, Ray, Sphere, Triangle, UnitFrame, Watertight4, Watertight4Ray, WatertightRay,
     WatertightTriangle, clip_triangle_bounds, triangle_box_overlap,
 };
 
@@ -109,6 +109,37 @@ impl<P> Pack<P> for Unpacked {
     }
 }
 
+impl Pack<Triangle> for Mt4 {
+    const PACKED: bool = true;
+    type RayData = Mt4Ray;
+    fn new(prims: &[Triangle]) -> Self {
+        Mt4::new(prims)
+    }
+    #[inline(always)]
+    fn prepare(ray: &Ray) -> Mt4Ray {
+        Mt4Ray::new(ray)
+    }
+    #[inline(always)]
+    fn intersect(&self, data: &Mt4Ray, t_max: f32) -> Hits4 {
+        Mt4::intersect(self, data, t_max)
+    }
+    #[inline(always)]
+    fn closest_points(&self, p: Vec3) -> Closest4 {
+        self.0.closest_points(p)
+    }
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    #[inline] // into the traversal loop, as the watertight pair
+    unsafe fn intersect_pair(&self, next: &Self, data: &Mt4Ray, t_max: f32) -> Hits8 {
+        crate::geometry::mt_intersect_pair(self, next, data, t_max)
+    }
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn closest_points_pair(&self, next: &Self, p: Vec3) -> Closest8 {
+        crate::geometry::closest_points_pair(&self.0, &next.0, p)
+    }
+}
+
 impl Pack<WatertightTriangle> for Watertight4 {
     const PACKED: bool = true;
     type RayData = Watertight4Ray;
@@ -142,8 +173,7 @@ impl Pack<WatertightTriangle> for Watertight4 {
 
 impl Primitive for Triangle {
     type RayData = ();
-    // The textbook test stays one at a time (the default test is the watertight one).
-    type Pack = Unpacked;
+    type Pack = Mt4;
     #[inline(always)]
     fn prepare(_: &Ray) {}
     #[inline]

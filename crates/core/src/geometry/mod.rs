@@ -9,6 +9,9 @@ mod closest4;
 mod closest8;
 mod exact;
 mod frame;
+mod mt4;
+#[cfg(target_arch = "x86_64")]
+mod mt8;
 mod mt_terms;
 mod overlap;
 mod plane;
@@ -26,6 +29,9 @@ pub use closest8::{Closest8, closest_points_pair};
 pub use exact::cross_exact;
 pub use frame::{UnitFrame, distance, distance_squared};
 pub use mt_terms::{MtTerms, MtVerdict};
+pub use mt4::{Mt4, Mt4Ray};
+#[cfg(target_arch = "x86_64")]
+pub use mt8::mt_intersect_pair;
 pub use overlap::{clip_triangle_bounds, triangle_box_overlap};
 pub use plane::Plane;
 pub use ray::Ray;

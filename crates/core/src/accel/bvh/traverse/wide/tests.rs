@@ -26,8 +26,8 @@ fn rays(bounds: &crate::geometry::Aabb) -> Vec<Ray> {
 }
 
 /// The AVX2 slab test and the portable loop agree bit for bit, node by node and ray by
-/// ray (answers and counters), so the machine never changes an answer: with packed leaves
-/// (watertight) and one triangle at a time (Möller–Trumbore).
+/// ray (answers and counters), so the machine never changes an answer: with leaves packed for
+/// either triangle test, and with spheres, which are tested one at a time.
 #[test]
 fn avx2_and_portable_eight_wide_traversals_agree() {
     #[cfg(target_arch = "x86_64")]
@@ -35,7 +35,9 @@ fn avx2_and_portable_eight_wide_traversals_agree() {
         let (tris, ids) = scenes::soup(3000, 0.3, 4).triangles();
         let watertight: Vec<_> = tris.iter().map(|&t| WatertightTriangle(t)).collect();
         assert!(avx2_agrees_with_portable(&watertight, &ids), "watertight leaves are packed");
-        assert!(!avx2_agrees_with_portable(&tris, &ids), "Möller–Trumbore leaves are not");
+        assert!(avx2_agrees_with_portable(&tris, &ids), "Möller–Trumbore leaves are packed");
+        let spheres: Vec<_> = tris.iter().map(|t| crate::geometry::Sphere::new(t.v0, 0.01)).collect();
+        assert!(!avx2_agrees_with_portable(&spheres, &ids), "sphere leaves are not");
         return;
     }
     eprintln!("no AVX2 on this CPU: only the portable eight-wide traversal runs here");

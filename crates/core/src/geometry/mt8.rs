@@ -1,0 +1,119 @@
+//! Two [`Mt4`] packs tested at once in AVX2's eight lanes: lanes 0..4 from the first pack,
+//! 4..8 from the second. Every step is that of [`Mt4::intersect`] in the same order (no fused
+//! multiply-add), so each lane answers as the scalar Möller–Trumbore test, bit for bit.
+
+use std::arch::x86_64::*;
+
+use super::mt4::{Mt4, Mt4Ray};
+use super::watertight4::Hits;
+use super::watertight8::{Hits8, to_array};
+
+/// A per-ray constant of the four-lane test in all eight lanes.
+#[target_feature(enable = "avx2")]
+fn splat(x: &glam::Vec4) -> __m256 {
+    // SAFETY: `Vec4` is four floats.
+    unsafe { _mm256_broadcast_ps(&*(x as *const glam::Vec4).cast::<__m128>()) }
+}
+
+/// The eight lanes of `a` and `b` against the ray `r` was made for, hits kept in
+/// `[ray.t_min, t_max]`.
+///
+/// # Safety
+/// The CPU has AVX2 (a safe call from code compiled with it).
+#[target_feature(enable = "avx2")]
+#[inline]
+pub fn mt_intersect_pair(a: &Mt4, b: &Mt4, r: &Mt4Ray, t_max: f32) -> Hits8 {
+    let at = |vertex: usize, axis: usize| {
+        // SAFETY: each half reads the four floats of one `[f32; 4]`.
+        unsafe { _mm256_loadu2_m128(b.0.v[vertex][axis].as_ptr(), a.0.v[vertex][axis].as_ptr()) }
+    };
+    let (add, sub, mul) = (
+        |x: __m256, y: __m256| _mm256_add_ps(x, y),
+        |x: __m256, y: __m256| _mm256_sub_ps(x, y),
+        |x: __m256, y: __m256| _mm256_mul_ps(x, y),
+    );
+    let dot = |x: [__m256; 3], y: [__m256; 3]| add(add(mul(x[0], y[0]), mul(x[1], y[1])), mul(x[2], y[2]));
+    let cross = |x: [__m256; 3], y: [__m256; 3]| {
+        [
+            sub(mul(x[1], y[2]), mul(y[1], x[2])),
+            sub(mul(x[2], y[0]), mul(y[2], x[0])),
+            sub(mul(x[0], y[1]), mul(y[0], x[1])),
+        ]
+    };
+    let v0 = [at(0, 0), at(0, 1), at(0, 2)];
+    let e1 = [sub(at(1, 0), v0[0]), sub(at(1, 1), v0[1]), sub(at(1, 2), v0[2])];
+    let e2 = [sub(at(2, 0), v0[0]), sub(at(2, 1), v0[1]), sub(at(2, 2), v0[2])];
+    let d = r.direction.each_ref().map(|x| splat(x));
+    let p = cross(d, e2);
+    let det = dot(e1, p);
+    let inv_det = _mm256_div_ps(_mm256_set1_ps(1.0), det);
+    let s = [sub(splat(&r.origin[0]), v0[0]), sub(splat(&r.origin[1]), v0[1]), sub(splat(&r.origin[2]), v0[2])];
+    let u = mul(dot(s, p), inv_det);
+    let q = cross(s, e1);
+    let w = mul(dot(d, q), inv_det);
+    let t = mul(dot(e2, q), inv_det);
+    let (zero, one) = (_mm256_setzero_ps(), _mm256_set1_ps(1.0));
+    let outside_v = _mm256_or_ps(_mm256_cmp_ps::<_CMP_LT_OQ>(w, zero), _mm256_cmp_ps::<_CMP_GT_OQ>(add(u, w), one));
+    let inside = _mm256_andnot_ps(
+        outside_v,
+        _mm256_and_ps(
+            _mm256_cmp_ps::<_CMP_NEQ_UQ>(det, zero),
+            _mm256_and_ps(_mm256_cmp_ps::<_CMP_GE_OQ>(u, zero), _mm256_cmp_ps::<_CMP_LE_OQ>(u, one)),
+        ),
+    );
+    let abs_t = _mm256_and_ps(t, _mm256_castsi256_ps(_mm256_set1_epi32(i32::MAX)));
+    let in_range = _mm256_and_ps(
+        _mm256_and_ps(
+            _mm256_cmp_ps::<_CMP_GE_OQ>(t, splat(&r.t_min)),
+            _mm256_cmp_ps::<_CMP_LE_OQ>(t, _mm256_set1_ps(t_max)),
+        ),
+        _mm256_cmp_ps::<_CMP_LT_OQ>(abs_t, _mm256_set1_ps(f32::INFINITY)),
+    );
+    Hits {
+        mask: _mm256_movemask_ps(_mm256_and_ps(inside, in_range)) as u32,
+        t: to_array(t),
+        u: to_array(u),
+        v: to_array(w),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::LANES;
+    use crate::geometry::watertight4::tests::hard_cases;
+
+    /// Each lane of the pair is the four-lane test's lane, bit for bit, in groups of five to
+    /// eight (the second pack partly unused, as in a leaf of that size), both range limits.
+    #[test]
+    fn each_lane_is_the_four_lane_test() {
+        if !std::is_x86_feature_detected!("avx2") {
+            eprintln!("no AVX2 on this CPU: the pair test is never used here");
+            return;
+        }
+        let (tris, rays) = hard_cases();
+        let mut hits = 0;
+        for (j, ray) in rays.iter().enumerate() {
+            let r = Mt4Ray::new(ray);
+            for (i, group) in tris.chunks(5 + j % 4).filter(|g| g.len() > LANES).enumerate() {
+                let t_max = if i % 3 == 0 { 0.5 } else { f32::INFINITY };
+                let (a, b) = (Mt4::new(&group[..LANES]), Mt4::new(&group[LANES..]));
+                // SAFETY: AVX2 checked above.
+                let pair = unsafe { mt_intersect_pair(&a, &b, &r, t_max) };
+                for (k, four) in [a.intersect(&r, t_max), b.intersect(&r, t_max)].iter().enumerate() {
+                    assert_eq!((pair.mask >> (LANES * k)) & 0xf, four.mask, "{group:?} {ray:?}");
+                    for lane in (0..LANES).filter(|l| four.mask & (1 << l) != 0) {
+                        hits += 1;
+                        let l8 = LANES * k + lane;
+                        let bits = |h: [f32; 3]| h.map(f32::to_bits);
+                        assert_eq!(
+                            bits([pair.t[l8], pair.u[l8], pair.v[l8]]),
+                            bits([four.t[lane], four.u[lane], four.v[lane]])
+                        );
+                    }
+                }
+            }
+        }
+        assert!(hits > 500, "the rays hit something ({hits})");
+    }
+}
