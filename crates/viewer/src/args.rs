@@ -45,7 +45,7 @@ pub struct AccelArgs {
     /// Binned SAH: bin only the axis of largest centre extent (faster build, slightly worse tree).
     #[arg(long)]
     pub longest_axis_only: bool,
-    /// SAH cost of an interior node visit (default 2 for bvh4/bvh8 with the watertight test, whose leaves are tested four at a time; else 1).
+    /// SAH cost of an interior node visit (default 2 for bvh4/bvh8, whose leaves are tested four triangles at a time; 1 for bvh2).
     #[arg(long)]
     pub c_trav: Option<f32>,
     /// SAH cost of a primitive test.
@@ -131,7 +131,7 @@ impl AccelArgs {
         };
         let bvh = BuildParams {
             bins: self.bins,
-            c_trav: self.c_trav.unwrap_or(BuildOptions::default_c_trav(layout, triangle_test)),
+            c_trav: self.c_trav.unwrap_or(BuildOptions::default_c_trav(layout)),
             c_isect: self.c_isect,
             max_leaf_size: self.max_leaf,
             all_axes: !self.longest_axis_only,

@@ -59,7 +59,7 @@ impl Default for BuildOptions {
     fn default() -> Self {
         let (layout, triangle_test) = (Layout::default(), TriangleTest::default());
         Self {
-            bvh: BuildParams { c_trav: Self::default_c_trav(layout, triangle_test), ..BuildParams::default() },
+            bvh: BuildParams { c_trav: Self::default_c_trav(layout), ..BuildParams::default() },
             triangle_test,
             grid: GridParams::default(),
             octree: OctreeParams::default(),
@@ -72,14 +72,14 @@ impl Default for BuildOptions {
 impl BuildOptions {
     /// These options on `layout`, with that layout's default SAH cost of a node visit.
     pub fn with_layout(self, layout: Layout) -> Self {
-        let c_trav = Self::default_c_trav(layout, self.triangle_test);
+        let c_trav = Self::default_c_trav(layout);
         Self { layout, bvh: BuildParams { c_trav, ..self.bvh }, ..self }
     }
 
     /// The BVH's default SAH cost of a node visit: [`PACKED_C_TRAV`] where the wide layouts
-    /// test leaves four triangles at a time (the watertight test), else 1.
-    pub fn default_c_trav(layout: Layout, test: TriangleTest) -> f32 {
-        if layout != Layout::Bvh2 && test == TriangleTest::Watertight { PACKED_C_TRAV } else { 1.0 }
+    /// test leaves four triangles at a time (either triangle test), else 1.
+    pub fn default_c_trav(layout: Layout) -> f32 {
+        if layout != Layout::Bvh2 { PACKED_C_TRAV } else { 1.0 }
     }
 }
 

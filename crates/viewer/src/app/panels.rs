@@ -268,8 +268,8 @@ fn structure_section(app: &mut ViewerApp, ui: &mut Ui) {
                  watertight leaves four triangles per test",
             );
         // A C_trav left at the old layout's default follows the new layout's default.
-        if o.layout != before && o.bvh.c_trav == BuildOptions::default_c_trav(before, o.triangle_test) {
-            o.bvh.c_trav = BuildOptions::default_c_trav(o.layout, o.triangle_test);
+        if o.layout != before && o.bvh.c_trav == BuildOptions::default_c_trav(before) {
+            o.bvh.c_trav = BuildOptions::default_c_trav(o.layout);
         }
     } else if s.accel.family() == Family::KdTree {
         ui.horizontal(|ui| {
