@@ -2,13 +2,15 @@
 """Compare rayscope with tinybvh's BVH8_CPU on the same triangles and rays, in one sitting.
 
 Usage (from the repository root, after `cargo build --release`):
-    python3 bench/compare_tinybvh.py MESH PEER_RUN_SH [--threads 1] [--rounds 3]
+    python3 bench/compare_tinybvh.py MESH PEER_RUN_SH [--threads 1] [--rounds 3] [--triangle mt]
 
 PEER_RUN_SH is the peer harness's run.sh (it builds tinybvh's harness and times `Intersect` /
 `IsOccluded` one ray per call on the files `rayscope bench --write-workloads` writes). The two
 alternate round by round, so that the machine's slow spells fall on both; with one thread both
 are pinned to core 0. Prints, per workload, each side's median over the rounds and the ratio
 rayscope / tinybvh (for builds, tinybvh / rayscope: above 1 means rayscope is faster).
+rayscope runs its default (watertight) triangle test unless `--triangle mt` asks for the
+Möller–Trumbore test, the one tinybvh uses.
 """
 import argparse
 import json
@@ -33,6 +35,7 @@ def main():
     ap.add_argument("peer", help="the tinybvh harness's run.sh")
     ap.add_argument("--threads", default="1")
     ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--triangle", choices=["watertight", "mt"], default="watertight")
     args = ap.parse_args()
     pin = args.threads == "1"
     tiny, ours = {}, {}
@@ -45,7 +48,7 @@ def main():
             for w in WORKLOADS:
                 tiny.setdefault(w, []).append(layout["trace"][w]["closest_mrays_s"])
                 tiny.setdefault(w + " any", []).append(layout["trace"][w]["anyhit_mrays_s"])
-            report = run([RAYSCOPE, "bench", args.mesh, "--threads", args.threads, "--json"], pin)
+            report = run([RAYSCOPE, "bench", args.mesh, "--threads", args.threads, "--triangle", args.triangle, "--json"], pin)
             ours.setdefault("build ms", []).append(report["build_ms"])
             for w in WORKLOADS:
                 row = report["workloads"][w]
