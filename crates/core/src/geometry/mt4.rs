@@ -71,32 +71,15 @@ impl Mt4 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::LANES;
-    use crate::geometry::watertight4::tests::hard_cases;
+    use crate::geometry::watertight4::tests::lanes_match_scalar;
 
     /// Every lane answers as the scalar test does, bit for bit, on the watertight test's hard
     /// cases (shared edges, zero-area and NaN triangles, rays along the axes with ±0.0).
     #[test]
     fn each_lane_is_the_scalar_test() {
-        let (tris, rays) = hard_cases();
-        let mut hits = 0;
-        for ray in &rays {
-            let packed = Mt4Ray::new(ray);
-            for (i, group) in tris.chunks(LANES).enumerate() {
-                let t_max = if i % 3 == 0 { 0.5 } else { f32::INFINITY };
-                let got = Mt4::new(group).intersect(&packed, t_max);
-                for (lane, tri) in group.iter().enumerate() {
-                    let want = tri.intersect(ray, t_max);
-                    assert_eq!(got.mask & (1 << lane) != 0, want.is_some(), "{tri:?} {ray:?}");
-                    if let Some((t, uv)) = want {
-                        hits += 1;
-                        assert_eq!(got.t[lane].to_bits(), t.to_bits(), "{tri:?} {ray:?}");
-                        assert_eq!([got.u[lane], got.v[lane]].map(f32::to_bits), uv.to_array().map(f32::to_bits));
-                    }
-                }
-                assert_eq!(got.mask >> group.len(), 0, "unused lanes never hit");
-            }
-        }
-        assert!(hits > 1000, "the rays hit something ({hits})");
+        lanes_match_scalar(
+            |group, ray, t_max| Mt4::new(group).intersect(&Mt4Ray::new(ray), t_max),
+            |tri, ray, t_max| tri.intersect(ray, t_max),
+        );
     }
 }

@@ -6,14 +6,7 @@ use std::arch::x86_64::*;
 
 use super::mt4::{Mt4, Mt4Ray};
 use super::watertight4::Hits;
-use super::watertight8::{Hits8, to_array};
-
-/// A per-ray constant of the four-lane test in all eight lanes.
-#[target_feature(enable = "avx2")]
-fn splat(x: &glam::Vec4) -> __m256 {
-    // SAFETY: `Vec4` is four floats.
-    unsafe { _mm256_broadcast_ps(&*(x as *const glam::Vec4).cast::<__m128>()) }
-}
+use super::watertight8::{Hits8, in_range, splat, to_array};
 
 /// The eight lanes of `a` and `b` against the ray `r` was made for, hits kept in
 /// `[ray.t_min, t_max]`.
@@ -61,14 +54,7 @@ pub fn mt_intersect_pair(a: &Mt4, b: &Mt4, r: &Mt4Ray, t_max: f32) -> Hits8 {
             _mm256_and_ps(_mm256_cmp_ps::<_CMP_GE_OQ>(u, zero), _mm256_cmp_ps::<_CMP_LE_OQ>(u, one)),
         ),
     );
-    let abs_t = _mm256_and_ps(t, _mm256_castsi256_ps(_mm256_set1_epi32(i32::MAX)));
-    let in_range = _mm256_and_ps(
-        _mm256_and_ps(
-            _mm256_cmp_ps::<_CMP_GE_OQ>(t, splat(&r.t_min)),
-            _mm256_cmp_ps::<_CMP_LE_OQ>(t, _mm256_set1_ps(t_max)),
-        ),
-        _mm256_cmp_ps::<_CMP_LT_OQ>(abs_t, _mm256_set1_ps(f32::INFINITY)),
-    );
+    let in_range = in_range(t, splat(&r.t_min), t_max);
     Hits {
         mask: _mm256_movemask_ps(_mm256_and_ps(inside, in_range)) as u32,
         t: to_array(t),
@@ -80,40 +66,16 @@ pub fn mt_intersect_pair(a: &Mt4, b: &Mt4, r: &Mt4Ray, t_max: f32) -> Hits8 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::LANES;
-    use crate::geometry::watertight4::tests::hard_cases;
+    use crate::geometry::watertight8::tests::pair_lanes_match_four;
 
     /// Each lane of the pair is the four-lane test's lane, bit for bit, in groups of five to
     /// eight (the second pack partly unused, as in a leaf of that size), both range limits.
     #[test]
     fn each_lane_is_the_four_lane_test() {
-        if !std::is_x86_feature_detected!("avx2") {
-            eprintln!("no AVX2 on this CPU: the pair test is never used here");
-            return;
-        }
-        let (tris, rays) = hard_cases();
-        let mut hits = 0;
-        for (j, ray) in rays.iter().enumerate() {
-            let r = Mt4Ray::new(ray);
-            for (i, group) in tris.chunks(5 + j % 4).filter(|g| g.len() > LANES).enumerate() {
-                let t_max = if i % 3 == 0 { 0.5 } else { f32::INFINITY };
-                let (a, b) = (Mt4::new(&group[..LANES]), Mt4::new(&group[LANES..]));
-                // SAFETY: AVX2 checked above.
-                let pair = unsafe { mt_intersect_pair(&a, &b, &r, t_max) };
-                for (k, four) in [a.intersect(&r, t_max), b.intersect(&r, t_max)].iter().enumerate() {
-                    assert_eq!((pair.mask >> (LANES * k)) & 0xf, four.mask, "{group:?} {ray:?}");
-                    for lane in (0..LANES).filter(|l| four.mask & (1 << l) != 0) {
-                        hits += 1;
-                        let l8 = LANES * k + lane;
-                        let bits = |h: [f32; 3]| h.map(f32::to_bits);
-                        assert_eq!(
-                            bits([pair.t[l8], pair.u[l8], pair.v[l8]]),
-                            bits([four.t[lane], four.u[lane], four.v[lane]])
-                        );
-                    }
-                }
-            }
-        }
-        assert!(hits > 500, "the rays hit something ({hits})");
+        pair_lanes_match_four(
+            |tris, ray, t_max| Mt4::new(tris).intersect(&Mt4Ray::new(ray), t_max),
+            // SAFETY: the checker runs this only where the CPU has AVX2.
+            |a, b, ray, t_max| unsafe { mt_intersect_pair(&Mt4::new(a), &Mt4::new(b), &Mt4Ray::new(ray), t_max) },
+        );
     }
 }

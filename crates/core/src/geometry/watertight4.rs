@@ -224,18 +224,20 @@ pub(super) mod tests {
         (tris, rays)
     }
 
-    /// Every lane answers as the scalar test does, bit for bit, on [`hard_cases`].
-    #[test]
-    fn each_lane_is_the_scalar_test() {
+    /// Every lane of `packed` (a test of up to four triangles) answers as `scalar` does, bit
+    /// for bit, on [`hard_cases`], both range limits; unused lanes never hit.
+    pub(in crate::geometry) fn lanes_match_scalar(
+        packed: impl Fn(&[Triangle], &Ray, f32) -> Hits4,
+        scalar: impl Fn(&Triangle, &Ray, f32) -> Option<(f32, glam::Vec2)>,
+    ) {
         let (tris, rays) = hard_cases();
         let mut hits = 0;
         for ray in &rays {
-            let (scalar, packed) = (WatertightRay::new(ray), Watertight4Ray::new(ray));
             for (i, group) in tris.chunks(LANES).enumerate() {
                 let t_max = if i % 3 == 0 { 0.5 } else { f32::INFINITY };
-                let got = Watertight4::new(group).intersect(&packed, t_max);
+                let got = packed(group, ray, t_max);
                 for (lane, tri) in group.iter().enumerate() {
-                    let want = tri.intersect_watertight(&scalar, ray, t_max);
+                    let want = scalar(tri, ray, t_max);
                     assert_eq!(got.mask & (1 << lane) != 0, want.is_some(), "{tri:?} {ray:?}");
                     if let Some((t, uv)) = want {
                         hits += 1;
@@ -247,6 +249,14 @@ pub(super) mod tests {
             }
         }
         assert!(hits > 1000, "the rays hit something ({hits})");
+    }
+
+    #[test]
+    fn each_lane_is_the_scalar_test() {
+        lanes_match_scalar(
+            |group, ray, t_max| Watertight4::new(group).intersect(&Watertight4Ray::new(ray), t_max),
+            |tri, ray, t_max| tri.intersect_watertight(&WatertightRay::new(ray), ray, t_max),
+        );
     }
 
     #[test]

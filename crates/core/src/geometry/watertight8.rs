@@ -27,7 +27,7 @@ fn relative(a: &Watertight4, b: &Watertight4, r: &Watertight4Ray, vertex: usize)
 
 /// A per-ray constant of the four-lane test in all eight lanes.
 #[target_feature(enable = "avx2")]
-fn splat(x: &glam::Vec4) -> __m256 {
+pub(super) fn splat(x: &glam::Vec4) -> __m256 {
     // SAFETY: `Vec4` is four floats.
     unsafe { _mm256_broadcast_ps(&*(x as *const glam::Vec4).cast::<__m128>()) }
 }
@@ -71,20 +71,23 @@ pub fn intersect_pair(a: &Watertight4, b: &Watertight4, r: &Watertight4Ray, t_ma
     let t = _mm256_mul_ps(t_scaled, inv_det);
     // Vec4's `cmpne` is the unordered compare: NaN counts as "not equal" there too.
     let inside = _mm256_andnot_ps(_mm256_and_ps(negative, positive), _mm256_cmp_ps::<_CMP_NEQ_UQ>(det, zero));
-    let abs_t = _mm256_and_ps(t, _mm256_castsi256_ps(_mm256_set1_epi32(i32::MAX)));
-    let in_range = _mm256_and_ps(
-        _mm256_and_ps(
-            _mm256_cmp_ps::<_CMP_GE_OQ>(t, splat(&r.t_min)),
-            _mm256_cmp_ps::<_CMP_LE_OQ>(t, _mm256_set1_ps(t_max)),
-        ),
-        _mm256_cmp_ps::<_CMP_LT_OQ>(abs_t, _mm256_set1_ps(f32::INFINITY)),
-    );
+    let in_range = in_range(t, splat(&r.t_min), t_max);
     Hits {
         mask: _mm256_movemask_ps(_mm256_and_ps(inside, in_range)) as u32,
         t: to_array(t),
         u: to_array(_mm256_mul_ps(v, inv_det)),
         v: to_array(_mm256_mul_ps(w, inv_det)),
     }
+}
+
+/// Lanes whose `t` lies in `[t_min, t_max]` and is finite (the scalar tests' range check).
+#[target_feature(enable = "avx2")]
+#[inline]
+pub(super) fn in_range(t: __m256, t_min: __m256, t_max: f32) -> __m256 {
+    let abs_t = _mm256_and_ps(t, _mm256_castsi256_ps(_mm256_set1_epi32(i32::MAX)));
+    let bounded =
+        _mm256_and_ps(_mm256_cmp_ps::<_CMP_GE_OQ>(t, t_min), _mm256_cmp_ps::<_CMP_LE_OQ>(t, _mm256_set1_ps(t_max)));
+    _mm256_and_ps(bounded, _mm256_cmp_ps::<_CMP_LT_OQ>(abs_t, _mm256_set1_ps(f32::INFINITY)))
 }
 
 /// The lanes of `x` (a reinterpretation: the same 32 bytes).
@@ -102,14 +105,17 @@ fn from_array(x: [f32; 8]) -> __m256 {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
+    use crate::geometry::{Ray, Triangle};
 
-    /// Each lane of the pair is the four-lane test's lane, bit for bit, on the four-lane
-    /// test's hard cases, in groups of five to eight (the second pack partly unused, as in a
-    /// leaf of that size), both range limits.
-    #[test]
-    fn each_lane_is_the_four_lane_test() {
+    /// Each lane of `pair` (a test of five to eight triangles: four, then the rest) is lane
+    /// of `four` on its pack, bit for bit, on the four-lane test's hard cases, both range
+    /// limits. Skipped (with a line) where the CPU has no AVX2, which the pair tests need.
+    pub(in crate::geometry) fn pair_lanes_match_four(
+        four: impl Fn(&[Triangle], &Ray, f32) -> Hits<LANES>,
+        pair: impl Fn(&[Triangle], &[Triangle], &Ray, f32) -> Hits8,
+    ) {
         if !std::is_x86_feature_detected!("avx2") {
             eprintln!("no AVX2 on this CPU: the pair test is never used here");
             return;
@@ -117,26 +123,35 @@ mod tests {
         let (tris, rays) = crate::geometry::watertight4::tests::hard_cases();
         let mut hits = 0;
         for (j, ray) in rays.iter().enumerate() {
-            let r = Watertight4Ray::new(ray);
             for (i, group) in tris.chunks(5 + j % 4).filter(|g| g.len() > LANES).enumerate() {
                 let t_max = if i % 3 == 0 { 0.5 } else { f32::INFINITY };
-                let (a, b) = (Watertight4::new(&group[..LANES]), Watertight4::new(&group[LANES..]));
-                // SAFETY: AVX2 checked above.
-                let pair = unsafe { intersect_pair(&a, &b, &r, t_max) };
-                for (k, four) in [a.intersect(&r, t_max), b.intersect(&r, t_max)].iter().enumerate() {
-                    assert_eq!((pair.mask >> (LANES * k)) & 0xf, four.mask, "{group:?} {ray:?}");
-                    for lane in (0..LANES).filter(|l| four.mask & (1 << l) != 0) {
+                let (a, b) = (&group[..LANES], &group[LANES..]);
+                let both = pair(a, b, ray, t_max);
+                for (k, one) in [four(a, ray, t_max), four(b, ray, t_max)].iter().enumerate() {
+                    assert_eq!((both.mask >> (LANES * k)) & 0xf, one.mask, "{group:?} {ray:?}");
+                    for lane in (0..LANES).filter(|l| one.mask & (1 << l) != 0) {
                         hits += 1;
                         let l8 = LANES * k + lane;
                         let bits = |h: [f32; 3]| h.map(f32::to_bits);
                         assert_eq!(
-                            bits([pair.t[l8], pair.u[l8], pair.v[l8]]),
-                            bits([four.t[lane], four.u[lane], four.v[lane]])
+                            bits([both.t[l8], both.u[l8], both.v[l8]]),
+                            bits([one.t[lane], one.u[lane], one.v[lane]])
                         );
                     }
                 }
             }
         }
         assert!(hits > 500, "the rays hit something ({hits})");
+    }
+
+    #[test]
+    fn each_lane_is_the_four_lane_test() {
+        pair_lanes_match_four(
+            |tris, ray, t_max| Watertight4::new(tris).intersect(&Watertight4Ray::new(ray), t_max),
+            // SAFETY: the checker runs this only where the CPU has AVX2.
+            |a, b, ray, t_max| unsafe {
+                intersect_pair(&Watertight4::new(a), &Watertight4::new(b), &Watertight4Ray::new(ray), t_max)
+            },
+        );
     }
 }
