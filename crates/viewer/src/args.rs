@@ -78,7 +78,7 @@ pub struct AccelArgs {
     /// Octree: deepest level (default 8 + 1.3·log2 N, at most 16).
     #[arg(long, value_parser = clap::value_parser!(u8).range(0..=16))]
     pub octree_depth: Option<u8>,
-    /// Memory layout BVH rays traverse on the CPU: the binary tree, or its four- or eight-wide collapse (the default; leaves tested four triangles at a time with the watertight test).
+    /// Memory layout BVH rays traverse on the CPU: the binary tree, or its four- or eight-wide collapse (the default; leaves tested four triangles at a time).
     #[arg(long, value_enum, default_value = "bvh8")]
     pub layout: Layout,
     /// Worker threads (default: all cores).

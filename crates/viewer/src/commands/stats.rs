@@ -3,7 +3,7 @@
 use rayscope_core::accel::bvh::Layout;
 use rayscope_core::accel::{Accel, WorkTotals};
 use rayscope_core::mesh::Mesh;
-use rayscope_core::select::{BuildOptions, TriangleTest};
+use rayscope_core::select::BuildOptions;
 use rayscope_core::workload;
 use serde_json::{Value, json};
 
@@ -174,7 +174,7 @@ fn print_table(mesh: &Mesh, rows: &[Value], options: &BuildOptions) -> Result<()
         );
     }
     let (b, kd) = (&options.bvh, &options.kd);
-    let packed = options.layout != Layout::Bvh2 && options.triangle_test == TriangleTest::Watertight;
+    let packed = options.layout != Layout::Bvh2;
     let per = if packed { " per four-triangle leaf test" } else { "" };
     let _ = writeln!(
         s,
