@@ -729,8 +729,9 @@ fn gpu_commands_are_quiet_and_refuse_oversized_meshes_before_building() {
 /// Every `rayscope` command in the README's code blocks runs as written and succeeds, in a
 /// folder holding the files the README's own lines make or name (`model.glb`, `q.points`, the
 /// `assets/` models). Optional `[...]` parts are left out; viewer commands that would wait for
-/// the window to close get `--screenshot` to exit after two frames, and `--bench-orbit` orbits
-/// for 2 s whatever the README asks (it is a timed run: the command is the same, only shorter).
+/// the window to close get `--screenshot` to exit after two frames, `--bench-orbit` orbits for
+/// 2 s whatever the README asks, and `bench` times one run after its warm-up, not five (timed
+/// runs: the command is the same, only shorter).
 #[test]
 fn every_readme_command_runs() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
@@ -764,6 +765,12 @@ fn every_readme_command_runs() {
         }
         if let Some(at) = args.iter().position(|a| a == "--bench-orbit") {
             args[at + 1] = "2".into();
+        }
+        if args[0] == "bench" && !args.iter().any(|a| a == "--write-workloads") {
+            match args.iter().position(|a| a == "--runs") {
+                Some(at) => args[at + 1] = "1".into(),
+                None => args.extend(["--runs".into(), "1".into()]),
+            }
         }
         let out = Command::new(env!("CARGO_BIN_EXE_rayscope"))
             .args(&args)
