@@ -6,7 +6,7 @@
 
 use glam::Vec4;
 
-use super::watertight4::{Hits4, Watertight4};
+use super::watertight4::{Hits4, Watertight4, in_range};
 use super::{Ray, Triangle};
 
 /// Up to four triangles for the Möller–Trumbore test: their vertices lane by lane, as
@@ -63,7 +63,7 @@ impl Mt4 {
         // As the scalar test's early outs: `det == 0`, `u` outside [0, 1], `v < 0 || u + v > 1`
         // (a NaN `v` passes that one there too).
         let inside = det.cmpne(zero) & u.cmpge(zero) & u.cmple(Vec4::ONE) & !(w.cmplt(zero) | (u + w).cmpgt(Vec4::ONE));
-        let in_range = t.cmpge(r.t_min) & t.cmple(Vec4::splat(t_max)) & t.abs().cmplt(Vec4::splat(f32::INFINITY));
+        let in_range = in_range(t, r.t_min, t_max);
         Hits4 { mask: (inside & in_range).bitmask(), t: t.to_array(), u: u.to_array(), v: w.to_array() }
     }
 }

@@ -149,8 +149,7 @@ impl Watertight4 {
         let inv_det = Vec4::ONE / det;
         let t = t_scaled * inv_det;
         let inside = !(negative & positive) & det.cmpne(zero);
-        let in_range: BVec4A =
-            t.cmpge(r.t_min) & t.cmple(Vec4::splat(t_max)) & t.abs().cmplt(Vec4::splat(f32::INFINITY));
+        let in_range = in_range(t, r.t_min, t_max);
         Hits4 {
             mask: (inside & in_range).bitmask(),
             t: t.to_array(),
@@ -158,6 +157,12 @@ impl Watertight4 {
             v: (w * inv_det).to_array(),
         }
     }
+}
+
+/// Lanes whose `t` lies in `[t_min, t_max]` and is finite (the scalar tests' range check).
+#[inline(always)]
+pub(super) fn in_range(t: Vec4, t_min: Vec4, t_max: f32) -> BVec4A {
+    t.cmpge(t_min) & t.cmple(Vec4::splat(t_max)) & t.abs().cmplt(Vec4::splat(f32::INFINITY))
 }
 
 /// The edge functions of the lanes in `lanes` recomputed with an exact sign (the scalar test's
