@@ -166,17 +166,22 @@ impl WideSlab<4> for Slab4 {
 
 /// Eight boxes in a plain loop: the fallback without AVX2, the same arithmetic lane by lane
 /// (`if a > b { a } else { b }` is SSE's `max`, NaN handling included).
+///
+/// A plane's distance is `(o - plane) · (-1/d)`: the value of `(plane - o) · 1/d` bit for bit
+/// but for the sign of a zero (rounding to nearest is symmetric under negation), with the
+/// plane as the subtrahend, so that the AVX2 test folds its load into the subtraction.
 pub(in crate::accel::bvh) struct Slab8 {
     origin: [f32; 3],
-    inv: [f32; 3],
-    inv_far: [f32; 3],
+    neg_inv: [f32; 3],
+    neg_inv_far: [f32; 3],
     negative: [bool; 3],
 }
 
 impl Slab8 {
     pub(in crate::accel::bvh) fn new(ray: &Ray) -> Self {
-        let inv = ray.inv_direction.to_array();
-        Self { origin: ray.origin.to_array(), inv, inv_far: inv.map(|i| i * SLAB_EXIT_WIDEN), negative: negative(ray) }
+        let neg_inv = (-ray.inv_direction).to_array();
+        let neg_inv_far = neg_inv.map(|i| i * SLAB_EXIT_WIDEN);
+        Self { origin: ray.origin.to_array(), neg_inv, neg_inv_far, negative: negative(ray) }
     }
 }
 
@@ -187,8 +192,8 @@ impl WideSlab<8> for Slab8 {
         let mut exit = [t_max.min(f32::MAX); 8];
         for (k, (near, far)) in planes(n, self.negative).into_iter().enumerate() {
             for lane in 0..8 {
-                let t_near = (near[lane] - self.origin[k]) * self.inv[k];
-                let t_far = (far[lane] - self.origin[k]) * self.inv_far[k];
+                let t_near = (self.origin[k] - near[lane]) * self.neg_inv[k];
+                let t_far = (self.origin[k] - far[lane]) * self.neg_inv_far[k];
                 enter[lane] = if t_near > enter[lane] { t_near } else { enter[lane] };
                 exit[lane] = if t_far < exit[lane] { t_far } else { exit[lane] };
             }

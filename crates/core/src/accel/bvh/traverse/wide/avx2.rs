@@ -32,8 +32,9 @@ const LAST_FIRST: [u64; 256] = {
 /// traversal that builds it is entered after the check).
 pub(in crate::accel::bvh) struct Slab8Avx2 {
     origin: [__m256; 3],
-    inv: [__m256; 3],
-    inv_far: [__m256; 3],
+    /// `-1/d` and `-1/d` widened: see [`super::Slab8`] for why negated.
+    neg_inv: [__m256; 3],
+    neg_inv_far: [__m256; 3],
     /// Byte offsets in a node of the near and far plane of x, then y, then z, for the ray's
     /// octant, so that a node's loads need no choice per axis.
     planes: &'static [usize; 6],
@@ -64,13 +65,13 @@ impl Slab8Avx2 {
     #[target_feature(enable = "avx2")]
     pub(in crate::accel::bvh) fn new(ray: &Ray) -> Self {
         // Component by component: indexing a Vec3 by a closure's argument stayed a match.
-        let (o, inv) = (ray.origin, ray.inv_direction);
+        let (o, inv) = (ray.origin, -ray.inv_direction);
         let far = inv * SLAB_EXIT_WIDEN;
         let octant = octant(negative(ray));
         Self {
             origin: [_mm256_set1_ps(o.x), _mm256_set1_ps(o.y), _mm256_set1_ps(o.z)],
-            inv: [_mm256_set1_ps(inv.x), _mm256_set1_ps(inv.y), _mm256_set1_ps(inv.z)],
-            inv_far: [_mm256_set1_ps(far.x), _mm256_set1_ps(far.y), _mm256_set1_ps(far.z)],
+            neg_inv: [_mm256_set1_ps(inv.x), _mm256_set1_ps(inv.y), _mm256_set1_ps(inv.z)],
+            neg_inv_far: [_mm256_set1_ps(far.x), _mm256_set1_ps(far.y), _mm256_set1_ps(far.z)],
             planes: &PLANES[octant as usize],
             octant,
         }
@@ -86,8 +87,8 @@ impl Slab8Avx2 {
             // SAFETY: the offsets are those of two `[f32; 8]` fields of the node.
             let (near, far) =
                 unsafe { (_mm256_loadu_ps(node.add(near).cast()), _mm256_loadu_ps(node.add(far).cast())) };
-            let t_near = _mm256_mul_ps(_mm256_sub_ps(near, self.origin[k]), self.inv[k]);
-            let t_far = _mm256_mul_ps(_mm256_sub_ps(far, self.origin[k]), self.inv_far[k]);
+            let t_near = _mm256_mul_ps(_mm256_sub_ps(self.origin[k], near), self.neg_inv[k]);
+            let t_far = _mm256_mul_ps(_mm256_sub_ps(self.origin[k], far), self.neg_inv_far[k]);
             // maxps/minps keep the second operand for NaN, as glam's Vec4 does.
             enter = _mm256_max_ps(t_near, enter);
             exit = _mm256_min_ps(t_far, exit);
