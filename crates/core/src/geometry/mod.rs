@@ -17,6 +17,7 @@ mod overlap;
 mod plane;
 mod ray;
 mod sphere;
+mod splat;
 mod triangle;
 mod watertight4;
 #[cfg(target_arch = "x86_64")]
@@ -36,6 +37,7 @@ pub use overlap::{clip_triangle_bounds, triangle_box_overlap};
 pub use plane::Plane;
 pub use ray::Ray;
 pub use sphere::Sphere;
+pub use splat::Splat8;
 pub use triangle::{Triangle, WatertightRay, WatertightTriangle};
 pub use watertight4::{Hits, Hits4, LANES, Watertight4, Watertight4Ray};
 #[cfg(target_arch = "x86_64")]

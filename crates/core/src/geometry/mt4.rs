@@ -7,7 +7,7 @@
 use glam::Vec4;
 
 use super::watertight4::{Hits4, Watertight4, in_range};
-use super::{Ray, Triangle};
+use super::{Ray, Splat8, Triangle};
 
 /// Up to four triangles for the Möller–Trumbore test: their vertices lane by lane, as
 /// [`Watertight4`] holds them (closest points use them too). Unused lanes are NaN.
@@ -17,9 +17,9 @@ pub struct Mt4(pub Watertight4);
 /// Per-ray constants of the four-lane test: origin, direction and `t_min` splatted.
 #[derive(Clone, Copy, Debug)]
 pub struct Mt4Ray {
-    pub(super) origin: [Vec4; 3],
-    pub(super) direction: [Vec4; 3],
-    pub(super) t_min: Vec4,
+    pub(super) origin: [Splat8; 3],
+    pub(super) direction: [Splat8; 3],
+    pub(super) t_min: Splat8,
 }
 
 impl Mt4Ray {
@@ -27,9 +27,9 @@ impl Mt4Ray {
     pub fn new(ray: &Ray) -> Self {
         let (o, d) = (ray.origin, ray.direction);
         Self {
-            origin: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
-            direction: [Vec4::splat(d.x), Vec4::splat(d.y), Vec4::splat(d.z)],
-            t_min: Vec4::splat(ray.t_min),
+            origin: [Splat8::new(o.x), Splat8::new(o.y), Splat8::new(o.z)],
+            direction: [Splat8::new(d.x), Splat8::new(d.y), Splat8::new(d.z)],
+            t_min: Splat8::new(ray.t_min),
         }
     }
 }
@@ -48,12 +48,13 @@ impl Mt4 {
         let (v0x, v0y, v0z) = (at(0, 0), at(0, 1), at(0, 2));
         let (e1x, e1y, e1z) = (at(1, 0) - v0x, at(1, 1) - v0y, at(1, 2) - v0z);
         let (e2x, e2y, e2z) = (at(2, 0) - v0x, at(2, 1) - v0y, at(2, 2) - v0z);
-        let [dx, dy, dz] = r.direction;
+        let [dx, dy, dz] = r.direction.each_ref().map(Splat8::v4);
+        let [ox, oy, oz] = r.origin.each_ref().map(Splat8::v4);
         // p = d × e2, det = e1 · p (glam's cross and dot, term by term).
         let (px, py, pz) = (dy * e2z - e2y * dz, dz * e2x - e2z * dx, dx * e2y - e2x * dy);
         let det = e1x * px + e1y * py + e1z * pz;
         let inv_det = Vec4::ONE / det;
-        let (sx, sy, sz) = (r.origin[0] - v0x, r.origin[1] - v0y, r.origin[2] - v0z);
+        let (sx, sy, sz) = (ox - v0x, oy - v0y, oz - v0z);
         let u = (sx * px + sy * py + sz * pz) * inv_det;
         // q = s × e1.
         let (qx, qy, qz) = (sy * e1z - e1y * sz, sz * e1x - e1z * sx, sx * e1y - e1x * sy);
@@ -63,7 +64,7 @@ impl Mt4 {
         // As the scalar test's early outs: `det == 0`, `u` outside [0, 1], `v < 0 || u + v > 1`
         // (a NaN `v` passes that one there too).
         let inside = det.cmpne(zero) & u.cmpge(zero) & u.cmple(Vec4::ONE) & !(w.cmplt(zero) | (u + w).cmpgt(Vec4::ONE));
-        let in_range = in_range(t, r.t_min, t_max);
+        let in_range = in_range(t, r.t_min.v4(), t_max);
         Hits4 { mask: (inside & in_range).bitmask(), t: t.to_array(), u: u.to_array(), v: w.to_array() }
     }
 }

@@ -4,9 +4,10 @@
 
 use std::arch::x86_64::*;
 
+use super::Splat8;
 use super::mt4::{Mt4, Mt4Ray};
 use super::watertight4::Hits;
-use super::watertight8::{Hits8, in_range, splat, to_array};
+use super::watertight8::{Hits8, in_range, to_array};
 
 /// The eight lanes of `a` and `b` against the ray `r` was made for, hits kept in
 /// `[ray.t_min, t_max]`.
@@ -36,11 +37,11 @@ pub fn mt_intersect_pair(a: &Mt4, b: &Mt4, r: &Mt4Ray, t_max: f32) -> Hits8 {
     let v0 = [at(0, 0), at(0, 1), at(0, 2)];
     let e1 = [sub(at(1, 0), v0[0]), sub(at(1, 1), v0[1]), sub(at(1, 2), v0[2])];
     let e2 = [sub(at(2, 0), v0[0]), sub(at(2, 1), v0[1]), sub(at(2, 2), v0[2])];
-    let d = r.direction.each_ref().map(|x| splat(x));
+    let d = r.direction.each_ref().map(Splat8::m256);
     let p = cross(d, e2);
     let det = dot(e1, p);
     let inv_det = _mm256_div_ps(_mm256_set1_ps(1.0), det);
-    let s = [sub(splat(&r.origin[0]), v0[0]), sub(splat(&r.origin[1]), v0[1]), sub(splat(&r.origin[2]), v0[2])];
+    let s = [sub(r.origin[0].m256(), v0[0]), sub(r.origin[1].m256(), v0[1]), sub(r.origin[2].m256(), v0[2])];
     let u = mul(dot(s, p), inv_det);
     let q = cross(s, e1);
     let w = mul(dot(d, q), inv_det);
@@ -54,7 +55,7 @@ pub fn mt_intersect_pair(a: &Mt4, b: &Mt4, r: &Mt4Ray, t_max: f32) -> Hits8 {
             _mm256_and_ps(_mm256_cmp_ps::<_CMP_GE_OQ>(u, zero), _mm256_cmp_ps::<_CMP_LE_OQ>(u, one)),
         ),
     );
-    let in_range = in_range(t, splat(&r.t_min), t_max);
+    let in_range = in_range(t, r.t_min.m256(), t_max);
     Hits {
         mask: _mm256_movemask_ps(_mm256_and_ps(inside, in_range)) as u32,
         t: to_array(t),

@@ -10,7 +10,7 @@
 
 use glam::{BVec4A, Vec4};
 
-use super::{Ray, Triangle, cross_exact};
+use super::{Ray, Splat8, Triangle, cross_exact};
 
 /// How many triangles one [`Watertight4`] holds.
 pub const LANES: usize = 4;
@@ -28,19 +28,19 @@ pub struct Watertight4 {
 #[derive(Clone, Copy, Debug)]
 pub struct Watertight4Ray {
     pub(super) axes: [Axis; 3],
-    pub(super) origin: [Vec4; 3],
-    pub(super) shear: [Vec4; 3],
-    pub(super) t_min: Vec4,
+    pub(super) origin: [Splat8; 3],
+    pub(super) shear: [Splat8; 3],
+    pub(super) t_min: Splat8,
 }
 
 impl Watertight4Ray {
     /// The constants for `ray` (the same permutation and shear as [`super::WatertightRay`]).
     pub fn new(ray: &Ray) -> Self {
         let (axes, shear) = super::triangle::watertight_frame(ray.direction);
-        let shear = shear.to_array().map(Vec4::splat);
+        let shear = shear.to_array().map(Splat8::new);
         let o = ray.origin.to_array();
-        let origin = axes.map(|k| Vec4::splat(o[k]));
-        Self { axes: axes.map(|k| [Axis::X, Axis::Y, Axis::Z][k]), origin, shear, t_min: Vec4::splat(ray.t_min) }
+        let origin = axes.map(|k| Splat8::new(o[k]));
+        Self { axes: axes.map(|k| [Axis::X, Axis::Y, Axis::Z][k]), origin, shear, t_min: Splat8::new(ray.t_min) }
     }
 }
 
@@ -113,9 +113,9 @@ impl Watertight4 {
         let p = &self.v[vertex];
         let [kx, ky, kz] = r.axes;
         [
-            Vec4::from_array(p[kx as usize]) - r.origin[0],
-            Vec4::from_array(p[ky as usize]) - r.origin[1],
-            Vec4::from_array(p[kz as usize]) - r.origin[2],
+            Vec4::from_array(p[kx as usize]) - r.origin[0].v4(),
+            Vec4::from_array(p[ky as usize]) - r.origin[1].v4(),
+            Vec4::from_array(p[kz as usize]) - r.origin[2].v4(),
         ]
     }
 
@@ -123,13 +123,14 @@ impl Watertight4 {
     #[inline(always)]
     pub fn intersect(&self, r: &Watertight4Ray, t_max: f32) -> Hits4 {
         let (a, b, c) = (self.relative(r, 0), self.relative(r, 1), self.relative(r, 2));
+        let shear = r.shear.each_ref().map(Splat8::v4);
         // Shear so that the ray becomes +z (x and y only; z is scaled below).
-        let ax = a[0] - r.shear[0] * a[2];
-        let ay = a[1] - r.shear[1] * a[2];
-        let bx = b[0] - r.shear[0] * b[2];
-        let by = b[1] - r.shear[1] * b[2];
-        let cx = c[0] - r.shear[0] * c[2];
-        let cy = c[1] - r.shear[1] * c[2];
+        let ax = a[0] - shear[0] * a[2];
+        let ay = a[1] - shear[1] * a[2];
+        let bx = b[0] - shear[0] * b[2];
+        let by = b[1] - shear[1] * b[2];
+        let cx = c[0] - shear[0] * c[2];
+        let cy = c[1] - shear[1] * c[2];
         let mut u = cx * by - cy * bx;
         let mut v = ax * cy - ay * cx;
         let mut w = bx * ay - by * ax;
@@ -142,14 +143,14 @@ impl Watertight4 {
         let negative = u.cmplt(zero) | v.cmplt(zero) | w.cmplt(zero);
         let positive = u.cmpgt(zero) | v.cmpgt(zero) | w.cmpgt(zero);
         let det = u + v + w;
-        let az = r.shear[2] * a[2];
-        let bz = r.shear[2] * b[2];
-        let cz = r.shear[2] * c[2];
+        let az = shear[2] * a[2];
+        let bz = shear[2] * b[2];
+        let cz = shear[2] * c[2];
         let t_scaled = u * az + v * bz + w * cz;
         let inv_det = Vec4::ONE / det;
         let t = t_scaled * inv_det;
         let inside = !(negative & positive) & det.cmpne(zero);
-        let in_range = in_range(t, r.t_min, t_max);
+        let in_range = in_range(t, r.t_min.v4(), t_max);
         Hits4 {
             mask: (inside & in_range).bitmask(),
             t: t.to_array(),

@@ -6,6 +6,7 @@
 
 use std::arch::x86_64::*;
 
+use super::Splat8;
 use super::watertight4::{Hits, LANES, Watertight4, Watertight4Ray, exact_lanes};
 
 /// What a test of two packs found (lane `k` of the second pack is lane `4 + k`).
@@ -17,19 +18,12 @@ pub type Hits8 = Hits<{ 2 * LANES }>;
 fn relative(a: &Watertight4, b: &Watertight4, r: &Watertight4Ray, vertex: usize) -> [__m256; 3] {
     let (pa, pb) = (&a.v[vertex], &b.v[vertex]);
     let [kx, ky, kz] = r.axes;
-    let load = |axis: usize, origin: &glam::Vec4| {
+    let load = |axis: usize, origin: &Splat8| {
         // SAFETY: each half reads the four floats of one `[f32; 4]`.
         let lanes = unsafe { _mm256_loadu2_m128(pb[axis].as_ptr(), pa[axis].as_ptr()) };
-        _mm256_sub_ps(lanes, splat(origin))
+        _mm256_sub_ps(lanes, origin.m256())
     };
     [load(kx as usize, &r.origin[0]), load(ky as usize, &r.origin[1]), load(kz as usize, &r.origin[2])]
-}
-
-/// A per-ray constant of the four-lane test in all eight lanes.
-#[target_feature(enable = "avx2")]
-pub(super) fn splat(x: &glam::Vec4) -> __m256 {
-    // SAFETY: `Vec4` is four floats.
-    unsafe { _mm256_broadcast_ps(&*(x as *const glam::Vec4).cast::<__m128>()) }
 }
 
 /// The eight lanes of `a` and `b` against the ray `r` was made for, hits kept in
@@ -44,7 +38,7 @@ pub(super) fn splat(x: &glam::Vec4) -> __m256 {
 #[inline]
 pub fn intersect_pair(a: &Watertight4, b: &Watertight4, r: &Watertight4Ray, t_max: f32) -> Hits8 {
     let (pa, pb, pc) = (relative(a, b, r, 0), relative(a, b, r, 1), relative(a, b, r, 2));
-    let [sx, sy, sz] = [splat(&r.shear[0]), splat(&r.shear[1]), splat(&r.shear[2])];
+    let [sx, sy, sz] = r.shear.each_ref().map(Splat8::m256);
     let shear = |p: &[__m256; 3], s: __m256, axis: usize| _mm256_sub_ps(p[axis], _mm256_mul_ps(s, p[2]));
     let (ax, ay) = (shear(&pa, sx, 0), shear(&pa, sy, 1));
     let (bx, by) = (shear(&pb, sx, 0), shear(&pb, sy, 1));
@@ -71,7 +65,7 @@ pub fn intersect_pair(a: &Watertight4, b: &Watertight4, r: &Watertight4Ray, t_ma
     let t = _mm256_mul_ps(t_scaled, inv_det);
     // Vec4's `cmpne` is the unordered compare: NaN counts as "not equal" there too.
     let inside = _mm256_andnot_ps(_mm256_and_ps(negative, positive), _mm256_cmp_ps::<_CMP_NEQ_UQ>(det, zero));
-    let in_range = in_range(t, splat(&r.t_min), t_max);
+    let in_range = in_range(t, r.t_min.m256(), t_max);
     Hits {
         mask: _mm256_movemask_ps(_mm256_and_ps(inside, in_range)) as u32,
         t: to_array(t),
