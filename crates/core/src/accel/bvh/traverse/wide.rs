@@ -94,8 +94,10 @@ impl WideStack {
     fn pop(&mut self, slots: bool) -> Option<Entry> {
         let i = self.len.checked_sub(1)?;
         self.len = i;
-        // SAFETY: every entry below `len` was written by `push` or a vector store of as many.
+        // SAFETY: every entry below `len` was written by `push` or a vector store of as many,
+        // and `len` stays within the stack (the pushes check), so no bounds check is needed.
         unsafe {
+            std::hint::assert_unchecked(i < STACK);
             let slot = if slots { self.slot[i].assume_init() } else { u32::MAX };
             Some(Entry {
                 child: self.child[i].assume_init(),
@@ -393,12 +395,13 @@ impl<P: Primitive> BvhAccel<P> {
                     // prefetch those left on the stack, and descend into the first.
                     let bottom = stack.len;
                     slab.push(node, base, &found, &mut stack, C::RECORDS);
-                    for i in bottom..stack.len - 1 {
+                    let below_top = bottom..stack.len - 1;
+                    for (child, count) in stack.child[below_top.clone()].iter().zip(&stack.count[below_top]) {
                         // SAFETY: written by the push just now.
-                        let (child, count) = unsafe { (stack.child[i].assume_init(), stack.count[i].assume_init()) };
+                        let (child, count) = unsafe { (child.assume_init(), count.assume_init()) };
                         if count == 0 {
                             prefetch(nodes.as_ptr().wrapping_add(child as usize));
-                        } else if !wide.packs.is_empty() {
+                        } else if <P::Pack as Pack<P>>::PACKED {
                             prefetch(wide.packs.as_ptr().wrapping_add(child as usize));
                         }
                     }
