@@ -223,16 +223,17 @@ pub(in crate::accel::bvh) struct Entry {
     pub slot: u32,
 }
 
-/// Ask for the cache lines of `*p` ahead of use (a hint: never faults, whatever the address).
+/// Ask for the cache lines of the `bytes` from `p` ahead of use (a hint: never faults,
+/// whatever the address).
 #[inline(always)]
-fn prefetch<T>(p: *const T) {
+fn prefetch(p: *const u8, bytes: usize) {
     #[cfg(target_arch = "x86_64")]
-    for line in (0..size_of::<T>()).step_by(64) {
+    for line in (0..bytes).step_by(64) {
         // SAFETY: a prefetch is a hint and never faults; SSE is part of x86-64.
-        unsafe {
-            std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(p.cast::<i8>().wrapping_add(line))
-        };
+        unsafe { std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(p.wrapping_add(line).cast()) };
     }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (p, bytes);
 }
 
 /// The packed test's per-ray constants, kept out of line: inlined, the compiler computes
@@ -392,20 +393,21 @@ impl<P: Primitive> BvhAccel<P> {
                 }
                 if mask != 0 {
                     // Several: push them in the octant's order, the first to visit on top,
-                    // prefetch those left on the stack, and descend into the first.
-                    let bottom = stack.len;
+                    // descend into the first and prefetch the second, now on top. Only that
+                    // one, and its node or pack picked without a branch: a loop over all
+                    // those pushed mispredicted its count and its leaf test, one and a half
+                    // times per diffuse ray (callgrind), more than tinybvh's whole walk.
                     slab.push(node, base, &found, &mut stack, C::RECORDS);
-                    let below_top = bottom..stack.len - 1;
-                    for (child, count) in stack.child[below_top.clone()].iter().zip(&stack.count[below_top]) {
-                        // SAFETY: written by the push just now.
-                        let (child, count) = unsafe { (child.assume_init(), count.assume_init()) };
-                        if count == 0 {
-                            prefetch(nodes.as_ptr().wrapping_add(child as usize));
-                        } else if <P::Pack as Pack<P>>::PACKED {
-                            prefetch(wide.packs.as_ptr().wrapping_add(child as usize));
-                        }
-                    }
                     current = stack.pop(C::RECORDS).expect("pushed just now");
+                    // SAFETY: written by the push just now (it pushed two or more).
+                    let (child, count) = unsafe {
+                        let next = stack.len - 1;
+                        (stack.child[next].assume_init(), stack.count[next].assume_init())
+                    };
+                    let node_at = nodes.as_ptr().wrapping_add(child as usize).cast::<u8>();
+                    let pack_at = wide.packs.as_ptr().wrapping_add(child as usize).cast::<u8>();
+                    let leaf = count > 0 && <P::Pack as Pack<P>>::PACKED;
+                    prefetch(std::hint::select_unpredictable(leaf, pack_at, node_at), size_of::<WideNode<N>>());
                     continue;
                 }
             }
