@@ -8,7 +8,10 @@ PEER_RUN_SH is the peer harness's run.sh (it builds tinybvh's harness and times 
 `IsOccluded` one ray per call on the files `rayscope bench --write-workloads` writes). The two
 alternate round by round, so that the machine's slow spells fall on both; with one thread both
 are pinned to core 0. Prints, per workload, each side's median over the rounds and the ratio
-rayscope / tinybvh (for builds, tinybvh / rayscope: above 1 means rayscope is faster).
+rayscope / tinybvh (for builds, tinybvh / rayscope: above 1 means rayscope is faster), each
+side's best round and their ratio, and the range of the ratios of the paired rounds (a
+rayscope run right after a tinybvh one): on a shared machine the range says how far to trust
+the median.
 rayscope runs its default (watertight) triangle test unless `--triangle mt` asks for the
 Möller–Trumbore test, the one tinybvh uses.
 """
@@ -54,12 +57,19 @@ def main():
                 row = report["workloads"][w]
                 ours.setdefault(w, []).append(row["mrays_per_s"])
                 ours.setdefault(w + " any", []).append(row["any_hit_mrays_per_s"])
-    print(f"{'':12} {'tinybvh':>9} {'rayscope':>9} {'ratio':>6}   ({args.threads} thread(s), {args.rounds} rounds)")
+    print(f"{'':12} {'tinybvh':>9} {'rayscope':>9} {'ratio':>6}   {'best':>7} {'best':>8} {'ratio':>6}   "
+          f"{'rounds':>11}   ({args.threads} thread(s), {args.rounds} rounds)")
     for key, values in tiny.items():
+        build = key == "build ms"
+        # Ratios above 1: rayscope faster. Best: the fastest round of each side (noise here only
+        # slows a run down); rounds: the range of the paired rounds' own ratios.
+        ratio = (lambda t, r: t / r) if build else (lambda t, r: r / t)
+        best = min if build else max
         t, r = statistics.median(values), statistics.median(ours[key])
-        ratio = t / r if key == "build ms" else r / t
-        print(f"{key:12} {t:9.2f} {r:9.2f} {ratio:6.2f}")
-
+        bt, br = best(values), best(ours[key])
+        paired = [ratio(a, b) for a, b in zip(values, ours[key])]
+        print(f"{key:12} {t:9.2f} {r:9.2f} {ratio(t, r):6.2f}   {bt:7.2f} {br:8.2f} {ratio(bt, br):6.2f}   "
+              f"{min(paired):5.2f}-{max(paired):5.2f}")
 
 if __name__ == "__main__":
     main()
