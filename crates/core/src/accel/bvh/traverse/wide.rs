@@ -411,10 +411,12 @@ impl<P: Primitive> BvhAccel<P> {
                     continue;
                 }
             }
-            // Pop the next child whose box starts before the best hit.
+            // Pop the next child whose box starts before the best hit (for any hit, every
+            // entry's does: the best hit moves only to end the walk, and a child is pushed
+            // only where its box starts before it).
             loop {
                 match stack.pop(C::RECORDS) {
-                    Some(e) if e.key <= best_t => {
+                    Some(e) if ANY || e.key <= best_t => {
                         current = e;
                         break;
                     }
