@@ -41,7 +41,7 @@ pub use splat::Splat8;
 pub use triangle::{Triangle, WatertightRay, WatertightTriangle};
 pub use watertight4::{Hits, Hits4, LANES, Watertight4, Watertight4Ray};
 #[cfg(target_arch = "x86_64")]
-pub use watertight8::{Hits8, intersect_pair};
+pub use watertight8::{Hits8, intersect_pair, nearest8};
 
 /// A conservative widening factor for slab-test exit distances: `1 + 2·γ(3)` with
 /// `γ(n) = n·ε / (1 - n·ε)`, as in pbrt-v4 (Pharr, Jakob & Humphreys, *Physically Based

@@ -85,6 +85,27 @@ pub(super) fn in_range(t: __m256, t_min: __m256, t_max: f32) -> __m256 {
 }
 
 /// The lanes of `x` (a reinterpretation: the same 32 bytes).
+/// The lane of `mask` (non-empty) that [`Hits::nearest`] picks, without its branches (it
+/// mispredicted on closest-hit rays): the lanes outside `mask` set to +∞, their minimum spread
+/// to every lane, then the last lane at it (a lane hit has a finite `t`).
+///
+/// # Safety
+/// The CPU has AVX2 (a safe call from code compiled with it).
+#[target_feature(enable = "avx2")]
+#[inline]
+pub fn nearest8(t: &[f32; 8], mask: u32) -> usize {
+    let bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+    let hit = _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(mask as i32), bit), bit);
+    // SAFETY: eight f32.
+    let t = unsafe { _mm256_loadu_ps(t.as_ptr()) };
+    let t = _mm256_blendv_ps(_mm256_set1_ps(f32::INFINITY), t, _mm256_castsi256_ps(hit));
+    let m = _mm256_min_ps(t, _mm256_permute2f128_ps::<1>(t, t));
+    let m = _mm256_min_ps(m, _mm256_shuffle_ps::<0b01_00_11_10>(m, m));
+    let m = _mm256_min_ps(m, _mm256_shuffle_ps::<0b10_11_00_01>(m, m));
+    let at = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_EQ_OQ>(t, m)) as u32 & mask;
+    (u32::BITS - 1 - at.leading_zeros()) as usize
+}
+
 #[inline(always)]
 pub(super) fn to_array(x: __m256) -> [f32; 8] {
     // SAFETY: `__m256` is eight floats.
@@ -136,6 +157,24 @@ pub(super) mod tests {
             }
         }
         assert!(hits > 500, "the rays hit something ({hits})");
+    }
+
+    /// The branch-free pick is the scalar loop's, ties (last of equal) included.
+    #[test]
+    fn nearest8_is_the_scalar_pick() {
+        if !std::is_x86_feature_detected!("avx2") {
+            eprintln!("no AVX2 on this CPU: the pair test is never used here");
+            return;
+        }
+        let values = [0.5, 0.25, 1.0, 0.25, 3.0, 0.5, 0.25, 2.0];
+        for rotate in 0..8 {
+            let mut t = values;
+            t.rotate_left(rotate);
+            let hits = Hits8 { mask: 0, t, u: [0.0; 8], v: [0.0; 8] };
+            for mask in 1..256 {
+                assert_eq!(unsafe { nearest8(&t, mask) }, hits.nearest(mask), "{t:?} {mask:#b}");
+            }
+        }
     }
 
     #[test]

@@ -122,14 +122,17 @@ impl<P: Primitive> BvhAccel<P> {
                 // SAFETY: `pairs` only where the CPU has AVX2.
                 let hits = unsafe { lp.pack.intersect_pair(&packs[at + 1].pack, data, *best_t) };
                 let lanes = left.min(2 * LANES);
-                if take_hit::<C, ANY, { 2 * LANES }>(&hits, lanes, lp.first, best_t, best, c) && ANY {
+                // SAFETY (the nearest lane's AVX2 pick): as for the test.
+                let nearest = |h: &Hits<{ 2 * LANES }>, m| unsafe { crate::geometry::nearest8(&h.t, m) };
+                if take_hit::<C, ANY, { 2 * LANES }>(&hits, lanes, lp.first, nearest, best_t, best, c) && ANY {
                     return true;
                 }
                 (left, at) = (left - lanes, at + 2);
                 continue;
             }
             let lanes = left.min(LANES);
-            if take_hit::<C, ANY, LANES>(&lp.pack.intersect(data, *best_t), lanes, lp.first, best_t, best, c) && ANY {
+            let hits = lp.pack.intersect(data, *best_t);
+            if take_hit::<C, ANY, LANES>(&hits, lanes, lp.first, Hits::nearest, best_t, best, c) && ANY {
                 return true;
             }
             (left, at) = (left - lanes, at + 1);
@@ -203,6 +206,7 @@ fn take_hit<C: Counter, const ANY: bool, const L: usize>(
     hits: &Hits<L>,
     lanes: usize,
     first: u32,
+    nearest: impl Fn(&Hits<L>, u32) -> usize,
     best_t: &mut f32,
     best: &mut Option<(usize, Vec2)>,
     c: &mut C,
@@ -211,7 +215,7 @@ fn take_hit<C: Counter, const ANY: bool, const L: usize>(
     let lane = match mask {
         0 => lanes,
         _ if ANY => mask.trailing_zeros() as usize,
-        _ => hits.nearest(mask),
+        _ => nearest(hits, mask),
     };
     let mut running = *best_t;
     for k in 0..if ANY { (lane + 1).min(lanes) } else { lanes } {
