@@ -200,7 +200,8 @@ fn take_nearest<C: Counter, const L: usize>(
 
 /// Report the first `lanes` lanes of a test whose lane 0 is primitive `first` as the scalar
 /// loop would (a hit only where it improves on the lanes before; with `ANY` nothing after the
-/// first hit) and keep the best; true when a lane hit.
+/// first hit) and keep the best; true when a lane hit. `nearest` picks a mask's nearest lane
+/// as [`Hits::nearest`] does (the pair tests pass its AVX2 twin).
 #[inline(always)]
 fn take_hit<C: Counter, const ANY: bool, const L: usize>(
     hits: &Hits<L>,
