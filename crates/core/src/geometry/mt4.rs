@@ -14,7 +14,8 @@ use super::{Ray, Splat8, Triangle};
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Mt4(pub Watertight4);
 
-/// Per-ray constants of the four-lane test: origin, direction and `t_min` splatted.
+/// Per-ray constants of the four- and eight-lane tests: origin, direction and `t_min`, each in
+/// eight equal lanes ([`Splat8`]).
 #[derive(Clone, Copy, Debug)]
 pub struct Mt4Ray {
     pub(super) origin: [Splat8; 3],

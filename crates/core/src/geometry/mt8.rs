@@ -41,7 +41,8 @@ pub fn mt_intersect_pair(a: &Mt4, b: &Mt4, r: &Mt4Ray, t_max: f32) -> Hits8 {
     let p = cross(d, e2);
     let det = dot(e1, p);
     let inv_det = _mm256_div_ps(_mm256_set1_ps(1.0), det);
-    let s = [sub(r.origin[0].m256(), v0[0]), sub(r.origin[1].m256(), v0[1]), sub(r.origin[2].m256(), v0[2])];
+    let o = r.origin.each_ref().map(Splat8::m256);
+    let s = [sub(o[0], v0[0]), sub(o[1], v0[1]), sub(o[2], v0[2])];
     let u = mul(dot(s, p), inv_det);
     let q = cross(s, e1);
     let w = mul(dot(d, q), inv_det);

@@ -23,8 +23,8 @@ pub struct Watertight4 {
     pub(super) v: [[[f32; LANES]; 3]; 3],
 }
 
-/// Per-ray constants of the four-lane test: the axis permutation, and the permuted origin and
-/// the shear splatted across lanes.
+/// Per-ray constants of the four- and eight-lane tests: the axis permutation, and the permuted
+/// origin, the shear and `t_min`, each in eight equal lanes ([`Splat8`]).
 #[derive(Clone, Copy, Debug)]
 pub struct Watertight4Ray {
     pub(super) axes: [Axis; 3],

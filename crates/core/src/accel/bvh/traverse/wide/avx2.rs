@@ -65,12 +65,12 @@ impl Slab8Avx2 {
     #[target_feature(enable = "avx2")]
     pub(in crate::accel::bvh) fn new(ray: &Ray) -> Self {
         // Component by component: indexing a Vec3 by a closure's argument stayed a match.
-        let (o, inv) = (ray.origin, -ray.inv_direction);
-        let far = inv * SLAB_EXIT_WIDEN;
+        let (o, neg_inv) = (ray.origin, -ray.inv_direction);
+        let far = neg_inv * SLAB_EXIT_WIDEN;
         let octant = octant(negative(ray));
         Self {
             origin: [_mm256_set1_ps(o.x), _mm256_set1_ps(o.y), _mm256_set1_ps(o.z)],
-            neg_inv: [_mm256_set1_ps(inv.x), _mm256_set1_ps(inv.y), _mm256_set1_ps(inv.z)],
+            neg_inv: [_mm256_set1_ps(neg_inv.x), _mm256_set1_ps(neg_inv.y), _mm256_set1_ps(neg_inv.z)],
             neg_inv_far: [_mm256_set1_ps(far.x), _mm256_set1_ps(far.y), _mm256_set1_ps(far.z)],
             planes: &PLANES[octant as usize],
             octant,
