@@ -13,6 +13,14 @@ branches, `D1mr` first-level read misses, ...). Prints the `--top` instructions 
 each with its count, its instruction count and the instructions before it (objdump, Intel
 syntax), so that a branch shows its compare. callgrind_annotate gives source lines; inlined
 SIMD code needs the instructions.
+
+Two views count visits instead (the event is then ignored):
+    --count REGEX (repeatable): how often the function's instructions matching REGEX ran, so
+        an instruction that occurs once per node test (`vcmple_oqps ymm` in tinybvh's walk,
+        `vrcpps` in its leaf) counts node or leaf tests;
+    --runs: the instructions grouped by how often each ran (a straight-line block of k
+        instructions run n times shows as n: k), largest total first, so that a walk's node
+        test, leaf test and per-ray setup show as their instruction counts and run counts.
 """
 import argparse
 import collections
@@ -58,6 +66,8 @@ def main():
     ap.add_argument("event", nargs="?", default="Ir")
     ap.add_argument("--top", type=int, default=15)
     ap.add_argument("--context", type=int, default=3, help="instructions shown before each")
+    ap.add_argument("--count", action="append", default=[], metavar="REGEX", help="runs of matching instructions")
+    ap.add_argument("--runs", action="store_true", help="instructions grouped by how often each ran")
     args = ap.parse_args()
     per = costs(args.profile, args.function)
     if not per["Ir"]:
@@ -68,6 +78,9 @@ def main():
          args.binary], capture_output=True, text=True, check=True).stdout
     code = [(int(m.group(1), 16), m.group(2)) for m in re.finditer(r"^\s*([0-9a-f]+):\s*(.*)$", dump, re.M)]
     at = {a: i for i, (a, _) in enumerate(code)}
+    if args.count or args.runs:
+        visits(per["Ir"], dict(code), args.count, args.runs)
+        return
     print(f"{args.event:>10} {'Ir':>10}  (total {sum(per[args.event].values())} {args.event}, {sum(per['Ir'].values())} Ir)")
     for addr, value in per[args.event].most_common(args.top):
         i = at.get(addr)
@@ -76,6 +89,19 @@ def main():
         for a, text in code[max(0, i - args.context):i]:
             print(f"{'':22}{a:x}  {text[:80]}")
         print(f"{value:10d} {per['Ir'][addr]:10d}  {addr:x}  {code[i][1][:80]}")
+
+
+def visits(ran, text, patterns, runs):
+    """Print the `--count` and `--runs` views of `ran` (address -> times run)."""
+    print(f"{sum(ran.values())} instructions run")
+    for pattern in patterns:
+        total = sum(n for addr, n in ran.items() if re.search(pattern, text.get(addr, "")))
+        print(f"{total:10d}  runs of instructions matching {pattern!r}")
+    if runs:
+        groups = collections.Counter(ran.values())
+        print(f"{'runs':>10} {'instructions':>12} {'total':>10}")
+        for n, k in sorted(groups.items(), key=lambda g: -g[0] * g[1])[:25]:
+            print(f"{n:10d} {k:12d} {n * k:10d}")
 
 
 if __name__ == "__main__":
