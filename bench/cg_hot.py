@@ -77,10 +77,10 @@ def main():
         ["objdump", "-d", "--no-show-raw-insn", "-M", "intel", f"--start-address={lo:#x}", f"--stop-address={hi:#x}",
          args.binary], capture_output=True, text=True, check=True).stdout
     code = [(int(m.group(1), 16), m.group(2)) for m in re.finditer(r"^\s*([0-9a-f]+):\s*(.*)$", dump, re.M)]
-    at = {a: i for i, (a, _) in enumerate(code)}
     if args.count or args.runs:
         visits(per["Ir"], dict(code), args.count, args.runs)
         return
+    at = {a: i for i, (a, _) in enumerate(code)}
     print(f"{args.event:>10} {'Ir':>10}  (total {sum(per[args.event].values())} {args.event}, {sum(per['Ir'].values())} Ir)")
     for addr, value in per[args.event].most_common(args.top):
         i = at.get(addr)

@@ -84,7 +84,6 @@ pub(super) fn in_range(t: __m256, t_min: __m256, t_max: f32) -> __m256 {
     _mm256_and_ps(bounded, _mm256_cmp_ps::<_CMP_LT_OQ>(abs_t, _mm256_set1_ps(f32::INFINITY)))
 }
 
-/// The lanes of `x` (a reinterpretation: the same 32 bytes).
 /// The lane of `mask` (non-empty) that [`Hits::nearest`] picks, without its branches (it
 /// mispredicted on closest-hit rays): the lanes outside `mask` set to +∞, their minimum spread
 /// to every lane, then the last lane at it (a lane hit has a finite `t`).
@@ -106,6 +105,7 @@ pub fn nearest8(t: &[f32; 8], mask: u32) -> usize {
     (u32::BITS - 1 - at.leading_zeros()) as usize
 }
 
+/// The lanes of `x` (a reinterpretation: the same 32 bytes).
 #[inline(always)]
 pub(super) fn to_array(x: __m256) -> [f32; 8] {
     // SAFETY: `__m256` is eight floats.
